@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(pageturn VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(PAGETURN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(PAGETURN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PAGETURN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(warnings)
+include(eigen)
+
+add_subdirectory(models)
+
+if(PAGETURN_BUILD_TESTS)
+  enable_testing()
+  include(gtest)
+  add_subdirectory(tests)
+endif()
+if(PAGETURN_BUILD_BENCH)
+  include(benchmark)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,2 @@
+# Google Benchmark from Debian's libbenchmark-dev.
+find_package(benchmark REQUIRED)

@@ -1,0 +1,17 @@
+add_library(pageturn_models
+  error.cpp
+  sheet.cpp
+  mesh.cpp
+  pointer.cpp
+  model.cpp
+  crease.cpp
+  peel2d.cpp
+  peel3d.cpp
+  cylinder.cpp
+  cone.cpp
+)
+add_library(pageturn::models ALIAS pageturn_models)
+target_include_directories(pageturn_models PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pageturn_models
+  PUBLIC Eigen3::Eigen
+  PRIVATE pageturn::warnings)

@@ -1,0 +1,79 @@
+#pragma once
+/// @file The page-model interface and the factory by name (DESIGN.md, "The models").
+
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "models/pose.hpp"
+#include "models/sheet.hpp"
+
+namespace pageturn {
+
+/// How the spine column is held (physical models; geometric models always keep
+/// the spine column on the Y axis).
+enum class Spine : unsigned char { hinged, clamped };
+/// Whether the pages beneath hold the sheet up (no vertex below z = 0).
+enum class Support : unsigned char { stack, none };
+
+struct ModelOptions {
+  Sheet sheet;
+  Grid grid;
+  std::string paper = "office80";
+  Spine spine = Spine::hinged;
+  Support support = Support::stack;
+};
+
+/// One page model. Geometric models are pure functions of (sheet, pointer);
+/// physical ones hold state and warm-start from their previous pose, so pose()
+/// is not const. Not thread-safe: one instance per session or thread.
+class PageModel {
+ public:
+  explicit PageModel(ModelOptions options);
+  virtual ~PageModel() = default;
+  PageModel(const PageModel&) = delete;
+  PageModel& operator=(const PageModel&) = delete;
+
+  virtual std::string_view name() const = 0;
+  virtual PoseKind kind() const = 0;
+
+  /// Poses the sheet with the held corner driven to the pointer's target. Writes
+  /// into @p out, reusing its buffers (no allocation once warmed up).
+  /// @throws InvalidInput for a non-finite pointer.
+  void pose(const Pointer& pointer, Pose& out);
+
+  /// Poses the sheet with nothing but spine, support and gravity acting on it.
+  /// Geometric models have no gravity: they lie flat at rest.
+  virtual void pose_free(Pose& out);
+
+  const ModelOptions& options() const { return options_; }
+  const Sheet& sheet() const { return options_.sheet; }
+  const Grid& grid() const { return options_.grid; }
+
+ protected:
+  /// Poses for a target in the bottom-corner frame; pose() mirrors the result
+  /// for the top corner. Implementations fill kind, vertices or polygons, crease
+  /// (in the bottom-corner frame) and iterations; pose() fills the rest.
+  virtual void pose_bottom(const Target& target, Pose& out) = 0;
+  /// The target for a pointer: the shared target_for() by default; peel2d, which
+  /// is flat, uses the planar one.
+  virtual Target make_target(const Pointer& pointer) const;
+
+ private:
+  ModelOptions options_;
+};
+
+/// The names of all eight models, in the survey's order.
+std::span<const std::string_view> model_names();
+/// The names make_model can build in this build.
+std::span<const std::string_view> available_model_names();
+/// True for the geometric models served live (DESIGN.md table).
+bool is_live_model(std::string_view name);
+
+/// Builds the model called @p name.
+/// @throws InvalidInput for an unknown name (the message lists the valid names)
+///         or invalid options (sheet, grid, paper stock).
+std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions& options);
+
+}  // namespace pageturn

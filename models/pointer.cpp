@@ -1,0 +1,106 @@
+#include "models/pointer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "models/error.hpp"
+
+namespace pageturn {
+
+namespace {
+
+/// Nearest point of the disc (c, r) to p; p itself when inside.
+Vec2 onto_disc(Vec2 p, Vec2 c, double r) {
+  const Vec2 d = p - c;
+  const double len = norm(d);
+  if (len <= r) return p;
+  return c + (r / len) * d;
+}
+
+bool in_disc(Vec2 p, Vec2 c, double r) {
+  // A relative slack of a few ulps so that a point just projected onto one circle
+  // still counts as inside it.
+  return norm(p - c) <= r * (1.0 + 1e-12);
+}
+
+}  // namespace
+
+Vec3 Target::book(const Sheet& sheet) const {
+  if (corner == Corner::top) return {position.x, sheet.height - position.y, position.z};
+  return position;
+}
+
+Vec2 constrain_corner(const Sheet& sheet, Vec2 p, bool* mapped) {
+  if (!finite(p)) fail_input("pointer must be finite");
+  const double w = sheet.width;
+  const double diag = std::hypot(sheet.width, sheet.height);
+  const Vec2 d{0, 0};
+  const Vec2 a{0, sheet.height};
+  Vec2 out = p;
+  if (!(in_disc(p, d, w) && in_disc(p, a, diag))) {
+    const Vec2 p1 = onto_disc(p, d, w);
+    const Vec2 p2 = onto_disc(p, a, diag);
+    if (in_disc(p1, a, diag)) {
+      out = p1;
+    } else if (in_disc(p2, d, w)) {
+      out = p2;
+    } else {
+      // Both circles bind: they meet at (W, 0) and (−W, 0) (x² + y² = W² and
+      // x² + (y − H)² = W² + H² give y = 0), so the nearest of those two.
+      const Vec2 c0{w, 0}, c1{-w, 0};
+      out = norm(p - c0) <= norm(p - c1) ? c0 : c1;
+    }
+  }
+  if (mapped) *mapped = (out.x != p.x || out.y != p.y);
+  return out;
+}
+
+double wrap_angle(double width, double rho) {
+  // Solve sin β / β = q for β ∈ [0, π]; sinc is strictly decreasing there.
+  const double q = std::clamp(rho / width, 0.0, 1.0);
+  if (q >= 1.0) return 0.0;
+  if (q <= 0.0) return std::numbers::pi;
+  // Start from the series sinc β ≈ 1 − β²/6 near rest, or the linear end near π,
+  // then safeguarded Newton on f(β) = sin β − q β.
+  double lo = 0.0, hi = std::numbers::pi;
+  double b = q > 0.5 ? std::sqrt(6.0 * (1.0 - q)) : std::numbers::pi * (1.0 - q);
+  b = std::clamp(b, 1e-9, std::numbers::pi);
+  for (int k = 0; k < 60; ++k) {
+    const double f = std::sin(b) - q * b;
+    if (f > 0) lo = b; else hi = b;
+    const double df = std::cos(b) - q;
+    double next = df != 0.0 ? b - f / df : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - b) <= 1e-15 * std::numbers::pi) return next;
+    b = next;
+  }
+  return b;
+}
+
+double corner_height(double width, double rho) {
+  const double b = wrap_angle(width, rho);
+  if (b < 1e-8) return 0.5 * width * b;  // (1 − cos β)/β → β/2
+  return width * (1.0 - std::cos(b)) / b;
+}
+
+Target planar_target_for(const Sheet& sheet, const Pointer& pointer) {
+  Vec2 p{pointer.x, pointer.y};
+  if (!finite(p)) fail_input("pointer must be finite, got (" + std::to_string(p.x) + ", " +
+                             std::to_string(p.y) + ")");
+  if (pointer.corner == Corner::top) p.y = sheet.height - p.y;
+  Target t;
+  t.corner = pointer.corner;
+  t.planar = constrain_corner(sheet, p, &t.mapped);
+  t.position = {t.planar.x, t.planar.y, 0.0};
+  return t;
+}
+
+Target target_for(const Sheet& sheet, const Pointer& pointer) {
+  Target t = planar_target_for(sheet, pointer);
+  t.position.z = corner_height(sheet.width, norm(t.planar));
+  return t;
+}
+
+}  // namespace pageturn

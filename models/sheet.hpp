@@ -1,0 +1,60 @@
+#pragma once
+/// @file The sheet (page size), the grid it is sampled on, and the paper stocks.
+
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace pageturn {
+
+/// A page of a book, in metres. At rest it covers x ∈ [0, width], y ∈ [0, height],
+/// z = 0, with the spine on the Y axis (DESIGN.md, Conventions).
+struct Sheet {
+  double width = 0.15;
+  double height = 0.22;
+};
+
+/// A grid of nx × ny vertices, i along x (from the spine) fastest:
+/// index = j·nx + i.
+struct Grid {
+  int nx = 16;
+  int ny = 24;
+  int vertex_count() const { return nx * ny; }
+};
+
+/// Smallest and largest number of vertices along one side of a grid. The
+/// upper bound keeps one pose under 2 MB of doubles (256² · 24 bytes).
+inline constexpr int kMinGridSide = 2;
+inline constexpr int kMaxGridSide = 256;
+
+/// Largest page side accepted, in metres (a large atlas page is about 0.7 m).
+inline constexpr double kMaxPageSide = 2.0;
+
+/// Throws InvalidInput unless the sheet has finite, positive sides of at most
+/// kMaxPageSide.
+void validate(const Sheet& sheet);
+/// Throws InvalidInput unless kMinGridSide ≤ nx, ny ≤ kMaxGridSide.
+void validate(const Grid& grid);
+
+/// A named paper stock: the physical constants every physical model derives its
+/// own constants from, so that all of them describe the same sheet (SI units).
+struct PaperStock {
+  std::string_view name;
+  double grammage;          ///< kg/m²
+  double thickness;         ///< m
+  double youngs_modulus;    ///< E, Pa
+  double poisson_ratio;     ///< ν
+  double shear_correction;  ///< K, Reissner–Mindlin shear correction factor
+
+  /// Bending stiffness D = E t³ / 12(1 − ν²), N·m.
+  double bending_stiffness() const;
+  /// Membrane (stretching) stiffness E·t, N/m.
+  double membrane_stiffness() const;
+};
+
+/// The presets of DESIGN.md: "office80" and "survey".
+std::span<const PaperStock> paper_stocks();
+/// The stock called @p name; throws InvalidInput naming the valid names.
+const PaperStock& paper_stock(std::string_view name);
+
+}  // namespace pageturn

@@ -1,0 +1,6 @@
+pageturn_add_test(test_models_core
+  SOURCES test_sheet.cpp test_pointer.cpp test_mesh.cpp test_model_factory.cpp
+  LIBS pageturn::models)
+pageturn_add_test(test_geometric_models
+  SOURCES test_geometric_invariants.cpp test_peel2d.cpp test_peel3d.cpp test_cylinder.cpp test_cone.cpp
+  LIBS pageturn::models)
