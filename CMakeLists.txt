@@ -16,8 +16,11 @@ option(PAGETURN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(warnings)
 include(eigen)
+include(nlohmann_json)
 
 add_subdirectory(models)
+add_subdirectory(protocol)
+add_subdirectory(server)
 
 if(PAGETURN_BUILD_TESTS)
   enable_testing()

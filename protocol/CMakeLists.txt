@@ -1,0 +1,8 @@
+add_library(pageturn_protocol
+  pose_json.cpp
+)
+add_library(pageturn::protocol ALIAS pageturn_protocol)
+target_include_directories(pageturn_protocol PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pageturn_protocol
+  PUBLIC pageturn::models nlohmann_json::nlohmann_json
+  PRIVATE pageturn::warnings)
