@@ -9,6 +9,7 @@ add_library(pageturn_models
   peel3d.cpp
   cylinder.cpp
   cone.cpp
+  elastica.cpp
 )
 add_library(pageturn::models ALIAS pageturn_models)
 target_include_directories(pageturn_models PUBLIC ${PROJECT_SOURCE_DIR})

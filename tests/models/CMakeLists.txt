@@ -4,3 +4,6 @@ pageturn_add_test(test_models_core
 pageturn_add_test(test_geometric_models
   SOURCES test_geometric_invariants.cpp test_peel2d.cpp test_peel3d.cpp test_cylinder.cpp test_cone.cpp
   LIBS pageturn::models)
+pageturn_add_test(test_elastica
+  SOURCES test_elastica.cpp
+  LIBS pageturn::models)
