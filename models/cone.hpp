@@ -7,36 +7,39 @@
 namespace pageturn {
 
 /// The page wrapped on a cone that touches the book along the spine, with its
-/// apex A = (0, A_y, 0) on the spine's line below the page (A_y ≤ 0) and
-/// half-angle θ, then turned about the spine by ρ (Hong et al.'s parameters).
-/// Unrolling a cone is an isometry: a material point at distance R = |q − A| from
-/// the apex and angle φ from the spine direction goes to slant distance R at
-/// circumferential angle β = φ / sin θ:
-///   x' = r sin β,  y' = A_y + R − r sin θ (1 − cos β),  z' = r cos θ (1 − cos β),
-///   r = R sin θ,
-/// then (x', z') is rotated by ρ about the Y axis. Both x and y of the pointer
-/// set the pose: the wrapping fixes the apex, so the corner keeps its distance
-/// from it, |T − A| = |C − A|, which gives the apex in closed form,
-///   A_y = (|T|² − W²) / (2 T_y);
-/// the corner's height on the cone then fixes θ (one monotone equation in sin θ,
-/// solved as an inverse sinc), and ρ turns the corner onto T. A pointer on or
-/// below the bottom edge (T_y → 0) sends the apex to infinity: the cone becomes
-/// the cylinder of Section 3.1, continuously (T_y is kept ≥ 1e-6·W). Where the
-/// corner cannot reach T without curling past a half turn or dipping below the
-/// book, θ and ρ are clamped and the target reports where the corner went.
+/// apex A = (0, −a, 0) on the spine's line at or below the page's foot (a ≥ 0) and
+/// half-angle θ (Hong et al.'s parameters). Unrolling a cone is an isometry: a
+/// material point at distance R = |q − A| from the apex and at angle φ from the
+/// spine direction goes to slant distance R at circumferential angle β = φ/sin θ:
+///   x' = r sin β,  y' = −a + R − r sin θ (1 − cos β),  z' = r cos θ (1 − cos β),
+///   r = R sin θ.
+/// The shape is parameterised by b = φ_C ∈ [0, π/2], the corner's angle seen from
+/// the apex (a = W / tan b: b = 0 puts the apex at infinity, the cylinder of
+/// Section 3.1; b = π/2 puts it at the spine's foot), and u = β_C/2 ∈ [b/2, π/2],
+/// half the corner's wrap (sin θ = b/2u ≤ 1; at most half a turn).
+///
+/// Both x and y of the pointer set the pose: (b, u) are solved so that the
+/// corner lies over the pointer (x' = |x|, y' = y) -- the cone fixes the corner's
+/// height itself, as the cylinder does. A cone touching the spine cannot carry the
+/// corner everywhere (dragging it far up the page at the outer edge needs a fold,
+/// which no smooth wrap gives: the survey notes this model "is hardly curled at
+/// all"); there the pose with the corner nearest the pointer is taken, and the
+/// target reports where the corner went. Past the spine (x < 0) the pose is the
+/// one for |x| turned about the spine by π − 2α, α the corner's elevation angle,
+/// which is the cylinder's second half and ends flat and mirrored.
 class Cone final : public PageModel {
  public:
   explicit Cone(const ModelOptions& options) : PageModel(options) {}
   std::string_view name() const override { return "cone"; }
   PoseKind kind() const override { return PoseKind::grid; }
 
-  /// The cone for a target (bottom-corner frame): apex height, sin θ, rotation ρ.
+  /// The cone for a planar corner position (bottom-corner frame).
   struct Shape {
-    double apex_y = 0;
-    double sin_theta = 1;
-    double rotation = 0;
+    double b = 0;         ///< corner angle from the apex, φ_C
+    double u = 0;         ///< half the corner's wrap angle, β_C / 2
+    double rotation = 0;  ///< turn about the spine (second half)
   };
-  Shape shape_for(const Vec3& target) const;
+  Shape shape_for(Vec2 planar) const;
 
  protected:
   void pose_bottom(const Target& target, Pose& out) override;
