@@ -47,6 +47,13 @@ class PageModel {
   /// Geometric models have no gravity: they lie flat at rest.
   virtual void pose_free(Pose& out);
 
+  /// The solver and the tolerance it converges to, recorded in the turn cache's
+  /// key (DESIGN.md, "Turn cache") so that a cache made by another solver or
+  /// tolerance is refused. Geometric models are closed forms (tolerance 0);
+  /// physical models override both.
+  virtual std::string solver() const { return "closed-form"; }
+  virtual double tolerance() const { return 0.0; }
+
   const ModelOptions& options() const { return options_; }
   const Sheet& sheet() const { return options_.sheet; }
   const Grid& grid() const { return options_.grid; }
