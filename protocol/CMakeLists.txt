@@ -1,4 +1,6 @@
 add_library(pageturn_protocol
+  frame.cpp
+  messages.cpp
   pose_json.cpp
 )
 add_library(pageturn::protocol ALIAS pageturn_protocol)

@@ -1,0 +1,433 @@
+#include "protocol/messages.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "models/error.hpp"
+#include "models/model.hpp"
+
+namespace pageturn::protocol {
+namespace {
+
+using json = nlohmann::json;
+using Seq = std::optional<std::uint32_t>;
+
+constexpr std::array kErrorCodes = {
+    ErrorCode::bad_json,     ErrorCode::bad_message,          ErrorCode::unknown_model,
+    ErrorCode::unknown_paper, ErrorCode::out_of_range,        ErrorCode::unsupported_protocol,
+    ErrorCode::not_cached,   ErrorCode::not_ready,            ErrorCode::overloaded,
+    ErrorCode::binary_not_expected, ErrorCode::too_large,     ErrorCode::model_failed,
+    ErrorCode::internal,
+};
+
+/// A refusal travelling up through the field readers.
+struct Refusal {
+  ProtocolError error;
+};
+
+[[noreturn]] void refuse(ErrorCode code, std::string message, Seq seq = std::nullopt) {
+  throw Refusal{ProtocolError{code, std::move(message), seq}};
+}
+
+std::string quote_name(std::string_view s) {
+  // Only used for short, already validated-as-string values; cut long ones.
+  constexpr std::size_t kMax = 40;
+  std::string out = "\"";
+  out.append(s.substr(0, kMax));
+  if (s.size() > kMax) out.append("...");
+  out.push_back('"');
+  return out;
+}
+
+// Field readers. A field absent from the object returns nullptr / false; a field
+// of the wrong JSON type refuses with bad_message; a value out of range refuses
+// with out_of_range.
+
+const json* find(const json& object, const char* key) {
+  auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
+}
+
+double number_value(const json& v, const char* key, Seq seq) {
+  if (!v.is_number()) refuse(ErrorCode::bad_message, std::string(key) + " must be a number", seq);
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) refuse(ErrorCode::out_of_range, std::string(key) + " must be finite", seq);
+  return d;
+}
+
+std::int64_t integer_value(const json& v, const char* key, std::int64_t lo, std::int64_t hi,
+                           Seq seq) {
+  if (!v.is_number()) refuse(ErrorCode::bad_message, std::string(key) + " must be an integer", seq);
+  if (!v.is_number_integer())
+    refuse(ErrorCode::out_of_range, std::string(key) + " must be an integer", seq);
+  std::int64_t value = 0;
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      refuse(ErrorCode::out_of_range, std::string(key) + " is too large", seq);
+    value = static_cast<std::int64_t>(u);
+  } else {
+    value = v.get<std::int64_t>();
+  }
+  if (value < lo || value > hi)
+    refuse(ErrorCode::out_of_range,
+           std::string(key) + " must be in " + std::to_string(lo) + ".." + std::to_string(hi),
+           seq);
+  return value;
+}
+
+const std::string& string_value(const json& v, const char* key, Seq seq) {
+  if (!v.is_string()) refuse(ErrorCode::bad_message, std::string(key) + " must be a string", seq);
+  return v.get_ref<const std::string&>();
+}
+
+std::uint32_t read_seq(const json& object, bool required) {
+  const json* v = find(object, "seq");
+  if (!v) {
+    if (required) refuse(ErrorCode::bad_message, "seq is required");
+    return 0;
+  }
+  return static_cast<std::uint32_t>(
+      integer_value(*v, "seq", 0, std::numeric_limits<std::uint32_t>::max(), std::nullopt));
+}
+
+void read_protocol(const json& object) {
+  const json* v = find(object, "protocol");
+  if (!v) return;
+  if (!v->is_number()) refuse(ErrorCode::bad_message, "protocol must be an integer");
+  if (!v->is_number_integer() || v->get<double>() != kProtocolVersion)
+    refuse(ErrorCode::unsupported_protocol,
+           "this server speaks protocol " + std::to_string(kProtocolVersion));
+}
+
+std::string read_model(const json& v) {
+  const std::string& name = string_value(v, "model", std::nullopt);
+  for (std::string_view known : model_names())
+    if (known == name) return name;
+  std::string list;
+  for (std::string_view known : model_names()) {
+    if (!list.empty()) list += ", ";
+    list += known;
+  }
+  refuse(ErrorCode::unknown_model, "unknown model " + quote_name(name) + "; models are " + list);
+}
+
+Sheet read_page(const json& v) {
+  if (!v.is_object())
+    refuse(ErrorCode::bad_message, "page must be an object {\"width\":w,\"height\":h}");
+  const json* w = find(v, "width");
+  const json* h = find(v, "height");
+  if (!w || !h) refuse(ErrorCode::bad_message, "page needs width and height (metres)");
+  Sheet sheet{number_value(*w, "page.width", std::nullopt),
+              number_value(*h, "page.height", std::nullopt)};
+  try {
+    validate(sheet);
+  } catch (const InvalidInput& e) {
+    refuse(ErrorCode::out_of_range, e.what());
+  }
+  return sheet;
+}
+
+Grid read_grid(const json& v) {
+  if (!v.is_array() || v.size() != 2)
+    refuse(ErrorCode::bad_message, "grid must be an array [nx, ny] of two integers");
+  Grid grid;
+  grid.nx = static_cast<int>(integer_value(v[0], "grid[0]", kMinGridSide, kMaxGridSide, {}));
+  grid.ny = static_cast<int>(integer_value(v[1], "grid[1]", kMinGridSide, kMaxGridSide, {}));
+  return grid;
+}
+
+std::string read_paper(const json& v) {
+  const std::string& name = string_value(v, "paper", std::nullopt);
+  std::string list;
+  for (const PaperStock& stock : paper_stocks()) {
+    if (stock.name == name) return name;
+    if (!list.empty()) list += ", ";
+    list += stock.name;
+  }
+  refuse(ErrorCode::unknown_paper, "unknown paper " + quote_name(name) + "; stocks are " + list);
+}
+
+Encoding read_encoding(const json& v) {
+  const std::string& name = string_value(v, "encoding", std::nullopt);
+  if (auto e = encoding_from_string(name)) return *e;
+  refuse(ErrorCode::out_of_range, "encoding must be \"f32\" or \"q16\"");
+}
+
+Hello parse_hello(const json& object) {
+  read_protocol(object);
+  Hello hello;
+  if (const json* v = find(object, "model")) hello.model = read_model(*v);
+  if (const json* v = find(object, "page")) hello.page = read_page(*v);
+  if (const json* v = find(object, "grid")) hello.grid = read_grid(*v);
+  if (const json* v = find(object, "paper")) hello.paper = read_paper(*v);
+  if (const json* v = find(object, "encoding")) hello.encoding = read_encoding(*v);
+  return hello;
+}
+
+ModelSwitch parse_model_switch(const json& object) {
+  read_protocol(object);
+  ModelSwitch change;
+  const json* model = find(object, "model");
+  if (!model) refuse(ErrorCode::bad_message, "model is required in a \"model\" message");
+  change.model = read_model(*model);
+  if (const json* v = find(object, "page")) change.page = read_page(*v);
+  if (const json* v = find(object, "grid")) change.grid = read_grid(*v);
+  if (const json* v = find(object, "paper")) change.paper = read_paper(*v);
+  if (const json* v = find(object, "encoding")) change.encoding = read_encoding(*v);
+  return change;
+}
+
+double read_coordinate(const json& object, const char* key, Seq seq) {
+  const json* v = find(object, key);
+  if (!v) refuse(ErrorCode::bad_message, std::string(key) + " is required", seq);
+  const double d = number_value(*v, key, seq);
+  if (std::abs(d) > kMaxPointerCoordinate)
+    refuse(ErrorCode::out_of_range, std::string(key) + " must be within ±10 m", seq);
+  return d;
+}
+
+Grab parse_grab(const json& object) {
+  Grab grab;
+  grab.seq = read_seq(object, true);
+  const Seq seq = grab.seq;
+  grab.x = read_coordinate(object, "x", seq);
+  grab.y = read_coordinate(object, "y", seq);
+  if (const json* v = find(object, "corner")) {
+    const std::string& name = string_value(*v, "corner", seq);
+    auto corner = corner_from_string(name);
+    if (!corner) refuse(ErrorCode::out_of_range, "corner must be \"bottom\" or \"top\"", seq);
+    grab.corner = *corner;
+  }
+  return grab;
+}
+
+Release parse_release(const json& object) {
+  Release release;
+  if (find(object, "seq")) release.seq = read_seq(object, true);
+  return release;
+}
+
+/// Parses text into an object with a string "type"; refuses otherwise.
+json parse_object(std::string_view text, std::string& type) {
+  if (text.size() > kMaxControlMessageBytes)
+    refuse(ErrorCode::too_large, "control messages are limited to " +
+                                     std::to_string(kMaxControlMessageBytes) + " bytes");
+  json object = json::parse(text.begin(), text.end(), nullptr, false);
+  if (object.is_discarded())
+    refuse(ErrorCode::bad_json,
+           "not a JSON document (NaN, Infinity and numbers beyond double range are not JSON)");
+  if (!object.is_object()) refuse(ErrorCode::bad_message, "a message must be a JSON object");
+  const json* t = find(object, "type");
+  if (!t) refuse(ErrorCode::bad_message, "a message needs a \"type\"");
+  type = string_value(*t, "type", std::nullopt);
+  return object;
+}
+
+// --- serialization helpers ---
+
+json grid_json(const Grid& g) { return json::array({g.nx, g.ny}); }
+json page_json(const Sheet& s) { return json{{"width", s.width}, {"height", s.height}}; }
+
+Grid grid_from(const json& v) { return read_grid(v); }
+
+}  // namespace
+
+std::string_view to_string(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::bad_json: return "bad_json";
+    case ErrorCode::bad_message: return "bad_message";
+    case ErrorCode::unknown_model: return "unknown_model";
+    case ErrorCode::unknown_paper: return "unknown_paper";
+    case ErrorCode::out_of_range: return "out_of_range";
+    case ErrorCode::unsupported_protocol: return "unsupported_protocol";
+    case ErrorCode::not_cached: return "not_cached";
+    case ErrorCode::not_ready: return "not_ready";
+    case ErrorCode::overloaded: return "overloaded";
+    case ErrorCode::binary_not_expected: return "binary_not_expected";
+    case ErrorCode::too_large: return "too_large";
+    case ErrorCode::model_failed: return "model_failed";
+    case ErrorCode::internal: return "internal";
+  }
+  return "internal";
+}
+
+std::optional<ErrorCode> error_code_from_string(std::string_view name) {
+  for (ErrorCode code : kErrorCodes)
+    if (to_string(code) == name) return code;
+  return std::nullopt;
+}
+
+std::span<const ErrorCode> all_error_codes() { return kErrorCodes; }
+
+std::string_view to_string(Encoding encoding) {
+  return encoding == Encoding::q16 ? "q16" : "f32";
+}
+std::optional<Encoding> encoding_from_string(std::string_view name) {
+  if (name == "f32") return Encoding::f32;
+  if (name == "q16") return Encoding::q16;
+  return std::nullopt;
+}
+
+std::string_view to_string(Corner corner) { return corner == Corner::top ? "top" : "bottom"; }
+std::optional<Corner> corner_from_string(std::string_view name) {
+  if (name == "bottom") return Corner::bottom;
+  if (name == "top") return Corner::top;
+  return std::nullopt;
+}
+
+std::string_view to_string(Source source) { return source == Source::cache ? "cache" : "live"; }
+std::optional<Source> source_from_string(std::string_view name) {
+  if (name == "live") return Source::live;
+  if (name == "cache") return Source::cache;
+  return std::nullopt;
+}
+
+Hello ModelSwitch::apply(const Hello& current) const {
+  Hello next = current;
+  next.model = model;
+  if (page) next.page = *page;
+  if (grid) next.grid = *grid;
+  if (paper) next.paper = *paper;
+  if (encoding) next.encoding = *encoding;
+  return next;
+}
+
+ClientMessage parse_client_message(std::string_view text) {
+  try {
+    std::string type;
+    const json object = parse_object(text, type);
+    if (type == "hello") return parse_hello(object);
+    if (type == "grab") return parse_grab(object);
+    if (type == "release") return parse_release(object);
+    if (type == "model") return parse_model_switch(object);
+    return make_error(ErrorCode::bad_message,
+                      "unknown message type " + quote_name(type) +
+                          "; clients send hello, grab, release or model");
+  } catch (const Refusal& r) {
+    return r.error;
+  } catch (const std::exception& e) {
+    // nlohmann type errors cannot occur after the checks above; allocation can.
+    return make_error(ErrorCode::internal, std::string("cannot parse message: ") + e.what());
+  }
+}
+
+ServerMessage parse_server_message(std::string_view text) {
+  try {
+    std::string type;
+    const json object = parse_object(text, type);
+    if (type == "error") {
+      ErrorReply reply;
+      const json* code = find(object, "code");
+      if (!code) refuse(ErrorCode::bad_message, "error needs a code");
+      reply.code = string_value(*code, "code", std::nullopt);
+      if (const json* m = find(object, "message")) reply.message = string_value(*m, "message", {});
+      if (find(object, "seq")) reply.seq = read_seq(object, true);
+      return reply;
+    }
+    if (type == "ready") {
+      Ready ready;
+      read_protocol(object);
+      const json* model = find(object, "model");
+      if (!model) refuse(ErrorCode::bad_message, "ready needs a model");
+      ready.model = string_value(*model, "model", std::nullopt);
+      if (const json* v = find(object, "page")) ready.page = read_page(*v);
+      const json* grid = find(object, "grid");
+      if (!grid) refuse(ErrorCode::bad_message, "ready needs a grid");
+      ready.grid = grid_from(*grid);
+      if (const json* v = find(object, "requested_grid")) ready.requested_grid = grid_from(*v);
+      if (const json* v = find(object, "paper")) ready.paper = string_value(*v, "paper", {});
+      if (const json* v = find(object, "encoding")) ready.encoding = read_encoding(*v);
+      if (const json* v = find(object, "source")) {
+        auto s = source_from_string(string_value(*v, "source", {}));
+        if (!s) refuse(ErrorCode::out_of_range, "source must be \"live\" or \"cache\"");
+        ready.source = *s;
+      }
+      if (const json* v = find(object, "models")) {
+        if (!v->is_array()) refuse(ErrorCode::bad_message, "models must be an array");
+        for (const json& m : *v) ready.models.push_back(string_value(m, "models[]", {}));
+      }
+      if (const json* v = find(object, "limits")) {
+        if (!v->is_object()) refuse(ErrorCode::bad_message, "limits must be an object");
+        if (const json* g = find(*v, "max_grid")) ready.limits.max_grid = grid_from(*g);
+        constexpr std::int64_t kBig = std::numeric_limits<std::int32_t>::max();
+        if (const json* m = find(*v, "max_message_bytes"))
+          ready.limits.max_message_bytes =
+              static_cast<std::size_t>(integer_value(*m, "max_message_bytes", 0, kBig, {}));
+        if (const json* m = find(*v, "max_sessions"))
+          ready.limits.max_sessions =
+              static_cast<std::size_t>(integer_value(*m, "max_sessions", 0, kBig, {}));
+      }
+      return ready;
+    }
+    return make_error(ErrorCode::bad_message, "unknown server message type " + quote_name(type));
+  } catch (const Refusal& r) {
+    return r.error;
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::internal, std::string("cannot parse message: ") + e.what());
+  }
+}
+
+std::string to_json(const Ready& ready) {
+  json models = json::array();
+  for (const std::string& m : ready.models) models.push_back(m);
+  json j{{"type", "ready"},
+         {"protocol", ready.protocol},
+         {"model", ready.model},
+         {"page", page_json(ready.page)},
+         {"grid", grid_json(ready.grid)},
+         {"paper", ready.paper},
+         {"encoding", to_string(ready.encoding)},
+         {"source", to_string(ready.source)},
+         {"models", std::move(models)},
+         {"limits",
+          {{"max_grid", grid_json(ready.limits.max_grid)},
+           {"max_message_bytes", ready.limits.max_message_bytes},
+           {"max_sessions", ready.limits.max_sessions}}}};
+  if (ready.requested_grid) j["requested_grid"] = grid_json(*ready.requested_grid);
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string to_json(const ProtocolError& error) {
+  json j{{"type", "error"}, {"code", to_string(error.code)}, {"message", error.message}};
+  if (error.seq) j["seq"] = *error.seq;
+  // replace: a message quoting invalid UTF-8 from a client must not throw.
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string to_json(const Hello& hello) {
+  json j{{"type", "hello"},
+         {"protocol", hello.protocol},
+         {"model", hello.model},
+         {"page", page_json(hello.page)},
+         {"grid", grid_json(hello.grid)},
+         {"paper", hello.paper},
+         {"encoding", to_string(hello.encoding)}};
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string to_json(const Grab& grab) {
+  json j{{"type", "grab"}, {"seq", grab.seq}, {"x", grab.x}, {"y", grab.y},
+         {"corner", to_string(grab.corner)}};
+  return j.dump();
+}
+
+std::string to_json(const Release& release) {
+  json j{{"type", "release"}};
+  if (release.seq) j["seq"] = *release.seq;
+  return j.dump();
+}
+
+std::string to_json(const ModelSwitch& change) {
+  json j{{"type", "model"}, {"model", change.model}};
+  if (change.page) j["page"] = page_json(*change.page);
+  if (change.grid) j["grid"] = grid_json(*change.grid);
+  if (change.paper) j["paper"] = *change.paper;
+  if (change.encoding) j["encoding"] = to_string(*change.encoding);
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace pageturn::protocol
