@@ -16,4 +16,13 @@ class InvalidInput : public std::invalid_argument {
 /// Throws InvalidInput with @p message: the single helper used for user errors.
 [[noreturn]] void fail_input(const std::string& message);
 
+/// Thrown by a physical model whose solver diverged (non-finite values, energy
+/// growth, strain past its bound) or did not come to rest within its iteration
+/// budget. The model has already reset itself to its last valid state, so the
+/// caller may report the error and keep using it; no pose is handed out.
+class SolveError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace pageturn

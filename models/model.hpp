@@ -23,6 +23,20 @@ struct ModelOptions {
   std::string paper = "office80";
   Spine spine = Spine::hinged;
   Support support = Support::stack;
+  // Physical models only (geometric models ignore these). 0 means "the model's
+  // default", which each model documents and reports through solver()/tolerance().
+  /// "fast" (static Newton on the total energy) or "survey" (the survey's own
+  /// integrator: explicit Euler, BDF2 or Newmark). CLI: --solver.
+  std::string solver = "fast";
+  /// Integration time step of the survey integrators, s. CLI: --dt.
+  double time_step = 0;
+  /// At rest when every free vertex's residual force is at most tolerance × its
+  /// weight (and, for the integrators, its speed ≤ tolerance × 1 m/s). CLI: --tol.
+  double tolerance = 0;
+  /// Iteration budget per pose (Newton iterations or time steps).
+  int max_iterations = 0;
+  /// Multiplies the stock's Young's modulus (stability sweeps, ×0.1 … ×10).
+  double stiffness_scale = 1;
 };
 
 /// One page model. Geometric models are pure functions of (sheet, pointer);
