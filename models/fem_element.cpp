@@ -1,0 +1,273 @@
+#include "models/fem_element.hpp"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+namespace pageturn::fem {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Strain = Eigen::Matrix<double, 8, 1>;
+
+/// One sample at (ξ, η) with weight w: derivatives to physical X, Y by the inverse
+/// of the 2 × 2 reference Jacobian (eq. 27–28 restricted to the flat mid-surface:
+/// the survey's a_i = J⁻¹₁₁ ∂w/∂ξ + J⁻¹₁₂ ∂w/∂η, b_i likewise).
+bool make_sample(const std::array<Eigen::Vector2d, kNodes>& X, double xi, double eta,
+                 double weight, QuadratureSample& s) {
+  const ShapeValues sv = shape(xi, eta);
+  Eigen::Matrix2d J = Eigen::Matrix2d::Zero();  // J(α, k) = ∂X_k/∂ξ_α
+  for (int i = 0; i < kNodes; ++i) {
+    J(0, 0) += sv.dxi[i] * X[i].x();
+    J(0, 1) += sv.dxi[i] * X[i].y();
+    J(1, 0) += sv.deta[i] * X[i].x();
+    J(1, 1) += sv.deta[i] * X[i].y();
+  }
+  const double det = J.determinant();
+  if (!(det > 0)) return false;
+  const Eigen::Matrix2d Ji = J.inverse();
+  for (int i = 0; i < kNodes; ++i) {
+    s.w[i] = sv.w[i];
+    s.wx[i] = Ji(0, 0) * sv.dxi[i] + Ji(0, 1) * sv.deta[i];
+    s.wy[i] = Ji(1, 0) * sv.dxi[i] + Ji(1, 1) * sv.deta[i];
+  }
+  s.area = det * weight;
+  return true;
+}
+
+template <std::size_t N>
+bool fill(const std::array<Eigen::Vector2d, kNodes>& X, int n,
+          std::array<QuadratureSample, N>& out) {
+  const auto rule = gauss_rule(n);
+  if (rule.size() != N) return false;
+  for (std::size_t q = 0; q < N; ++q) {
+    if (!make_sample(X, rule[q].xi, rule[q].eta, rule[q].weight, out[q])) return false;
+  }
+  return true;
+}
+
+struct Kinematics {
+  Vec3 aX = Vec3::Zero(), aY = Vec3::Zero(), dX = Vec3::Zero(), dY = Vec3::Zero(),
+       dm = Vec3::Zero();
+};
+
+Kinematics kinematics(const QuadratureSample& s, const ElementState& st) {
+  Kinematics k;
+  for (int i = 0; i < kNodes; ++i) {
+    k.aX += s.wx[i] * st.x[i];
+    k.aY += s.wy[i] * st.x[i];
+    k.dX += s.wx[i] * st.d[i];
+    k.dY += s.wy[i] * st.d[i];
+    k.dm += s.w[i] * st.d[i];
+  }
+  return k;
+}
+
+Strain strains_of(const Kinematics& k) {
+  Strain e;
+  e << 0.5 * (k.aX.squaredNorm() - 1), 0.5 * (k.aY.squaredNorm() - 1), k.aX.dot(k.aY),
+      k.aX.dot(k.dX), k.aY.dot(k.dY), k.aX.dot(k.dY) + k.aY.dot(k.dX), k.aX.dot(k.dm),
+      k.aY.dot(k.dm);
+  return e;
+}
+
+/// Ĉ: the generalized constitutive matrix (eq. 30 integrated through t), block
+/// diagonal [t C, t³/12 C, K G t I₂].
+struct Constitutive {
+  double c11, c12, c33;  // C entries (plane stress, engineering shear)
+  double t, t3, shear;
+  Strain apply(const Strain& e) const {
+    Strain s;
+    s[0] = t * (c11 * e[0] + c12 * e[1]);
+    s[1] = t * (c12 * e[0] + c11 * e[1]);
+    s[2] = t * c33 * e[2];
+    s[3] = t3 * (c11 * e[3] + c12 * e[4]);
+    s[4] = t3 * (c12 * e[3] + c11 * e[4]);
+    s[5] = t3 * c33 * e[5];
+    s[6] = shear * e[6];
+    s[7] = shear * e[7];
+    return s;
+  }
+};
+
+Constitutive constitutive(const ShellMaterial& m) {
+  const double E = m.youngs_modulus, nu = m.poisson_ratio, t = m.thickness;
+  const double f = E / (1 - nu * nu);
+  return {f, f * nu, f * (1 - nu) / 2, t, t * t * t / 12,
+          m.shear_correction * E / (2 * (1 + nu)) * t};
+}
+
+}  // namespace
+
+bool make_geometry(const std::array<Eigen::Vector2d, kNodes>& X, ElementGeometry& g,
+                   int stiffness_rule) {
+  if (stiffness_rule != 2) return false;
+  return fill(X, 2, g.stiffness) && fill(X, 3, g.mass);
+}
+
+bool make_full_geometry(const std::array<Eigen::Vector2d, kNodes>& X, FullGeometry& g) {
+  return fill(X, 3, g.stiffness);
+}
+
+void node_axes(const Vec3& n, Vec3& ex, Vec3& ey) {
+  Vec3 c = Vec3::UnitY().cross(n);
+  if (c.norm() < 1e-6) c = Vec3::UnitZ() - Vec3::UnitZ().dot(n) * n;  // n ∥ e_y
+  ex = c.normalized();
+  ey = n.cross(ex);
+}
+
+Vec3 rotate(const Vec3& v, const Vec3& theta) {
+  const double a = theta.norm();
+  if (a < 1e-300) return v;
+  const Vec3 k = theta / a;
+  const double c = std::cos(a), s = std::sin(a);
+  return c * v + s * k.cross(v) + (1 - c) * k.dot(v) * k;
+}
+
+Strain strains(const QuadratureSample& s, const ElementState& st) {
+  return strains_of(kinematics(s, st));
+}
+
+double energy_density(const ShellMaterial& m, const Strain& e) {
+  return 0.5 * e.dot(constitutive(m).apply(e));
+}
+
+template <std::size_t N>
+double element_energy(const std::array<QuadratureSample, N>& samples, const ShellMaterial& m,
+                      const ElementState& st) {
+  const Constitutive c = constitutive(m);
+  double energy = 0;
+  for (const auto& s : samples) {
+    const Strain e = strains(s, st);
+    energy += 0.5 * s.area * e.dot(c.apply(e));
+  }
+  return energy;
+}
+
+/// Gradient and Hessian. With the strain vector e(q) and generalized stresses
+/// σ = Ĉ e, the energy is Σ_q A_q ½ eᵀĈe, so
+///   ∇W = Σ A_q Bᵀσ,   ∇²W = Σ A_q (BᵀĈB + Σ_k σ_k ∇²e_k),
+/// B = ∂e/∂q (eq. 29's strain–displacement matrix, here of the Green strain).
+/// Per node i, with ∂d_i/∂α = −ŷ_i, ∂d_i/∂β = x̂_i and ∂²d_i/∂α² = ∂²d_i/∂β² = −d_i
+/// (the exponential map to second order; no mixed term since x̂ ⊥ ŷ):
+///   membrane rows depend on u only: ∂(½a_P·a_Q)... = w_P,i a_Q + w_Q,i a_P;
+///   bending/shear rows a_P·d_R: ∂/∂u_i = w_P,i d_R, ∂/∂θ_i = w_R,i Wᵢᵀ a_P,
+///   with W_i = [−ŷ_i, x̂_i], and second derivatives
+///   ∂²/∂u_i∂θ_j = w_P,i w_R,j W_j,  ∂²/∂θ_i² = −w_R,i (a_P·d_i) I₂.
+template <std::size_t N>
+double element_energy_gradient_hessian(const std::array<QuadratureSample, N>& samples,
+                                       const ShellMaterial& m, const ElementState& st,
+                                       ElementVector& gradient, ElementMatrix& hessian) {
+  const Constitutive c = constitutive(m);
+  gradient.setZero();
+  hessian.setZero();
+  double energy = 0;
+  Eigen::Matrix<double, 8, kElementDofs> B;
+  Eigen::Matrix<double, 8, kElementDofs> CB;
+  for (const auto& s : samples) {
+    const Kinematics k = kinematics(s, st);
+    const Strain e = strains_of(k);
+    const Strain sg = c.apply(e);
+    energy += 0.5 * s.area * e.dot(sg);
+
+    B.setZero();
+    std::array<double, kNodes> adX{}, adY{};  // a_X·d_i, a_Y·d_i
+    for (int i = 0; i < kNodes; ++i) {
+      const int o = kDofsPerNode * i;
+      const double wx = s.wx[i], wy = s.wy[i], w = s.w[i];
+      const Vec3 mey = -st.ey[i];
+      const Vec3& ex = st.ex[i];
+      B.block<1, 3>(0, o) = wx * k.aX.transpose();
+      B.block<1, 3>(1, o) = wy * k.aY.transpose();
+      B.block<1, 3>(2, o) = (wx * k.aY + wy * k.aX).transpose();
+      B.block<1, 3>(3, o) = wx * k.dX.transpose();
+      B.block<1, 3>(4, o) = wy * k.dY.transpose();
+      B.block<1, 3>(5, o) = (wx * k.dY + wy * k.dX).transpose();
+      B.block<1, 3>(6, o) = wx * k.dm.transpose();
+      B.block<1, 3>(7, o) = wy * k.dm.transpose();
+      // Rotation columns: W_iᵀ v = (−ŷ_i·v, x̂_i·v).
+      auto rot = [&](int row, double f, const Vec3& v) {
+        B(row, o + 3) += f * mey.dot(v);
+        B(row, o + 4) += f * ex.dot(v);
+      };
+      rot(3, wx, k.aX);
+      rot(4, wy, k.aY);
+      rot(5, wy, k.aX);
+      rot(5, wx, k.aY);
+      rot(6, w, k.aX);
+      rot(7, w, k.aY);
+      adX[i] = k.aX.dot(st.d[i]);
+      adY[i] = k.aY.dot(st.d[i]);
+    }
+    gradient.noalias() += s.area * B.transpose() * sg;
+
+    // Material part BᵀĈB.
+    for (int col = 0; col < kElementDofs; ++col) CB.col(col) = c.apply(B.col(col));
+    hessian.noalias() += s.area * B.transpose() * CB;
+
+    // Geometric part Σ σ_k ∇²e_k (only the upper-left structure below).
+    for (int i = 0; i < kNodes; ++i) {
+      const int oi = kDofsPerNode * i;
+      for (int j = 0; j < kNodes; ++j) {
+        const int oj = kDofsPerNode * j;
+        // u_i u_j: membrane rows.
+        const double huu = sg[0] * s.wx[i] * s.wx[j] + sg[1] * s.wy[i] * s.wy[j] +
+                           sg[2] * (s.wx[i] * s.wy[j] + s.wy[i] * s.wx[j]);
+        const double a = s.area * huu;
+        hessian(oi, oj) += a;
+        hessian(oi + 1, oj + 1) += a;
+        hessian(oi + 2, oj + 2) += a;
+        // u_i θ_j: bending and shear rows.
+        const double hut = sg[3] * s.wx[i] * s.wx[j] + sg[4] * s.wy[i] * s.wy[j] +
+                           sg[5] * (s.wx[i] * s.wy[j] + s.wy[i] * s.wx[j]) +
+                           sg[6] * s.wx[i] * s.w[j] + sg[7] * s.wy[i] * s.w[j];
+        const double b = s.area * hut;
+        for (int r = 0; r < 3; ++r) {
+          const double va = -st.ey[j][r] * b, vb = st.ex[j][r] * b;
+          hessian(oi + r, oj + 3) += va;
+          hessian(oi + r, oj + 4) += vb;
+          hessian(oj + 3, oi + r) += va;
+          hessian(oj + 4, oi + r) += vb;
+        }
+      }
+      // θ_i θ_i: second-order director term.
+      const double htt = -(sg[3] * s.wx[i] * adX[i] + sg[4] * s.wy[i] * adY[i] +
+                           sg[5] * (s.wy[i] * adX[i] + s.wx[i] * adY[i]) +
+                           sg[6] * s.w[i] * adX[i] + sg[7] * s.w[i] * adY[i]);
+      hessian(oi + 3, oi + 3) += s.area * htt;
+      hessian(oi + 4, oi + 4) += s.area * htt;
+    }
+  }
+  return energy;
+}
+
+template double element_energy<4>(const std::array<QuadratureSample, 4>&, const ShellMaterial&,
+                                  const ElementState&);
+template double element_energy<9>(const std::array<QuadratureSample, 9>&, const ShellMaterial&,
+                                  const ElementState&);
+template double element_energy_gradient_hessian<4>(const std::array<QuadratureSample, 4>&,
+                                                   const ShellMaterial&, const ElementState&,
+                                                   ElementVector&, ElementMatrix&);
+template double element_energy_gradient_hessian<9>(const std::array<QuadratureSample, 9>&,
+                                                   const ShellMaterial&, const ElementState&,
+                                                   ElementVector&, ElementMatrix&);
+
+Eigen::Matrix<double, kNodes, kNodes> mass_integrals(const ElementGeometry& g) {
+  Eigen::Matrix<double, kNodes, kNodes> M = Eigen::Matrix<double, kNodes, kNodes>::Zero();
+  for (const auto& s : g.mass) {
+    const Eigen::Map<const Eigen::Matrix<double, kNodes, 1>> w(s.w.data());
+    M.noalias() += s.area * w * w.transpose();
+  }
+  return M;
+}
+
+Eigen::Matrix<double, kNodes, 1> load_integrals(const ElementGeometry& g) {
+  Eigen::Matrix<double, kNodes, 1> f = Eigen::Matrix<double, kNodes, 1>::Zero();
+  for (const auto& s : g.mass) {
+    for (int i = 0; i < kNodes; ++i) f[i] += s.area * s.w[i];
+  }
+  return f;
+}
+
+}  // namespace pageturn::fem
