@@ -1,0 +1,613 @@
+/**
+ * @file `<page-turn-book manifest="…" server="…" model="…">`: a book from a
+ * IIIF manifest (or a list of images) shown as a double-page spread whose pages
+ * the reader turns by dragging a corner; the turning page's shape comes from the
+ * pageturn server's models, streamed over a WebSocket, or from the browser's own
+ * peel2d when the server cannot be reached.
+ *
+ * Attributes:
+ *   manifest  URL of a IIIF Presentation 3.0/2.x manifest or of a JSON array of image URLs
+ *   images    whitespace-separated image URLs (instead of manifest)
+ *   server    WebSocket URL or host of the server ("" = this page's host, "none" = offline)
+ *   model     peel2d | peel3d | cylinder | cone | spring-basic | … (default cone)
+ *   paper     paper stock (default office80)
+ *
+ * API: next(), prev(), goTo(pageIndex), properties spread, spreadCount,
+ * pages, book, stats, connectionState, model. Events: 'bookload',
+ * 'bookerror', 'pagechange' {spread, pages, labels}, 'turnstart'
+ * {direction, source}, 'turnend' {direction, completed}, 'connection' {state}.
+ * Everything lives on the element: two books on one page do not share state.
+ */
+import { readBook, readImageList, spreadOfPage, spreadLabel } from './manifest.js';
+import { BookScene } from './scene.js';
+import { TextureStore } from './textures.js';
+import { Connection, serverUrl } from './connection.js';
+import { expandProfile } from './frame.js';
+import { peel2dFrame, constrainCorner } from './peel2d.js';
+
+const MODELS = ['peel2d', 'peel3d', 'cylinder', 'cone', 'spring-basic', 'spring-bend', 'spring-dihedral', 'fem-shell'];
+const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
+
+const STYLE = `
+:host { display: block; position: relative; min-height: 240px; aspect-ratio: 3 / 2;
+  font: 14px system-ui, sans-serif; color: #222; outline: none; }
+:host(:focus-visible) .frame { box-shadow: 0 0 0 3px #3b6fd8; }
+.frame { position: absolute; inset: 0; display: flex; flex-direction: column; border-radius: 6px;
+  overflow: hidden; background: #e9e6df; }
+canvas { flex: 1; min-height: 0; width: 100%; display: block; touch-action: none; cursor: grab; }
+canvas.dragging { cursor: grabbing; }
+.bar { display: flex; align-items: center; gap: 10px; padding: 6px 10px; background: #f6f4ef;
+  border-top: 1px solid #d8d3c8; flex-wrap: wrap; }
+.bar.rtl .nav { flex-direction: row-reverse; }
+.nav { display: flex; align-items: center; gap: 8px; }
+button { font: inherit; min-width: 2.4em; min-height: 2em; border: 1px solid #b9b2a4; border-radius: 4px;
+  background: #fff; cursor: pointer; }
+button:disabled { opacity: 0.4; cursor: default; }
+button:focus-visible, select:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
+.pages { min-width: 9em; text-align: center; }
+.status { margin-left: auto; font-size: 12px; color: #555; }
+.status.offline { color: #a3400b; }
+.message { position: absolute; inset: 0 0 44px 0; display: none; align-items: center; justify-content: center;
+  padding: 20px; text-align: center; color: #7a1f12; }
+.message.shown { display: flex; }
+`;
+
+/** The turn animation: the corner moves along this path, streamed as grabs. */
+function pathPoint(a, b, t, lift) {
+  const e = t < 0.5 ? 2 * t * t : 1 - 2 * (1 - t) * (1 - t); // ease in-out
+  return { x: a.x + (b.x - a.x) * e, y: a.y + (b.y - a.y) * e + lift * Math.sin(Math.PI * e) };
+}
+
+export class PageTurnBook extends HTMLElement {
+  static get observedAttributes() {
+    return ['manifest', 'images', 'server', 'model'];
+  }
+
+  constructor() {
+    super();
+    const root = this.attachShadow({ mode: 'open' });
+    root.innerHTML = `<style>${STYLE}</style>
+      <div class="frame">
+        <canvas part="canvas" aria-hidden="true"></canvas>
+        <div class="message" role="alert"></div>
+        <div class="bar">
+          <div class="nav">
+            <button class="prev" type="button" aria-label="Previous page">&#8249;</button>
+            <span class="pages" aria-live="polite" aria-atomic="true"></span>
+            <button class="next" type="button" aria-label="Next page">&#8250;</button>
+          </div>
+          <label>Model <select class="model" aria-label="Page model"></select></label>
+          <span class="status" role="status"></span>
+        </div>
+      </div>`;
+    this.ui = {
+      canvas: root.querySelector('canvas'), message: root.querySelector('.message'),
+      bar: root.querySelector('.bar'), prev: root.querySelector('.prev'), next: root.querySelector('.next'),
+      pages: root.querySelector('.pages'), model: root.querySelector('select'), status: root.querySelector('.status'),
+    };
+    this.book = null;
+    this.spread = 0;
+    this.sheet = { ...DEFAULT_PAGE };
+    this.scene = null;
+    this.store = null;
+    this.connection = null;
+    this.turn = null;
+    this.queue = [];
+    this.seq = 0;
+    this.drawnSeq = -1;
+    this.grid = [16, 24];
+    this.stats = { grabsSent: 0, framesReceived: 0, framesDrawn: 0, framesDropped: 0, localPoses: 0, turns: 0 };
+    this.connectionState = 'closed';
+    this.#listen();
+  }
+
+  // Lifecycle ------------------------------------------------------------------
+
+  connectedCallback() {
+    if (!this.hasAttribute('tabindex')) this.tabIndex = 0;
+    if (!this.hasAttribute('role')) this.setAttribute('role', 'region');
+    if (!this.hasAttribute('aria-label')) this.setAttribute('aria-label', 'Book');
+    if (!this.scene) {
+      try {
+        this.scene = new BookScene(this.ui.canvas, this.sheet);
+      } catch (e) {
+        this.#showMessage(`This browser cannot draw the book (WebGL: ${e.message}).`);
+        return;
+      }
+    }
+    this.resizer = new ResizeObserver(() => this.#resize());
+    this.resizer.observe(this);
+    this.#fillModels(MODELS);
+    this.#resize();
+    this.#connect();
+    this.#load();
+  }
+
+  disconnectedCallback() {
+    this.resizer?.disconnect();
+    this.connection?.dispose();
+    this.connection = null;
+    cancelAnimationFrame(this.animFrame);
+    cancelAnimationFrame(this.renderFrame);
+  }
+
+  attributeChangedCallback(name, before, after) {
+    if (before === after || !this.isConnected || !this.scene) return;
+    if (name === 'manifest' || name === 'images') this.#load();
+    else if (name === 'server') this.#connect();
+    else if (name === 'model') this.#switchModel(after);
+  }
+
+  /** Frees the GPU resources and the connection. */
+  dispose() {
+    this.disconnectedCallback();
+    this.store?.dispose();
+    this.scene?.dispose();
+    this.scene = null;
+  }
+
+  // Public API -----------------------------------------------------------------
+
+  /** The model asked for (attribute `model`, default cone). */
+  get model() {
+    return this.getAttribute('model') || 'cone';
+  }
+
+  set model(name) {
+    this.setAttribute('model', name);
+  }
+
+  get spreadCount() {
+    return this.book ? this.book.spreads.length : 0;
+  }
+
+  /** Page indices (into book.pages) of the spread shown. */
+  get pages() {
+    return this.book ? [...this.book.spreads[this.spread].pages] : [];
+  }
+
+  /** Turns to the next spread (animated). */
+  next() {
+    this.#requestTurn(+1, 'api');
+  }
+
+  /** Turns to the previous spread (animated). */
+  prev() {
+    this.#requestTurn(-1, 'api');
+  }
+
+  /** Shows the spread holding page @p n (0-based index into book.pages), at once. */
+  goTo(n) {
+    if (!this.book) return;
+    const index = Math.max(0, Math.min(this.book.pages.length - 1, Math.trunc(Number(n) || 0)));
+    this.#abortTurn();
+    this.queue = [];
+    this.#setSpread(spreadOfPage(this.book.spreads, index));
+  }
+
+  /** Client (viewport) coordinates of a point of the book in book coordinates (metres). */
+  clientPointOf(x, y) {
+    const r = this.ui.canvas.getBoundingClientRect();
+    const p = this.scene.project(x, y);
+    return { x: r.left + p.x, y: r.top + p.y };
+  }
+
+  // Loading --------------------------------------------------------------------
+
+  async #load() {
+    const token = (this.loadToken = {});
+    this.#showMessage('');
+    let book;
+    try {
+      const images = this.getAttribute('images');
+      const manifest = this.getAttribute('manifest');
+      if (images && !manifest) {
+        book = readImageList(images.split(/\s+/).filter(Boolean), { baseUrl: document.baseURI });
+      } else if (manifest) {
+        const res = await fetch(new URL(manifest, document.baseURI));
+        if (!res.ok) throw new Error(`could not load the manifest ${manifest}: HTTP ${res.status}`);
+        book = readBook(await res.text(), { baseUrl: res.url });
+      } else {
+        return;
+      }
+    } catch (e) {
+      if (token !== this.loadToken) return;
+      this.#showMessage(e.message);
+      this.dispatchEvent(new CustomEvent('bookerror', { detail: { message: e.message } }));
+      return;
+    }
+    if (token !== this.loadToken) return;
+    this.store?.dispose();
+    this.book = book;
+    this.store = new TextureStore(book, () => this.#invalidate());
+    const first = book.pages.find((p) => p.width && p.height && !p.facing);
+    const aspect = first ? first.width / first.height : DEFAULT_PAGE.width / DEFAULT_PAGE.height;
+    this.sheet = { width: +(DEFAULT_PAGE.height * Math.min(2, Math.max(0.3, aspect))).toFixed(4), height: DEFAULT_PAGE.height };
+    this.scene.setSheet(this.sheet);
+    this.scene.setMirrored(book.direction === 'right-to-left');
+    this.ui.bar.classList.toggle('rtl', book.direction === 'right-to-left');
+    this.setAttribute('aria-label', `Book: ${book.title}`);
+    this.#resize();
+    this.#helloAgain();
+    this.spread = -1;
+    this.#setSpread(spreadOfPage(book.spreads, book.start));
+    this.dispatchEvent(new CustomEvent('bookload', { detail: { title: book.title, pages: book.pages.length, spreads: book.spreads.length } }));
+  }
+
+  #showMessage(text) {
+    this.ui.message.textContent = text;
+    this.ui.message.classList.toggle('shown', !!text);
+  }
+
+  // Server ---------------------------------------------------------------------
+
+  #connect() {
+    this.connection?.dispose();
+    this.connection = null;
+    const server = this.getAttribute('server') ?? '';
+    if (server === 'none') {
+      this.#status('offline', 'Offline: pages turn with the built-in peel2d');
+      return;
+    }
+    const c = new Connection(serverUrl(server), () => ({
+      model: this.model, page: this.sheet, grid: this.grid, paper: this.getAttribute('paper') || 'office80',
+    }));
+    this.connection = c;
+    c.addEventListener('state', (ev) => {
+      const { state, retryIn, reason } = ev.detail;
+      if (state === 'offline') {
+        this.#status('offline', `Server ${reason ?? 'unreachable'}: pages turn with the built-in peel2d; retrying in ${(retryIn / 1000).toFixed(1)} s`);
+      } else if (state === 'connecting') {
+        this.#status('connecting', 'Connecting to the page server…');
+      }
+      this.connectionState = state;
+      this.dispatchEvent(new CustomEvent('connection', { detail: { state } }));
+    });
+    c.addEventListener('ready', (ev) => {
+      const r = ev.detail;
+      if (Array.isArray(r.models) && r.models.length) this.#fillModels(r.models);
+      this.ui.model.value = r.model;
+      if (Array.isArray(r.grid)) this.grid = r.grid;
+      this.serverModel = r.model;
+      this.#status('ready', `Live: ${r.model} (${r.source ?? 'live'}), grid ${this.grid.join('×')}`);
+    });
+    c.addEventListener('frame', (ev) => this.#onFrame(ev.detail));
+    c.addEventListener('error', (ev) => {
+      const e = ev.detail;
+      this.#status(this.connectionState, `Server: ${e.message ?? e.code}`);
+      if (['unknown_model', 'not_cached', 'out_of_range'].includes(e.code) && this.serverModel) {
+        this.ui.model.value = this.serverModel;
+      }
+    });
+    c.connect();
+  }
+
+  #status(state, text) {
+    this.ui.status.textContent = text;
+    this.ui.status.classList.toggle('offline', state === 'offline');
+    this.ui.status.dataset.state = state;
+  }
+
+  #fillModels(models) {
+    const sel = this.ui.model;
+    const current = sel.value || this.model;
+    sel.replaceChildren(...models.map((m) => new Option(m, m)));
+    if (!models.includes(current)) sel.append(new Option(current, current));
+    sel.value = current;
+  }
+
+  #switchModel(name) {
+    if (!name) return;
+    this.ui.model.value = name;
+    if (this.connection?.live) this.connection.model({ model: name, page: this.sheet, grid: this.grid });
+  }
+
+  /** Sends the page size and grid again (after a new book or a resize). */
+  #helloAgain() {
+    if (this.connection?.live) this.connection.model({ model: this.model, page: this.sheet, grid: this.grid });
+  }
+
+  // Layout ---------------------------------------------------------------------
+
+  #resize() {
+    if (!this.scene) return;
+    const r = this.ui.canvas.getBoundingClientRect();
+    this.scene.setSize(r.width, r.height, Math.min(2, window.devicePixelRatio || 1));
+    // The grid resolution that fits the page's size on screen: a vertex every
+    // ~12 CSS pixels of page width, the rows in the page's proportion.
+    const px = this.scene.pagePixels();
+    const max = this.connection?.ready?.limits?.max_grid ?? [128, 128];
+    const nx = Math.max(4, Math.min(max[0], Math.round(px.width / 12)));
+    const ny = Math.max(4, Math.min(max[1], Math.round((nx * this.sheet.height) / this.sheet.width)));
+    const changed = Math.abs(nx - this.grid[0]) > 0.25 * this.grid[0];
+    if (changed || !this.gridChosen) {
+      this.grid = [nx, ny];
+      this.gridChosen = true;
+      if (changed) this.#helloAgain();
+    }
+    this.#requestTextures();
+    this.#invalidate();
+  }
+
+  #requestTextures() {
+    if (!this.book || !this.store) return;
+    const px = this.scene.pagePixels().width * Math.min(2, window.devicePixelRatio || 1);
+    const keep = new Set();
+    // The current spread first, then its neighbours.
+    for (const d of [0, 1, -1, 2, -2]) {
+      const s = this.book.spreads[this.spread + d];
+      if (!s) continue;
+      for (const p of s.pages) {
+        keep.add(p);
+        this.store.request(p, px);
+      }
+    }
+    for (const d of [3, -3]) for (const p of this.book.spreads[this.spread + d]?.pages ?? []) keep.add(p);
+    this.store.trim(keep);
+  }
+
+  #face(slot) {
+    return slot ? { texture: this.store.texture(slot.page), slot } : null;
+  }
+
+  /** Static pages, stacks and buttons for the spread (and the turn under way). */
+  #layout() {
+    if (!this.book || !this.scene) return;
+    const spreads = this.book.spreads;
+    const s = spreads[this.spread];
+    let left = s.left;
+    let right = s.right;
+    const t = this.turn;
+    if (t && t.drawn) {
+      if (t.dir > 0) right = spreads[this.spread + 1].right;
+      else left = spreads[this.spread - 1].left;
+    }
+    this.scene.setStatic(left && this.#face(left), right && this.#face(right));
+    this.scene.setStacks(this.spread, spreads.length - 1 - this.spread);
+    this.ui.prev.disabled = this.spread <= 0;
+    this.ui.next.disabled = this.spread >= spreads.length - 1;
+    this.#invalidate();
+  }
+
+  #setSpread(index) {
+    const before = this.spread;
+    this.spread = Math.max(0, Math.min(this.book.spreads.length - 1, index));
+    this.#layout();
+    this.#requestTextures();
+    if (before !== this.spread) {
+      const sp = this.book.spreads[this.spread];
+      const labels = sp.pages.map((p) => this.book.pages[p].label);
+      const n = this.book.pages.length;
+      this.ui.pages.textContent = sp.pages.length > 1
+        ? `Pages ${spreadLabel(this.book, sp)} of ${n}`
+        : `Page ${labels[0]} of ${n}`;
+      this.dispatchEvent(new CustomEvent('pagechange', { detail: { spread: this.spread, pages: [...sp.pages], labels } }));
+    }
+  }
+
+  #invalidate() {
+    if (this.renderFrame || !this.scene) return;
+    this.renderFrame = requestAnimationFrame(() => {
+      this.renderFrame = 0;
+      this.scene?.render();
+    });
+  }
+
+  // Turning --------------------------------------------------------------------
+
+  #canTurn(dir) {
+    if (!this.book) return false;
+    const to = this.spread + dir;
+    return to >= 0 && to < this.book.spreads.length;
+  }
+
+  #beginTurn(dir, corner, source) {
+    const sp = this.book.spreads;
+    const faces = dir > 0
+      ? { front: this.#face(sp[this.spread].right), back: this.#face(sp[this.spread + 1].left) }
+      : { front: this.#face(sp[this.spread].left), back: this.#face(sp[this.spread - 1].right) };
+    const W = this.sheet.width;
+    const H = this.sheet.height;
+    this.turn = { dir, corner, source, faces: { ...faces, backward: dir < 0 }, drawn: false,
+      pointer: { x: W, y: corner === 'top' ? H : 0 }, offset: { x: 0, y: 0 } };
+    ++this.stats.turns;
+    this.dispatchEvent(new CustomEvent('turnstart', { detail: { direction: dir > 0 ? 'forward' : 'backward', source } }));
+  }
+
+  /** Poses the leaf for a pointer in the turn's model frame: a grab, or local peel2d. */
+  #poseAt(p) {
+    const t = this.turn;
+    t.pointer = p;
+    const seq = ++this.seq;
+    if (this.connection?.live && this.connection.grab(seq, p.x, p.y, t.corner)) {
+      ++this.stats.grabsSent;
+      t.lastSeq = seq;
+      return;
+    }
+    ++this.stats.localPoses;
+    this.#draw(peel2dFrame(this.sheet, { x: p.x, y: p.y, corner: t.corner }, seq));
+  }
+
+  #onFrame(frame) {
+    ++this.stats.framesReceived;
+    if (!this.turn) return; // a late answer to a turn that has ended
+    // Latest wins: never draw a frame older than the newest drawn.
+    if (frame.seq <= this.drawnSeq) {
+      ++this.stats.framesDropped;
+      return;
+    }
+    if (frame.kind === 'profile') {
+      frame = { ...frame, kind: 'grid', positions: expandProfile(frame, this.sheet.height) };
+    }
+    this.#draw(frame);
+  }
+
+  #draw(pose) {
+    const t = this.turn;
+    if (!t) return;
+    this.drawnSeq = Math.max(this.drawnSeq, pose.seq);
+    if (!pose.local) ++this.stats.framesDrawn;
+    t.faces.front = t.faces.front && this.#face(t.faces.front.slot);
+    t.faces.back = t.faces.back && this.#face(t.faces.back.slot);
+    this.scene.showTurn(pose, t.faces);
+    this.lastPoseKind = pose.kind;
+    if (!t.drawn) {
+      t.drawn = true;
+      this.#layout();
+    }
+    this.#invalidate();
+  }
+
+  /** Animates the corner from where it is to the end (complete) or back (fall back). */
+  #animate(complete, speed = 1) {
+    const t = this.turn;
+    const W = this.sheet.width;
+    const H = this.sheet.height;
+    const y0 = t.corner === 'top' ? H : 0;
+    const from = { ...t.pointer };
+    const to = { x: complete ? -W : W, y: y0 };
+    const span = Math.abs(to.x - from.x) / (2 * W);
+    const duration = (180 + 520 * span) / speed;
+    const lift = (t.corner === 'top' ? -1 : 1) * (complete ? 0.12 : 0.04) * H * span;
+    t.animating = true;
+    const start = performance.now();
+    const step = () => {
+      if (this.turn !== t) return;
+      const k = Math.min(1, (performance.now() - start) / duration);
+      this.#poseAt(pathPoint(from, to, k, lift));
+      if (k < 1) this.animFrame = requestAnimationFrame(step);
+      else this.#endTurn(complete);
+    };
+    this.animFrame = requestAnimationFrame(step);
+  }
+
+  #endTurn(complete) {
+    const t = this.turn;
+    if (!t) return;
+    if (this.connection?.live) this.connection.release(++this.seq);
+    this.turn = null;
+    this.scene.clearTurn();
+    this.ui.canvas.classList.remove('dragging');
+    if (complete) this.#setSpread(this.spread + t.dir);
+    else this.#layout();
+    this.dispatchEvent(new CustomEvent('turnend', { detail: { direction: t.dir > 0 ? 'forward' : 'backward', completed: complete } }));
+    const nextDir = this.queue.shift();
+    if (nextDir) this.#requestTurn(nextDir, 'api');
+  }
+
+  #abortTurn() {
+    if (!this.turn) return;
+    cancelAnimationFrame(this.animFrame);
+    this.turn = null;
+    this.scene.clearTurn();
+    this.#layout();
+  }
+
+  #requestTurn(dir, source) {
+    if (!this.book) return;
+    if (this.turn) {
+      if (this.queue.length < 4) this.queue.push(dir);
+      return;
+    }
+    if (!this.#canTurn(dir)) return;
+    this.#beginTurn(dir, 'bottom', source);
+    this.#poseAt({ ...this.turn.pointer });
+    this.#animate(true);
+  }
+
+  // Input ----------------------------------------------------------------------
+
+  /** The book point under a pointer event, in the book's own frame. */
+  #bookPoint(ev) {
+    return this.scene?.pick(ev.clientX, ev.clientY) ?? null;
+  }
+
+  #listen() {
+    const { canvas } = this.ui;
+    canvas.addEventListener('pointerdown', (ev) => this.#pointerDown(ev));
+    canvas.addEventListener('pointermove', (ev) => this.#pointerMove(ev));
+    canvas.addEventListener('pointerup', (ev) => this.#pointerUp(ev, false));
+    canvas.addEventListener('pointercancel', (ev) => this.#pointerUp(ev, true));
+    this.ui.prev.addEventListener('click', () => this.prev());
+    this.ui.next.addEventListener('click', () => this.next());
+    this.ui.model.addEventListener('change', () => this.setAttribute('model', this.ui.model.value));
+    this.addEventListener('keydown', (ev) => this.#key(ev));
+  }
+
+  #pointerDown(ev) {
+    if (!this.book || this.turn || (ev.button !== undefined && ev.button > 0)) return;
+    const p = this.#bookPoint(ev);
+    if (!p) return;
+    const W = this.sheet.width;
+    const H = this.sheet.height;
+    if (p.y < -0.05 * H || p.y > 1.05 * H || Math.abs(p.x) > 1.08 * W) return;
+    const dir = p.x >= 0 ? +1 : -1;
+    // Only the outer half of a page can be grabbed; the corner nearest the pointer is held.
+    if (Math.abs(p.x) < 0.5 * W || !this.#canTurn(dir)) return;
+    ev.preventDefault();
+    this.focus({ preventScroll: true });
+    try {
+      this.ui.canvas.setPointerCapture(ev.pointerId);
+    } catch { /* synthetic events have no capture */ }
+    this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, book: p, dir, moved: false,
+      corner: p.y < H / 2 ? 'bottom' : 'top' };
+  }
+
+  #pointerMove(ev) {
+    const pr = this.press;
+    if (!pr || ev.pointerId !== pr.id) return;
+    ev.preventDefault();
+    if (!pr.moved) {
+      if (Math.hypot(ev.clientX - pr.x, ev.clientY - pr.y) < 4) return;
+      pr.moved = true;
+      this.#beginTurn(pr.dir, pr.corner, 'drag');
+      const W = this.sheet.width;
+      const H = this.sheet.height;
+      // Hold the corner where the pointer went down: the page does not jump.
+      const mx = pr.dir > 0 ? pr.book.x : -pr.book.x;
+      this.turn.offset = { x: W - mx, y: (pr.corner === 'top' ? H : 0) - pr.book.y };
+      this.ui.canvas.classList.add('dragging');
+    }
+    const p = this.#bookPoint(ev);
+    if (!p || !this.turn) return;
+    const mx = pr.dir > 0 ? p.x : -p.x;
+    this.#poseAt({ x: mx + this.turn.offset.x, y: p.y + this.turn.offset.y });
+  }
+
+  #pointerUp(ev, cancelled) {
+    const pr = this.press;
+    if (!pr || ev.pointerId !== pr.id) return;
+    this.press = null;
+    if (!pr.moved) {
+      // A click or tap near the outer edge turns the page.
+      if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
+      return;
+    }
+    if (!this.turn) return;
+    const t = this.turn;
+    const c = constrainCorner(this.sheet.width, this.sheet.height, t.pointer.x,
+      t.corner === 'top' ? this.sheet.height - t.pointer.y : t.pointer.y);
+    // Past the spine: the turn completes; short of it: the page falls back.
+    this.#animate(!cancelled && c.x < 0);
+  }
+
+  #key(ev) {
+    if (ev.target !== this && ev.composedPath()[0]?.tagName === 'SELECT') return;
+    const rtl = this.book?.direction === 'right-to-left';
+    const map = {
+      ArrowRight: rtl ? -1 : +1, ArrowLeft: rtl ? +1 : -1, PageDown: +1, PageUp: -1,
+    };
+    if (ev.key in map) {
+      ev.preventDefault();
+      this.#requestTurn(map[ev.key], 'keyboard');
+    } else if (ev.key === 'Home' || ev.key === 'End') {
+      ev.preventDefault();
+      if (!this.book) return;
+      this.#abortTurn();
+      this.queue = [];
+      this.#setSpread(ev.key === 'Home' ? 0 : this.book.spreads.length - 1);
+    }
+  }
+}
+
+if (!customElements.get('page-turn-book')) customElements.define('page-turn-book', PageTurnBook);
