@@ -17,6 +17,8 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(warnings)
 include(eigen)
 include(nlohmann_json)
+include(boost)
+include(spdlog)
 
 add_subdirectory(models)
 add_subdirectory(protocol)

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "models/error.hpp"
+#include "server/serve.hpp"
+#include "server/precompute.hpp"
 #include "server/solve.hpp"
 
 namespace {
@@ -14,10 +16,16 @@ namespace {
 constexpr std::string_view kUsage = R"(usage: pageturn <command> [flags]
 
 commands:
+  serve   [--port 8080] [--address 127.0.0.1|0.0.0.0] [--web-root web] [--cache-dir DIR]
+          [--threads N] [--workers N] [--max-sessions N] [--max-grid N]
+          [--log-level trace|debug|info|warn|error]
   solve   --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
           (--pointer X,Y [--corner bottom|top] | --free)
           [--spine hinged|clamped] [--support stack|none]
           [--format json|obj] [--out FILE]
+  precompute --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
+          [--spine hinged|clamped] [--support stack|none] [--lattice AxB]
+          [--threads N] --cache-dir DIR
   --help, --version
 )";
 
@@ -37,6 +45,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> rest(all.begin() + 1, all.end());
   try {
     if (command == "solve") return pageturn::run_solve(rest);
+    if (command == "precompute") return pageturn::run_precompute(rest);
+    if (command == "serve") return pageturn::run_serve(rest);
     std::cerr << "pageturn: unknown command '" << command << "'\n" << kUsage;
     return 2;
   } catch (const pageturn::InvalidInput& e) {

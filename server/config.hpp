@@ -1,0 +1,24 @@
+#pragma once
+/// @file The settings of `pageturn serve`, validated by run_serve() (serve.cpp).
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+namespace pageturn::server {
+
+struct ServerConfig {
+  std::string address = "127.0.0.1";
+  unsigned short port = 8080;  ///< 0 picks a free port (Server::port() tells which)
+  std::filesystem::path web_root = "web";
+  std::filesystem::path cache_dir;  ///< empty: no turn cache
+  int threads = 1;                  ///< I/O threads running the sessions' strands
+  int workers = 1;                  ///< pose worker threads for expensive poses
+  std::size_t max_sessions = 10000;
+  int max_grid = 128;               ///< largest grid side served; larger requests are capped
+  /// Poses of grids with more vertices than this go to the worker pool; smaller
+  /// ones are computed on the session's strand (cheaper than two thread hops).
+  std::size_t inline_max_vertices = 1024;
+};
+
+}  // namespace pageturn::server

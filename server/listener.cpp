@@ -1,0 +1,72 @@
+#include "server/listener.hpp"
+
+#include <chrono>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "models/error.hpp"
+#include "server/http_session.hpp"
+
+namespace pageturn::server {
+
+void fail(beast::error_code ec, const char* what) {
+  if (ec == net::error::operation_aborted || ec == websocket::error::closed ||
+      ec == http::error::end_of_stream || ec == net::error::eof)
+    return;
+  spdlog::debug("{}: {}", what, ec.message());
+}
+
+listener::listener(net::io_context& ioc, const tcp::endpoint& endpoint,
+                   std::shared_ptr<SharedState> state)
+    : ioc_(ioc), strand_(net::make_strand(ioc)), acceptor_(strand_), state_(std::move(state)),
+      retry_(strand_) {
+  beast::error_code ec;
+  const auto check = [&](const char* what) {
+    if (ec)
+      fail_input(std::string("cannot ") + what + " " + endpoint.address().to_string() + ":" +
+                 std::to_string(endpoint.port()) + ": " + ec.message());
+  };
+  acceptor_.open(endpoint.protocol(), ec);
+  check("open");
+  acceptor_.set_option(net::socket_base::reuse_address(true), ec);
+  check("configure");
+  acceptor_.bind(endpoint, ec);
+  check("bind");
+  acceptor_.listen(net::socket_base::max_listen_connections, ec);
+  check("listen on");
+  port_ = acceptor_.local_endpoint(ec).port();
+}
+
+void listener::run() { do_accept(); }
+
+void listener::stop() {
+  net::post(strand_, [self = shared_from_this()] {
+    beast::error_code ec;
+    self->retry_.cancel();
+    self->acceptor_.close(ec);
+  });
+}
+
+void listener::do_accept() {
+  // Each connection gets its own strand: its handlers never run concurrently.
+  acceptor_.async_accept(net::make_strand(ioc_),
+                         beast::bind_front_handler(&listener::on_accept, shared_from_this()));
+}
+
+void listener::on_accept(beast::error_code ec, tcp::socket socket) {
+  if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
+  if (ec) {
+    // Out of file descriptors (or a transient error): wait instead of spinning.
+    spdlog::warn("accept: {}", ec.message());
+    retry_.expires_after(std::chrono::milliseconds(50));
+    retry_.async_wait([self = shared_from_this()](beast::error_code e) {
+      if (!e) self->do_accept();
+    });
+    return;
+  }
+  std::make_shared<http_session>(std::move(socket), state_)->run();
+  do_accept();
+}
+
+}  // namespace pageturn::server

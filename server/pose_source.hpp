@@ -1,0 +1,84 @@
+#pragma once
+/// @file Where a session's poses come from: the seam between the live geometric
+/// models and the turn cache of the physical models (DESIGN.md, "Turn cache").
+/// One instance per session; not thread-safe, the session runs at most one pose
+/// at a time.
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "models/model.hpp"
+#include "models/pose.hpp"
+#include "protocol/messages.hpp"
+
+namespace pageturn::server {
+
+class PoseSource {
+ public:
+  virtual ~PoseSource() = default;
+  virtual protocol::Source source() const = 0;
+  virtual std::string_view model() const = 0;
+  /// True when a pose may take long enough that it belongs on the worker pool,
+  /// not on the session's I/O strand.
+  virtual bool expensive() const = 0;
+  /// Poses the sheet for @p pointer into @p out (buffers reused).
+  /// @throws InvalidInput when the source refuses the pointer.
+  virtual void pose(const Pointer& pointer, Pose& out) = 0;
+};
+
+/// A live geometric model (peel2d, peel3d, cylinder, cone), one instance per session.
+class LivePoseSource final : public PoseSource {
+ public:
+  /// @throws InvalidInput for an unknown model or invalid options.
+  LivePoseSource(std::string_view model, const ModelOptions& options, bool expensive);
+  protocol::Source source() const override { return protocol::Source::live; }
+  std::string_view model() const override { return model_->name(); }
+  bool expensive() const override { return expensive_; }
+  void pose(const Pointer& pointer, Pose& out) override { model_->pose(pointer, out); }
+
+ private:
+  std::unique_ptr<PageModel> model_;
+  bool expensive_;
+};
+
+/// A physical model served from the turn cache. The cache store is not written
+/// yet: open() answers not_cached for every key, so the server refuses these
+/// models with the protocol's not_cached error until it is.
+class CachePoseSource final : public PoseSource {
+ public:
+  struct Opened {
+    std::unique_ptr<CachePoseSource> source;
+    std::optional<protocol::ProtocolError> error;
+  };
+  /// Opens the cache file for (model, options) under @p cache_dir.
+  static Opened open(const std::filesystem::path& cache_dir, std::string_view model,
+                     const ModelOptions& options);
+
+  protocol::Source source() const override { return protocol::Source::cache; }
+  std::string_view model() const override { return model_; }
+  bool expensive() const override { return false; }
+  void pose(const Pointer& pointer, Pose& out) override;
+
+ private:
+  explicit CachePoseSource(std::string model) : model_(std::move(model)) {}
+  std::string model_;
+};
+
+/// The source for a session's settings: live for the geometric models, the
+/// cache otherwise; an error (unknown_model, not_cached, out_of_range) when
+/// neither can serve them.
+struct OpenedSource {
+  std::shared_ptr<PoseSource> source;
+  std::optional<protocol::ProtocolError> error;
+};
+OpenedSource open_pose_source(std::string_view model, const ModelOptions& options,
+                              const std::filesystem::path& cache_dir,
+                              std::size_t inline_max_vertices);
+
+/// Names of the models this server can serve now (the "models" of ready).
+std::vector<std::string> served_models(const std::filesystem::path& cache_dir);
+
+}  // namespace pageturn::server

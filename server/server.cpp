@@ -1,0 +1,97 @@
+#include "server/server.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "models/error.hpp"
+#include "server/beast.hpp"
+#include "server/listener.hpp"
+#include "server/shared_state.hpp"
+
+namespace pageturn::server {
+
+struct Server::Impl {
+  explicit Impl(ServerConfig config)
+      : ioc(config.threads),
+        pool(static_cast<std::size_t>(config.workers)),
+        work(net::make_work_guard(ioc)) {
+    beast::error_code ec;
+    const auto address = net::ip::make_address(config.address, ec);
+    if (ec) fail_input("--address: '" + config.address + "' is not an IP address");
+    const tcp::endpoint endpoint{address, config.port};
+    state = std::make_shared<SharedState>(std::move(config), pool);
+    accept = std::make_shared<listener>(ioc, endpoint, state);
+  }
+
+  ~Impl() {
+    stop(700);
+    pool.join();
+  }
+
+  void start() {
+    if (started.exchange(true)) return;
+    accept->run();
+    const int n = state->config().threads;
+    for (int k = 0; k < n; ++k) threads.emplace_back([this] { ioc.run(); });
+  }
+
+  void stop(int grace_ms) {
+    if (!started.load() || stopped.exchange(true)) {
+      if (!started.load()) ioc.stop();
+      join();
+      return;
+    }
+    accept->stop();
+    state->close_all();
+    // Wait for the sessions' close handshakes, but not longer than the grace period:
+    // a peer that does not read cannot hold the shutdown.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(grace_ms);
+    while (state->session_count() > 0 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    work.reset();
+    ioc.stop();
+    join();
+    pool.stop();
+  }
+
+  void join() {
+    for (auto& t : threads)
+      if (t.joinable()) t.join();
+    threads.clear();
+  }
+
+  net::io_context ioc;
+  net::thread_pool pool;
+  net::executor_work_guard<net::io_context::executor_type> work;
+  std::shared_ptr<SharedState> state;
+  std::shared_ptr<listener> accept;
+  std::vector<std::thread> threads;
+  std::atomic<bool> started{false}, stopped{false};
+};
+
+Server::Server(ServerConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+Server::~Server() = default;
+
+unsigned short Server::port() const { return impl_->accept->port(); }
+Metrics& Server::metrics() { return impl_->state->metrics(); }
+void Server::start() { impl_->start(); }
+void Server::stop(int grace_ms) { impl_->stop(grace_ms); }
+
+void Server::run_until_signal() {
+  net::io_context signals_ctx;
+  net::signal_set signals(signals_ctx, SIGINT, SIGTERM);
+  int received = 0;
+  signals.async_wait([&](beast::error_code ec, int signal) {
+    if (!ec) received = signal;
+  });
+  start();
+  signals_ctx.run();
+  spdlog::info("signal {}: shutting down", received);
+  stop();
+}
+
+}  // namespace pageturn::server

@@ -1,0 +1,58 @@
+#pragma once
+/// @file What every session of one server shares (Beast's chat-multi
+/// `shared_state`): the configuration, the web root, the metrics, the pose worker
+/// pool and the registry of live WebSocket sessions with its cap.
+
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "server/config.hpp"
+#include "server/metrics.hpp"
+#include "server/static_files.hpp"
+
+namespace boost::asio {
+class thread_pool;
+}
+
+namespace pageturn::server {
+
+class websocket_session;
+
+class SharedState {
+ public:
+  /// @throws InvalidInput when the web root is not a directory.
+  SharedState(ServerConfig config, boost::asio::thread_pool& workers);
+
+  const ServerConfig& config() const { return config_; }
+  const WebRoot& web_root() const { return web_root_; }
+  Metrics& metrics() { return metrics_; }
+  boost::asio::thread_pool& workers() { return workers_; }
+  /// The "models" list of ready.
+  const std::vector<std::string>& models() const { return models_; }
+
+  /// Registers a session unless the cap is reached or the server is stopping.
+  /// Thread-safe. @return false when refused.
+  bool join(const std::shared_ptr<websocket_session>& session);
+  /// Thread-safe; a session that never joined is ignored.
+  void leave(const websocket_session* session);
+  /// Stops admitting sessions and closes every registered one with going_away
+  /// (each on its own strand). Thread-safe.
+  void close_all();
+  std::size_t session_count() const;
+
+ private:
+  ServerConfig config_;
+  WebRoot web_root_;
+  Metrics metrics_;
+  boost::asio::thread_pool& workers_;
+  std::vector<std::string> models_;
+  mutable std::mutex mutex_;
+  bool stopping_ = false;
+  std::unordered_map<const websocket_session*, std::weak_ptr<websocket_session>> sessions_;
+};
+
+}  // namespace pageturn::server

@@ -1,0 +1,308 @@
+#include "server/websocket_session.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include <spdlog/spdlog.h>
+
+#include "models/error.hpp"
+#include "protocol/frame.hpp"
+
+namespace pageturn::server {
+
+using protocol::ErrorCode;
+
+websocket_session::websocket_session(tcp::socket&& socket, std::shared_ptr<SharedState> state)
+    : ws_(std::move(socket)), state_(std::move(state)), job_(std::make_unique<Job>()) {
+  beast::error_code ec;
+  beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true), ec);
+}
+
+websocket_session::~websocket_session() {
+  if (joined_) state_->leave(this);
+}
+
+void websocket_session::run(http::request<http::string_body> request) {
+  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  websocket::permessage_deflate no_deflate;  // geometry is not compressible enough to pay for it
+  no_deflate.server_enable = false;
+  no_deflate.client_enable = false;
+  ws_.set_option(no_deflate);
+  ws_.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& res) { res.set(http::field::server, "pageturn"); }));
+  ws_.read_message_max(kReadMessageMax);
+  ws_.auto_fragment(false);  // one geometry frame = one WebSocket frame
+  ws_.async_accept(request,
+                   beast::bind_front_handler(&websocket_session::on_accept, shared_from_this()));
+}
+
+void websocket_session::shutdown() {
+  net::post(ws_.get_executor(), [self = shared_from_this()] {
+    if (!self->accepted_) {
+      beast::error_code ec;
+      beast::get_lowest_layer(self->ws_).socket().close(ec);
+      return;
+    }
+    // Drop what is queued: the server is going away.
+    self->texts_.clear();
+    self->ready_frame_.clear();
+    self->pending_.reset();
+    self->close(websocket::close_code::going_away);
+  });
+}
+
+void websocket_session::on_accept(beast::error_code ec) {
+  if (ec) return fail(ec, "websocket accept");
+  accepted_ = true;
+  if (!state_->join(shared_from_this())) {
+    state_->metrics().session_refused();
+    refuse(protocol::make_error(ErrorCode::overloaded,
+                                "the server is at its session limit (" +
+                                    std::to_string(state_->config().max_sessions) +
+                                    "); try again later"));
+    close(websocket::close_code::try_again_later);
+    do_read();  // to see the peer's close reply
+    return;
+  }
+  joined_ = true;
+  do_read();
+}
+
+void websocket_session::do_read() {
+  ws_.async_read(buffer_, beast::bind_front_handler(&websocket_session::on_read, shared_from_this()));
+}
+
+void websocket_session::on_read(beast::error_code ec, std::size_t) {
+  if (ec) return fail(ec, "websocket read");
+  if (close_) {  // closing: ignore everything but the peer's close
+    buffer_.consume(buffer_.size());
+    return do_read();
+  }
+  if (!ws_.got_text()) {
+    refuse(protocol::make_error(ErrorCode::binary_not_expected,
+                                "binary messages are not part of the protocol; send JSON text"),
+           true);
+  } else {
+    const auto data = buffer_.data();
+    handle_text(std::string_view(static_cast<const char*>(data.data()), data.size()));
+  }
+  buffer_.consume(buffer_.size());
+  if (buffer_.capacity() > 2 * protocol::kMaxControlMessageBytes) buffer_.shrink_to_fit();
+  do_read();
+}
+
+void websocket_session::handle_text(std::string_view text) {
+  auto message = protocol::parse_client_message(text);
+  std::visit(
+      [&](auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, protocol::ProtocolError>) {
+          refuse(m, m.code == ErrorCode::too_large);
+          return;
+        } else {
+          errors_in_a_row_ = 0;
+          if constexpr (std::is_same_v<T, protocol::Hello>) {
+            handle_settings(m);
+          } else if constexpr (std::is_same_v<T, protocol::ModelSwitch>) {
+            if (!settings_)
+              return refuse(protocol::make_error(ErrorCode::not_ready,
+                                                 "send hello before switching models"));
+            handle_settings(m.apply(*settings_));
+          } else if constexpr (std::is_same_v<T, protocol::Grab>) {
+            handle_grab(m);
+          } else if constexpr (std::is_same_v<T, protocol::Release>) {
+            if (!settings_)
+              return refuse(protocol::make_error(ErrorCode::not_ready, "send hello first", m.seq));
+            // Nothing to forget: the live models hold no per-drag state.
+          }
+        }
+      },
+      message);
+}
+
+void websocket_session::handle_settings(const protocol::Hello& requested) {
+  const ServerConfig& config = state_->config();
+  protocol::Hello settings = requested;
+  settings.grid.nx = std::min(settings.grid.nx, config.max_grid);
+  settings.grid.ny = std::min(settings.grid.ny, config.max_grid);
+
+  ModelOptions options;
+  options.sheet = settings.page;
+  options.grid = settings.grid;
+  options.paper = settings.paper;
+  auto opened =
+      open_pose_source(settings.model, options, config.cache_dir, config.inline_max_vertices);
+  if (opened.error) return refuse(*opened.error);  // the previous settings stay in force
+
+  settings_ = settings;
+  source_ = std::move(opened.source);
+  ++generation_;
+  pending_.reset();
+  last_frame_.clear();
+  ready_frame_.clear();
+
+  protocol::Ready ready;
+  ready.model = settings.model;
+  ready.page = settings.page;
+  ready.grid = settings.grid;
+  if (settings.grid.nx != requested.grid.nx || settings.grid.ny != requested.grid.ny)
+    ready.requested_grid = requested.grid;
+  ready.paper = settings.paper;
+  ready.encoding = settings.encoding;
+  ready.source = source_->source();
+  ready.models = state_->models();
+  ready.limits.max_grid = Grid{config.max_grid, config.max_grid};
+  ready.limits.max_message_bytes = protocol::kMaxControlMessageBytes;
+  ready.limits.max_sessions = config.max_sessions;
+  send_text(protocol::to_json(ready));
+}
+
+void websocket_session::handle_grab(const protocol::Grab& grab) {
+  if (!settings_)
+    return refuse(protocol::make_error(ErrorCode::not_ready, "send hello before grab", grab.seq));
+  state_->metrics().grab_received();
+  if (pending_) state_->metrics().grab_stale();  // latest wins
+  pending_ = grab;
+  maybe_compute();
+}
+
+void websocket_session::compute(Job& job) {
+  const auto t0 = std::chrono::steady_clock::now();
+  job.error.reset();
+  try {
+    job.source->pose(job.grab.pointer(), job.pose);
+  } catch (const InvalidInput& e) {
+    job.error = protocol::make_error(ErrorCode::model_failed, e.what(), job.grab.seq);
+  } catch (const std::exception& e) {
+    job.error = protocol::make_error(ErrorCode::internal, e.what(), job.grab.seq);
+  }
+  job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!job.error) {
+    if (auto err = protocol::encode_frame(job.pose, job.grab.seq, job.encoding, job.frame)) {
+      job.error = std::move(*err);
+      job.error->seq = job.grab.seq;
+    }
+  }
+}
+
+void websocket_session::maybe_compute() {
+  if (!job_ || !pending_ || !ready_frame_.empty() || close_) return;
+  std::unique_ptr<Job> job = std::move(job_);
+  job->source = source_;
+  job->generation = generation_;
+  job->grab = *pending_;
+  job->encoding = settings_->encoding;
+  pending_.reset();
+  if (!job->source->expensive()) {
+    compute(*job);
+    return on_computed(std::move(job));
+  }
+  net::post(state_->workers(), [self = shared_from_this(), job = std::move(job)]() mutable {
+    compute(*job);
+    auto executor = self->ws_.get_executor();
+    net::post(executor, [self = std::move(self), job = std::move(job)]() mutable {
+      self->on_computed(std::move(job));
+    });
+  });
+}
+
+void websocket_session::on_computed(std::unique_ptr<Job> job) {
+  state_->metrics().pose_time(job->source->model(), job->seconds);
+  const bool current = job->generation == generation_ && !close_;
+  if (current) {
+    if (job->error) {
+      refuse(*job->error);
+    } else if (protocol::same_geometry(job->frame, last_frame_)) {
+      state_->metrics().frame_unchanged();
+    } else {
+      last_frame_.assign(job->frame.begin(), job->frame.end());
+      std::swap(ready_frame_, job->frame);
+      do_write();
+    }
+  }
+  job->source.reset();
+  job_ = std::move(job);
+  maybe_compute();
+}
+
+void websocket_session::refuse(const protocol::ProtocolError& error, bool strike) {
+  const auto code = protocol::to_string(error.code);
+  state_->metrics().error(code);
+  spdlog::debug("session {}: refused ({}): {}", static_cast<const void*>(this), code, error.message);
+  if (close_) return;
+  send_text(protocol::to_json(error));
+  if (strike) ++strikes_;
+  if (++errors_in_a_row_ > kMaxErrorsInARow || strikes_ >= kMaxStrikes) {
+    spdlog::debug("session {}: closed as abusive", static_cast<const void*>(this));
+    close(websocket::close_code::policy_error);
+  }
+}
+
+void websocket_session::send_text(std::string text) {
+  if (close_) return;
+  if (texts_.size() >= kMaxQueuedTexts) {
+    // The peer sends but does not read its answers: do not queue without bound.
+    spdlog::debug("session {}: closed, control queue full", static_cast<const void*>(this));
+    texts_.clear();
+    return close(websocket::close_code::policy_error);
+  }
+  texts_.push_back(std::move(text));
+  do_write();
+}
+
+void websocket_session::close(websocket::close_code code) {
+  if (close_) return;
+  close_ = code;
+  pending_.reset();
+  ready_frame_.clear();
+  do_write();  // sends what is queued, then the close
+}
+
+void websocket_session::do_write() {
+  if (writing_ || close_sent_ || !accepted_) return;
+  if (!texts_.empty()) {
+    writing_text_ = std::move(texts_.front());
+    texts_.pop_front();
+    writing_ = true;
+    ws_.text(true);
+    return ws_.async_write(net::buffer(writing_text_),
+                           beast::bind_front_handler(&websocket_session::on_write,
+                                                     shared_from_this(), false));
+  }
+  if (!ready_frame_.empty()) {
+    std::swap(writing_frame_, ready_frame_);
+    ready_frame_.clear();
+    writing_ = true;
+    ws_.binary(true);
+    ws_.async_write(net::buffer(writing_frame_),
+                    beast::bind_front_handler(&websocket_session::on_write, shared_from_this(),
+                                              true));
+    return maybe_compute();  // the waiting slot is free again
+  }
+  if (close_) {
+    close_sent_ = true;
+    writing_ = true;
+    ws_.async_close(*close_, [self = shared_from_this()](beast::error_code ec) {
+      self->writing_ = false;
+      if (ec) fail(ec, "websocket close");
+    });
+  }
+}
+
+void websocket_session::on_write(bool binary, beast::error_code ec, std::size_t bytes) {
+  writing_ = false;
+  if (ec) return fail(ec, "websocket write");
+  if (binary) {
+    state_->metrics().frame_sent(bytes);
+  } else {
+    state_->metrics().text_sent(bytes);
+    writing_text_.clear();
+  }
+  do_write();
+}
+
+}  // namespace pageturn::server

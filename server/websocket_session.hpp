@@ -1,0 +1,103 @@
+#pragma once
+/// @file One WebSocket reader (Beast's chat-multi `websocket_session`): hello ->
+/// ready, grab -> one binary geometry frame, model switch, release. Everything
+/// runs on the connection's strand; poses of expensive grids run on the worker
+/// pool and come back to the strand. One writer: control messages first, then the
+/// geometry frame.
+///
+/// Latest wins (DESIGN.md): the session holds at most one grab not yet computed
+/// (a newer grab replaces it: counted as stale), computes one pose at a time, and
+/// holds at most one encoded frame waiting besides the one being written. A slow
+/// reader skips frames; nothing grows with the grab rate.
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "models/pose.hpp"
+#include "protocol/messages.hpp"
+#include "server/beast.hpp"
+#include "server/pose_source.hpp"
+#include "server/shared_state.hpp"
+
+namespace pageturn::server {
+
+class websocket_session : public std::enable_shared_from_this<websocket_session> {
+ public:
+  websocket_session(tcp::socket&& socket, std::shared_ptr<SharedState> state);
+  ~websocket_session();
+
+  /// Accepts the upgrade request.
+  void run(http::request<http::string_body> request);
+  /// Closes with going_away. Thread-safe (posted to the strand).
+  void shutdown();
+
+  /// Most control messages queued unsent before the peer counts as abusive.
+  static constexpr std::size_t kMaxQueuedTexts = 16;
+  /// Hard read limit: larger messages are closed by Beast with too_big (1009).
+  /// Between the protocol's control cap and this, the message is answered with
+  /// too_large and counted as a strike.
+  static constexpr std::size_t kReadMessageMax = 4 * protocol::kMaxControlMessageBytes;
+  /// Strikes (oversized or binary messages) before closing with policy_error.
+  static constexpr int kMaxStrikes = 3;
+  /// Refused messages in a row (without a valid one between) before closing with
+  /// policy_error.
+  static constexpr int kMaxErrorsInARow = 64;
+
+ private:
+  /// A pose job: handed to the worker pool and back, reused (no allocation once warm).
+  struct Job {
+    std::shared_ptr<PoseSource> source;
+    std::uint64_t generation = 0;
+    protocol::Grab grab;
+    protocol::Encoding encoding = protocol::Encoding::q16;
+    Pose pose;
+    std::vector<std::uint8_t> frame;
+    std::optional<protocol::ProtocolError> error;
+    double seconds = 0;
+  };
+  static void compute(Job& job);
+
+  void on_accept(beast::error_code ec);
+  void do_read();
+  void on_read(beast::error_code ec, std::size_t bytes);
+  void handle_text(std::string_view text);
+  void handle_settings(const protocol::Hello& settings);
+  void handle_grab(const protocol::Grab& grab);
+  void maybe_compute();
+  void on_computed(std::unique_ptr<Job> job);
+  void refuse(const protocol::ProtocolError& error, bool strike = false);
+  void send_text(std::string text);
+  void do_write();
+  void on_write(bool binary, beast::error_code ec, std::size_t bytes);
+  void close(websocket::close_code code);
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::shared_ptr<SharedState> state_;
+  bool accepted_ = false;
+  bool joined_ = false;
+
+  std::optional<protocol::Hello> settings_;  ///< after a successful hello
+  std::shared_ptr<PoseSource> source_;
+  std::uint64_t generation_ = 0;             ///< bumped by every model switch
+  std::optional<protocol::Grab> pending_;    ///< newest grab not yet computed
+  std::unique_ptr<Job> job_;                 ///< null while a pose is computing
+  int strikes_ = 0;
+  int errors_in_a_row_ = 0;
+
+  // The one writer.
+  std::deque<std::string> texts_;
+  std::string writing_text_;
+  std::vector<std::uint8_t> ready_frame_;    ///< the one frame waiting (empty: none)
+  std::vector<std::uint8_t> writing_frame_;
+  std::vector<std::uint8_t> last_frame_;     ///< last frame queued, for "unchanged"
+  bool writing_ = false;
+  std::optional<websocket::close_code> close_;
+  bool close_sent_ = false;
+};
+
+}  // namespace pageturn::server
