@@ -9,3 +9,4 @@ function(pageturn_add_test name)
 endfunction()
 
 add_subdirectory(models)
+add_subdirectory(protocol)
