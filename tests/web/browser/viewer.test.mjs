@@ -1,0 +1,300 @@
+// Browser tests of the book viewer in real headless Chromium (Debian's
+// /usr/bin/chromium driven by playwright-core), against the real server
+// (`pageturn serve --web-root web`) that the test starts and stops itself.
+// Skipped, with the reason printed, only when the pageturn binary is missing.
+// Mid-turn screenshots of every model go to artifacts/ (gitignored).
+import { test, describe, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { readPng, changedFraction } from './png.mjs';
+
+const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../..');
+const binaryDir = process.env.PAGETURN_BINARY_DIR || path.join(repo, 'build/release');
+const binary = path.join(binaryDir, 'server/pageturn');
+const artifacts = path.join(repo, 'artifacts');
+const chromiumPath = '/usr/bin/chromium';
+const W = 0.15; // the demo's page: 1500 × 2200 canvas units → 0.15 × 0.22 m
+const H = 0.22;
+
+const skip = existsSync(binary) ? false : `pageturn binary not found at ${binary} (build it with scripts/build release, or set PAGETURN_BINARY_DIR)`;
+if (skip) console.log(`# SKIP browser tests: ${skip}`);
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = net.createServer();
+    s.once('error', reject);
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+/** Starts `pageturn serve` and waits until it serves the demo. */
+async function startServer(port) {
+  const child = spawn(binary, ['serve', '--port', String(port), '--web-root', path.join(repo, 'web')],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  let log = '';
+  child.stdout.on('data', (d) => { log += d; });
+  child.stderr.on('data', (d) => { log += d; });
+  let exited = null;
+  child.on('exit', (code, signal) => { exited = { code, signal }; });
+  for (let k = 0; k < 150; ++k) {
+    if (exited) throw new Error(`pageturn serve exited (${JSON.stringify(exited)}): ${log}`);
+    try {
+      const res = await fetch(`http://127.0.0.1:${port}/`);
+      if (res.ok) return { child, log: () => log };
+    } catch { /* not listening yet */ }
+    await sleep(100);
+  }
+  child.kill('SIGKILL');
+  throw new Error(`pageturn serve did not answer on port ${port} within 15 s: ${log}`);
+}
+
+async function stopServer(server) {
+  if (!server || server.child.exitCode !== null || server.child.signalCode) return;
+  const done = new Promise((r) => server.child.once('exit', r));
+  server.child.kill('SIGTERM');
+  const timer = setTimeout(() => server.child.kill('SIGKILL'), 5000);
+  await done;
+  clearTimeout(timer);
+}
+
+describe('the book viewer in headless Chromium against pageturn serve', { skip }, () => {
+  let chromium;
+  let server;
+  let port;
+  let context;
+  let page;
+  let userDir;
+  const errors = [];
+
+  /** The element's state, read in the page. */
+  const state = () => page.evaluate(() => {
+    const b = document.querySelector('page-turn-book');
+    const r = b.shadowRoot;
+    return { spread: b.spread, spreads: b.spreadCount, stats: { ...b.stats }, connection: b.connectionState,
+      pagesText: r.querySelector('.pages').textContent, status: r.querySelector('.status').textContent,
+      direction: b.book?.direction, model: r.querySelector('select').value };
+  });
+
+  const corner = (x, y) => page.evaluate(([x, y]) => document.querySelector('page-turn-book').clientPointOf(x, y), [x, y]);
+
+  /** Drags from book point a to b in @p steps pointer moves; keeps the button down unless release. */
+  async function drag(a, b, { steps = 24, release = true } = {}) {
+    const p = await corner(a.x, a.y);
+    const q = await corner(b.x, b.y);
+    await page.mouse.move(p.x, p.y);
+    await page.mouse.down();
+    for (let k = 1; k <= steps; ++k) {
+      await page.mouse.move(p.x + ((q.x - p.x) * k) / steps, p.y + ((q.y - p.y) * k) / steps);
+      await sleep(16);
+    }
+    if (release) await page.mouse.up();
+  }
+
+  async function waitTurnEnd() {
+    await page.waitForFunction(() => { const b = document.querySelector('page-turn-book'); return b && !b.turn; }, null, { timeout: 10000 });
+  }
+
+  const screenshot = async () => readPng(await page.locator('page-turn-book').screenshot());
+
+  async function openDemo(manifest) {
+    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.waitForFunction(() => document.querySelector('page-turn-book')?.book, null, { timeout: 15000 });
+    if (manifest) {
+      await page.evaluate((m) => document.querySelector('page-turn-book').setAttribute('manifest', m), manifest);
+      await page.waitForFunction((m) => document.querySelector('page-turn-book').book?.title?.includes(m), 'right to left', { timeout: 15000 });
+    }
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connectionState === 'ready', null, { timeout: 15000 });
+    await sleep(400); // the first textures
+  }
+
+  before(async () => {
+    ({ chromium } = await import(path.join(repo, 'web/node_modules/playwright-core/index.mjs')));
+    mkdirSync(artifacts, { recursive: true });
+    port = await freePort();
+    server = await startServer(port);
+    userDir = mkdtempSync(path.join(os.tmpdir(), 'pageturn-chromium-'));
+    context = await chromium.launchPersistentContext(userDir, {
+      executablePath: chromiumPath, headless: true, viewport: { width: 1000, height: 720 },
+      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+        '--disable-component-update', '--disable-sync', '--no-first-run'],
+    });
+    page = await context.newPage();
+    page.on('pageerror', (e) => errors.push(e.message));
+  });
+
+  after(async () => {
+    await context?.close();
+    await stopServer(server);
+    if (userDir) rmSync(userDir, { recursive: true, force: true });
+  });
+
+  test('the demo loads: a IIIF 3.0 book, the first page alone, connected live', async () => {
+    await openDemo();
+    const s = await state();
+    assert.ok(s.spreads >= 15, `a few dozen pages in spreads, got ${s.spreads}`);
+    assert.equal(s.spread, 0);
+    assert.match(s.pagesText, /^Page 1 of \d+$/);
+    assert.equal(s.connection, 'ready');
+    assert.match(s.status, /^Live: cone/);
+    // Something was drawn: the screenshot is not one flat colour.
+    const shot = await screenshot();
+    writeFileSync(path.join(artifacts, 'viewer-demo.png'), await page.locator('page-turn-book').screenshot());
+    const blank = { ...shot, rgba: shot.rgba.map((_, k) => shot.rgba[k % 4]) };
+    assert.ok(changedFraction(shot, blank) > 0.2, 'the book is drawn');
+    assert.deepEqual(errors, []);
+  });
+
+  test('dragging the bottom corner sends grabs, receives frames and changes the canvas', async () => {
+    await openDemo();
+    const start = await state();
+    const still = await screenshot();
+    await drag({ x: W - 0.002, y: 0.002 }, { x: 0.04, y: 0.05 }, { release: false });
+    await page.waitForFunction((n) => document.querySelector('page-turn-book').stats.framesDrawn > n + 5, start.stats.framesDrawn, { timeout: 10000 });
+    const during = await screenshot();
+    const s = await state();
+    const grabs = s.stats.grabsSent - start.stats.grabsSent;
+    const frames = s.stats.framesReceived - start.stats.framesReceived;
+    console.log(`# drag: ${grabs} grabs sent, ${frames} frames received, ${s.stats.framesDrawn - start.stats.framesDrawn} drawn, ${s.stats.framesDropped} dropped as stale`);
+    assert.ok(grabs >= 20, `grabs sent: ${grabs}`);
+    assert.ok(frames >= 5, `frames received: ${frames}`);
+    assert.equal(s.stats.localPoses, start.stats.localPoses, 'no local poses while connected');
+    const changed = changedFraction(still, during);
+    console.log(`# drag: ${(100 * changed).toFixed(1)} % of the book's pixels changed`);
+    assert.ok(changed > 0.03, `the canvas changed while dragging (${changed})`);
+    await page.mouse.up();
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 0, 'released short of the spine: the page falls back');
+  });
+
+  test('a completed turn advances the page number', async () => {
+    await openDemo();
+    await drag({ x: W - 0.002, y: 0.002 }, { x: -0.09, y: 0.03 });
+    await waitTurnEnd();
+    const s = await state();
+    assert.equal(s.spread, 1);
+    assert.match(s.pagesText, /^Pages 2–3 of \d+$/);
+  });
+
+  test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
+    await openDemo();
+    await page.locator('page-turn-book').focus();
+    await page.keyboard.press('ArrowRight');
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 1);
+    await page.keyboard.press('PageDown');
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 2);
+    await page.keyboard.press('ArrowLeft');
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 1);
+    await page.keyboard.press('PageUp');
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 0);
+    await page.keyboard.press('End');
+    const s = await state();
+    assert.equal(s.spread, s.spreads - 1);
+    await page.keyboard.press('Home');
+    assert.equal((await state()).spread, 0);
+    // The buttons are focusable and labelled.
+    const labels = await page.evaluate(() => [...document.querySelector('page-turn-book').shadowRoot.querySelectorAll('button')].map((b) => b.getAttribute('aria-label')));
+    assert.deepEqual(labels, ['Previous page', 'Next page']);
+  });
+
+  test('a right-to-left manifest is mirrored and turns the other way', async () => {
+    await openDemo('demo/manifest-rtl.json');
+    const s = await state();
+    assert.equal(s.direction, 'right-to-left');
+    // The first page (the recto, the outer corner (W, 0) of the book's frame) is on the left of the screen.
+    const recto = await corner(W, 0);
+    const spine = await corner(0, 0);
+    assert.ok(recto.x < spine.x, 'the recto lies left of the spine');
+    const still = await screenshot();
+    // Drag its corner to the right, across the spine.
+    await drag({ x: W - 0.002, y: 0.002 }, { x: 0.05, y: 0.05 }, { release: false });
+    await page.waitForFunction(() => document.querySelector('page-turn-book').stats.framesDrawn > 3, null, { timeout: 10000 });
+    const p = await corner(0.05, 0.05);
+    assert.ok(p.x < spine.x, 'mid-drag the pointer is still left of the spine');
+    const during = await screenshot();
+    assert.ok(changedFraction(still, during) > 0.03);
+    await page.mouse.up();
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 0, 'not past the spine: falls back');
+    await drag({ x: W - 0.002, y: 0.002 }, { x: -0.09, y: 0.03 });
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 1, 'dragged rightwards past the spine: turned');
+    const end = await corner(-0.09, 0.03);
+    assert.ok(end.x > spine.x, 'the drag went to the right of the screen');
+    // ArrowLeft goes forward in a right-to-left book.
+    await page.locator('page-turn-book').focus();
+    await page.keyboard.press('ArrowLeft');
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 2);
+    await page.keyboard.press('ArrowRight');
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 1);
+  });
+
+  test('mid-turn screenshots of every model the server offers', async () => {
+    await openDemo();
+    const models = await page.evaluate(() => [...document.querySelector('page-turn-book').shadowRoot.querySelectorAll('option')].map((o) => o.value));
+    assert.ok(models.includes('peel2d') && models.includes('cone'), `models offered: ${models}`);
+    let shots = 0;
+    for (const model of models) {
+      await page.evaluate((m) => document.querySelector('page-turn-book').setAttribute('model', m), model);
+      const ok = await page.waitForFunction((m) => {
+        const st = document.querySelector('page-turn-book').shadowRoot.querySelector('.status').textContent;
+        return st.startsWith(`Live: ${m} `) || st.startsWith('Server:');
+      }, model, { timeout: 10000 }).then(() => true, () => false);
+      const status = (await state()).status;
+      if (!ok || !status.startsWith(`Live: ${model} `)) {
+        console.log(`# ${model}: not served live here (${status}); no screenshot`);
+        continue;
+      }
+      const drawn0 = (await state()).stats.framesDrawn;
+      await drag({ x: W - 0.002, y: 0.002 }, { x: 0.03, y: 0.07 }, { release: false });
+      await page.waitForFunction((n) => document.querySelector('page-turn-book').stats.framesDrawn > n + 3, drawn0, { timeout: 10000 });
+      await sleep(150);
+      writeFileSync(path.join(artifacts, `viewer-midturn-${model}.png`), await page.locator('page-turn-book').screenshot());
+      ++shots;
+      await page.mouse.up();
+      await waitTurnEnd();
+    }
+    console.log(`# wrote ${shots} mid-turn screenshots to ${artifacts}`);
+    assert.ok(shots >= 2);
+    assert.deepEqual(errors, []);
+  });
+
+  test('with the server stopped the viewer says so, still turns pages, and reconnects', async () => {
+    await openDemo();
+    await stopServer(server);
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connectionState === 'offline', null, { timeout: 10000 });
+    let s = await state();
+    assert.match(s.status, /built-in peel2d/);
+    const still = await screenshot();
+    await drag({ x: W - 0.002, y: 0.002 }, { x: 0.02, y: 0.05 }, { release: false });
+    const during = await screenshot();
+    assert.ok(changedFraction(still, during) > 0.03, 'the page curls locally');
+    await page.mouse.up();
+    await waitTurnEnd();
+    await page.locator('page-turn-book').focus();
+    await page.keyboard.press('ArrowRight');
+    await waitTurnEnd();
+    s = await state();
+    assert.equal(s.spread, 1, 'turned without the server');
+    assert.ok(s.stats.localPoses > 10, `poses computed in the browser: ${s.stats.localPoses}`);
+    // Back up on the same port: the viewer reconnects by itself (backoff ≤ 15 s).
+    server = await startServer(port);
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connectionState === 'ready', null, { timeout: 30000 });
+    assert.match((await state()).status, /^Live:/);
+  });
+});
