@@ -56,10 +56,115 @@ struct Wrap {
 
 Vec3 corner_of(double w, double b, double u) { return Wrap(w, b, u)(w, 0.0); }
 
-/// Keeps (b, u) in the domain b ∈ [0, π/2], u ∈ [b/2, π/2].
-void project(double& b, double& u) {
-  b = std::clamp(b, 0.0, kHalfPi);
-  u = std::clamp(u, 0.5 * b, kHalfPi);
+/// The largest wrap allowed for apex angle b. Two limits: half a turn (u ≤ π/2),
+/// and a smallest radius of curvature of W/2π -- the cone's sharpest curvature is
+/// cos θ/(a sin θ) at the page's foot, so the apex may not come close to the page
+/// while the wrap is tight (a conical point at the spine is no paper's shape, and
+/// it could not be sampled isometrically by any grid). The cylinder (b = 0) has
+/// W/(2u) ≥ W/π and is never limited by the second.
+double u_top(double b) {
+  const double tb = std::tan(std::min(b, kHalfPi - 1e-12)) / (2.0 * std::numbers::pi);
+  const double s_min = tb / std::sqrt(1.0 + tb * tb);  // sin θ with tan θ = tan b / 2π
+  return s_min > 0 ? std::min(kHalfPi, 0.5 * b / s_min) : kHalfPi;
+}
+
+/// (b, t) ∈ [0, π/2] × [0, 1] ↦ (b, u): t = 0 is flat, t = 1 the largest wrap.
+double u_of(double b, double t) { return 0.5 * b + t * (u_top(b) - 0.5 * b); }
+
+Vec2 corner_xy(double w, double b, double t) {
+  const Vec3 c = corner_of(w, b, u_of(b, t));
+  return {c.x, c.y};
+}
+
+/// Levenberg–Marquardt on |corner(b, t) − want|² within the parameter box, from
+/// (b, t); returns the squared distance reached.
+double fit(double w, Vec2 want, double& b, double& t) {
+  auto clampbt = [](double& bb, double& tt) {
+    bb = std::clamp(bb, 0.0, kHalfPi);
+    tt = std::clamp(tt, 0.0, 1.0);
+  };
+  clampbt(b, t);
+  Vec2 r = corner_xy(w, b, t) - want;
+  double cost = dot(r, r), lambda = 1e-8;
+  const double tol = 1e-26 * w * w;
+  for (int it = 0; it < 80 && cost > tol; ++it) {
+    const double h = 1e-7;
+    const double bp = std::min(b + h, kHalfPi), bm = std::max(b - h, 0.0);
+    const double tp = std::min(t + h, 1.0), tm = std::max(t - h, 0.0);
+    const Vec2 jb = (1.0 / (bp - bm)) * (corner_xy(w, bp, t) - corner_xy(w, bm, t));
+    const Vec2 jt = (1.0 / (tp - tm)) * (corner_xy(w, b, tp) - corner_xy(w, b, tm));
+    const double a11 = dot(jb, jb), a12 = dot(jb, jt), a22 = dot(jt, jt);
+    const double g1 = dot(jb, r), g2 = dot(jt, r);
+    bool improved = false;
+    for (int k = 0; k < 16 && !improved; ++k) {
+      const double d11 = a11 * (1 + lambda) + 1e-30, d22 = a22 * (1 + lambda) + 1e-30;
+      const double det = d11 * d22 - a12 * a12;
+      if (!(det > 0)) {
+        lambda = lambda * 10 + 1e-12;
+        continue;
+      }
+      double nb = b - (d22 * g1 - a12 * g2) / det;
+      double nt = t - (d11 * g2 - a12 * g1) / det;
+      clampbt(nb, nt);
+      const Vec2 nr = corner_xy(w, nb, nt) - want;
+      const double ncost = dot(nr, nr);
+      if (ncost < cost) {
+        b = nb;
+        t = nt;
+        r = nr;
+        cost = ncost;
+        lambda = std::max(lambda * 0.1, 1e-15);
+        improved = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  return cost;
+}
+
+/// Nearest point to @p want on the reachable region's outer boundary, the image
+/// of t = 1 (largest wrap) over b ∈ [0, π/2]: a scan, then golden-section.
+double nearest_on_boundary(double w, Vec2 want, double& b_best) {
+  constexpr int kScan = 48;
+  auto dist2 = [&](double b) {
+    const Vec2 d = corner_xy(w, b, 1.0) - want;
+    return dot(d, d);
+  };
+  int best = 0;
+  double best_d = INFINITY;
+  for (int k = 0; k <= kScan; ++k) {
+    const double d = dist2(kHalfPi * k / kScan);
+    if (d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  double lo = kHalfPi * std::max(0, best - 1) / kScan, hi = kHalfPi * std::min(kScan, best + 1) / kScan;
+  // The minimum is where the derivative of the distance changes sign: bisect on
+  // it (precise to ε, where bisecting on the flat distance itself stops at √ε).
+  auto slope = [&](double b) {
+    const double h = 1e-6;
+    const double bp = std::min(b + h, kHalfPi), bm = std::max(b - h, 0.0);
+    const Vec2 tangent = (1.0 / (bp - bm)) * (corner_xy(w, bp, 1.0) - corner_xy(w, bm, 1.0));
+    return dot(corner_xy(w, b, 1.0) - want, tangent);
+  };
+  const double s_lo = slope(lo), s_hi = slope(hi);
+  if (s_lo >= 0 && best > 0) {
+    hi = lo;  // minimum at the bracket's low end
+  } else if (s_hi <= 0 && best < kScan) {
+    lo = hi;
+  } else if (s_lo < 0 && s_hi > 0) {
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (slope(mid) < 0 ? lo : hi) = mid;
+    }
+  } else {
+    lo = hi = kHalfPi * best / kScan;  // an end of the curve
+  }
+  b_best = 0.5 * (lo + hi);
+  return dist2(b_best);
 }
 
 }  // namespace
@@ -68,58 +173,29 @@ Cone::Shape Cone::shape_for(Vec2 planar) const {
   const double w = sheet().width;
   const Vec2 want{std::abs(planar.x), std::max(planar.y, 0.0)};
   Shape sh;
-  // Start from the cylinder through the pointer's x (b = 0, sin 2u / 2u = |x|/W),
-  // then Levenberg–Marquardt on |corner_xy(b, u) − want|² within the domain.
-  double b = 0.0, u = 0.5 * wrap_angle(w, want.x);
-  project(b, u);
-  auto residual = [&](double bb, double uu) {
-    const Vec3 c = corner_of(w, bb, uu);
-    return Vec2{c.x - want.x, c.y - want.y};
-  };
-  Vec2 r = residual(b, u);
-  double cost = dot(r, r), lambda = 1e-6;
-  const double tol = 1e-24 * w * w;  // corner within ~1e-12 W
-  for (int it = 0; it < 60 && cost > tol; ++it) {
-    // Jacobian by central differences (a few ns each; the map is smooth).
-    const double h = 1e-7;
-    double bp = b + h, bm = b - h, up = u + h, um = u - h;
-    bm = std::max(bm, 0.0);
-    const Vec2 rb = (1.0 / (bp - bm)) * (residual(bp, u) - residual(bm, u));
-    up = std::min(up, kHalfPi);
-    const Vec2 ru = (1.0 / (up - um)) * (residual(b, up) - residual(b, um));
-    // Normal equations of the 2×2 problem with damping λ.
-    const double jbb = dot(rb, rb), jbu = dot(rb, ru), juu = dot(ru, ru);
-    const double gb = dot(rb, r), gu = dot(ru, r);
-    bool improved = false;
-    for (int k = 0; k < 12 && !improved; ++k) {
-      const double a11 = jbb * (1 + lambda) + 1e-18, a22 = juu * (1 + lambda) + 1e-18;
-      const double det = a11 * a22 - jbu * jbu;
-      if (!(det > 0)) {
-        lambda *= 10;
-        continue;
-      }
-      double nb = b - (a22 * gb - jbu * gu) / det;
-      double nu = u - (a11 * gu - jbu * gb) / det;
-      project(nb, nu);
-      const Vec2 nr = residual(nb, nu);
-      const double ncost = dot(nr, nr);
-      if (ncost < cost) {
-        b = nb;
-        u = nu;
-        r = nr;
-        cost = ncost;
-        lambda = std::max(lambda * 0.1, 1e-12);
-        improved = true;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!improved) break;  // at the nearest reachable corner
+  // Exact solve from the cylinder through the pointer's x (b = 0,
+  // sin 2u / 2u = |x|/W), and from the nearest boundary point; a pointer the cone
+  // cannot reach gets that boundary point, its nearest reachable corner.
+  double bb = 0;
+  const double boundary = nearest_on_boundary(w, want, bb);
+  double b0 = 0.0, t0 = 0.5 * wrap_angle(w, want.x) / kHalfPi;
+  const double c0 = fit(w, want, b0, t0);
+  double b1 = bb, t1 = 1.0;
+  const double c1 = fit(w, want, b1, t1);
+  double b = b0, t = t0, cost = c0;
+  if (c1 < c0) {
+    b = b1;
+    t = t1;
+    cost = c1;
+  }
+  if (cost > boundary) {
+    b = bb;
+    t = 1.0;
   }
   sh.b = b;
-  sh.u = u;
+  sh.u = u_of(b, t);
   if (planar.x < 0) {
-    const Vec3 c = corner_of(w, b, u);
+    const Vec3 c = corner_of(w, sh.b, sh.u);
     sh.rotation = std::numbers::pi - 2.0 * std::atan2(c.z, c.x);
   }
   return sh;

@@ -96,7 +96,7 @@ void Peel3d::pose_bottom(const Target& target, Pose& out) {
     for (int i = 0; i < gr.nx; ++i, ++v) {
       const double x = dx * i;
       const double u = u0 + i * du_i + j * du_j;
-      if (u <= 0.0) {
+      if (u <= 0.0 || i == 0) {  // unturned; the spine column exactly in place
         *v = {x, y, 0.0};
         on_bend = false;
         continue;

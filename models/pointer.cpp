@@ -49,8 +49,9 @@ Vec2 constrain_corner(const Sheet& sheet, Vec2 p, bool* mapped) {
     } else {
       // Both circles bind: they meet at (W, 0) and (−W, 0) (x² + y² = W² and
       // x² + (y − H)² = W² + H² give y = 0), so the nearest of those two.
-      const Vec2 c0{w, 0}, c1{-w, 0};
-      out = norm(p - c0) <= norm(p - c1) ? c0 : c1;
+      // |p − (W,0)|² − |p − (−W,0)|² = −4W·p.x: the sign of x decides, exactly
+      // even where both distances round to the same huge number.
+      out = p.x >= 0 ? Vec2{w, 0} : Vec2{-w, 0};
     }
   }
   if (mapped) *mapped = (out.x != p.x || out.y != p.y);
