@@ -1,4 +1,5 @@
 add_library(pageturn_protocol
+  cache_file.cpp
   frame.cpp
   messages.cpp
   pose_json.cpp

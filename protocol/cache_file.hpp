@@ -1,0 +1,207 @@
+#pragma once
+/// @file The turn-cache file (protocol/PROTOCOL.md, "Turn-cache files"): the poses
+/// of one model on a lattice of pointer positions covering the reachable region of
+/// the bottom corner, for one key (model, page, grid, paper stock and its
+/// constants, spine, support, lattice, solver, tolerance, pageturn version).
+///
+/// Layout, all little-endian: a header (fixed fields, the key's strings, an
+/// FNV-1a 64 checksum), then one block per lattice line b = 0..B−1, each holding
+/// the A poses of that line, q16-quantized to each pose's bounding box, and its
+/// own checksum. parse_cache_file() validates every byte of it and refuses a
+/// damaged, truncated or foreign file with a CacheFileError naming the reason.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "models/error.hpp"
+#include "models/model.hpp"
+#include "models/sheet.hpp"
+#include "models/vec.hpp"
+
+namespace pageturn::cache {
+
+/// "PTCACHE" and a NUL at byte 0 of every cache file.
+inline constexpr std::array<std::uint8_t, 8> kFileMagic = {'P', 'T', 'C', 'A', 'C', 'H', 'E', 0};
+/// "PTBK" at byte 0 of every block.
+inline constexpr std::array<std::uint8_t, 4> kBlockMagic = {'P', 'T', 'B', 'K'};
+inline constexpr std::uint16_t kFormatVersion = 1;
+/// Bytes of the header's fixed part, before the strings.
+inline constexpr std::size_t kFixedHeaderBytes = 144;
+/// Longest string of the key (model, paper, solver, solver option, version), in bytes.
+inline constexpr std::size_t kMaxKeyString = 64;
+/// Lattice bounds: A (along the turn) and B (across it).
+inline constexpr int kMinLatticeAlong = 2, kMaxLatticeAlong = 1024;
+inline constexpr int kMinLatticeAcross = 2, kMaxLatticeAcross = 256;
+/// File name extension of cache files.
+inline constexpr std::string_view kFileExtension = ".ptcache";
+
+/// The lattice of pointer positions, in "lens coordinates" (see lattice_point()):
+/// A points along the turn (φ from 0 to π) by B points across it (v from 0 to 1).
+/// One block, one sweep line, per b.
+struct Lattice {
+  int along = 32;   ///< A
+  int across = 8;   ///< B
+  int point_count() const { return along * across; }
+};
+
+/// Throws InvalidInput unless kMin… ≤ A, B ≤ kMax….
+void validate(const Lattice& lattice);
+
+/// The lattice's lens coordinates. The reachable region of the bottom corner (the
+/// tearing-constraint lens of models/pointer.hpp, bottom-corner frame) is
+///   |P| ≤ W  and  |P − (0, H)| ≤ √(W² + H²),
+/// bounded above by the arc y = √(W² − x²) and below by the arc
+/// y = H − √(W² + H² − x²); both meet at (±W, 0). The point with lens
+/// coordinates (φ, v), φ ∈ [0, π], v ∈ [0, 1], is
+///   x = W cos φ,  y = y_lo(φ) + v (y_hi(φ) − y_lo(φ)),
+///   y_hi = W sin φ,  y_lo = H − √(H² + W² sin² φ),
+/// so φ = 0 is the corner at rest (W, 0), φ = π the turned corner (−W, 0), v = 1
+/// the upper arc (the survey's "mapped position of the mouse") and v = 0 the lower
+/// one. Lattice point (a, b) has φ = π a/(A−1), v = b/(B−1). The map covers the
+/// whole lens, is smooth inside it, and spaces the points evenly in angle around
+/// the spine's foot along the upper arc.
+Vec2 lens_point(const Sheet& sheet, double phi, double v);
+/// Lattice point (a, b), bottom-corner frame.
+Vec2 lattice_point(const Sheet& sheet, const Lattice& lattice, int a, int b);
+/// Continuous lattice coordinates (a, b) ∈ [0, A−1] × [0, B−1] of a point of the
+/// lens (a pointer after constrain_corner), the inverse of lattice_point(); a point
+/// outside the lens is clamped onto it.
+Vec2 lattice_coords(const Sheet& sheet, const Lattice& lattice, Vec2 planar);
+
+/// Everything a cache file was made for. Two files with different keys are not
+/// interchangeable; a reader refuses a file whose key is not the one it expects.
+struct CacheKey {
+  std::string model;
+  Sheet sheet;
+  Grid grid;
+  std::string paper;  ///< stock name; the constants below are the stock's
+  double grammage = 0, thickness = 0, youngs_modulus = 0, poisson_ratio = 0,
+         shear_correction = 0;
+  Spine spine = Spine::hinged;
+  Support support = Support::stack;
+  Lattice lattice;
+  /// The solver options as given (ModelOptions; 0 = the model's default).
+  std::string solver_option = "fast";
+  double tolerance_option = 0, time_step = 0, stiffness_scale = 1;
+  int max_iterations = 0;
+  /// What the model reported for them (PageModel::solver(), tolerance()).
+  std::string solver;
+  double tolerance = 0;
+  std::string version;  ///< pageturn version that made the file
+
+  bool operator==(const CacheKey&) const = default;
+};
+
+/// The key for @p model with @p options, the stock's current constants, and the
+/// given lattice, solver, tolerance and version. Validates every field.
+CacheKey make_key(std::string_view model, const ModelOptions& options, const Lattice& lattice,
+                  std::string_view solver, double tolerance, std::string_view version);
+
+/// The model options a key was made with.
+ModelOptions model_options(const CacheKey& key);
+
+/// "" when equal, else a sentence naming the first field that differs, e.g.
+/// "grid is 16x24, expected 32x48".
+std::string key_difference(const CacheKey& found, const CacheKey& expected);
+
+/// A canonical file name of the key, e.g.
+/// "cone_0.15x0.22_16x24_office80_hinged-stack_32x8.ptcache".
+std::string file_name(const CacheKey& key);
+
+/// Shortest decimal text that reads back as the same double (file names, commands).
+std::string format_number(double value);
+
+/// Why a file was refused.
+enum class Damage : std::uint8_t {
+  empty,            ///< zero length
+  truncated,        ///< shorter than its header says (or than a header)
+  too_long,         ///< longer than its header says
+  bad_magic,        ///< not a cache file
+  bad_version,      ///< another format version
+  header_checksum,  ///< the header's checksum does not match
+  bad_header,       ///< a header field out of range or inconsistent
+  block_checksum,   ///< a block's checksum does not match
+  bad_block,        ///< a block's magic, index or pose data invalid
+  wrong_key,        ///< a valid file for another key
+};
+std::string_view to_string(Damage damage);
+
+/// A refused cache file: an InvalidInput (bad outside input) with the reason.
+class CacheFileError : public InvalidInput {
+ public:
+  CacheFileError(Damage damage, const std::string& message)
+      : InvalidInput(message), damage_(damage) {}
+  Damage damage() const { return damage_; }
+
+ private:
+  Damage damage_;
+};
+
+/// Byte sizes of a file for a key.
+struct FileLayout {
+  std::size_t header_bytes = 0;
+  std::size_t pose_bytes = 0;   ///< 24 + 6·nx·ny
+  std::size_t block_bytes = 0;  ///< 8 + A·pose_bytes, padded to 8, + 8
+  std::size_t file_bytes = 0;   ///< header + B·block
+};
+FileLayout layout(const CacheKey& key);
+
+/// FNV-1a 64 (Fowler–Noll–Vo): h ← (h ⊕ byte)·0x100000001b3 from 0xcbf29ce484222325.
+/// Every single-byte change changes it (each step is a bijection of h).
+std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);
+
+/// The header of a file for @p key.
+std::vector<std::uint8_t> encode_header(const CacheKey& key);
+
+/// Block @p index: the A poses of lattice line b = index, each nx·ny vertices in
+/// grid order (bottom-corner frame), quantized to q16 over its bounding box.
+/// @throws InvalidInput for a wrong count or a non-finite vertex.
+std::vector<std::uint8_t> encode_block(const CacheKey& key, std::uint32_t index,
+                                       std::span<const std::vector<Vec3>> poses);
+
+/// Validates one block of a file for @p key (size, magic, checksum, pose data);
+/// returns its index. @throws CacheFileError.
+std::uint32_t check_block(const CacheKey& key, std::span<const std::uint8_t> block);
+
+/// Parses and validates a header alone (as the start of a file or a partial file).
+/// @throws CacheFileError.
+CacheKey parse_header(std::span<const std::uint8_t> bytes);
+
+/// A validated, read-only view of a whole cache file in memory (or mmap'd). Holds
+/// no copy: @p bytes must outlive it.
+class CacheFile {
+ public:
+  /// Validates everything: size, header, every block's checksum, index and data.
+  /// @throws CacheFileError with the reason.
+  explicit CacheFile(std::span<const std::uint8_t> bytes);
+  /// Same, and refuses (Damage::wrong_key) a file whose key is not @p expected.
+  CacheFile(std::span<const std::uint8_t> bytes, const CacheKey& expected);
+
+  const CacheKey& key() const { return key_; }
+  const FileLayout& sizes() const { return layout_; }
+
+  /// One quantized pose: value of coordinate c of vertex k =
+  /// offset[c] + scale[c]·q[3k + c].
+  struct PoseView {
+    std::array<float, 3> offset;
+    std::array<float, 3> scale;
+    const std::uint8_t* q;  ///< 3·nx·ny little-endian u16
+    Vec3 vertex(int k) const;
+  };
+  /// Pose at lattice point (a, b).
+  PoseView pose(int a, int b) const;
+  /// Dequantized vertices of lattice point (a, b).
+  std::vector<Vec3> vertices(int a, int b) const;
+
+ private:
+  std::span<const std::uint8_t> bytes_;
+  CacheKey key_;
+  FileLayout layout_;
+};
+
+}  // namespace pageturn::cache

@@ -1,0 +1,432 @@
+#include "server/precompute.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <utility>
+
+#include "models/error.hpp"
+#include "server/cli.hpp"
+
+#ifndef PAGETURN_VERSION
+#define PAGETURN_VERSION "unknown"
+#endif
+
+namespace pageturn {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+[[noreturn]] void fail_io(const std::string& what, const fs::path& path) {
+  fail_input(what + " '" + path.string() + "': " + std::strerror(errno));
+}
+
+/// An owned file descriptor.
+class Fd {
+ public:
+  Fd() = default;
+  explicit Fd(int fd) : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  Fd(Fd&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
+  Fd& operator=(Fd&& o) noexcept {
+    reset();
+    fd_ = std::exchange(o.fd_, -1);
+    return *this;
+  }
+  ~Fd() { reset(); }
+  void reset() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+void write_all(int fd, std::span<const std::uint8_t> bytes, const fs::path& path) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail_io("cannot write", path);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+void sync(int fd, const fs::path& path) {
+  if (::fsync(fd) != 0) fail_io("cannot fsync", path);
+}
+
+std::vector<std::uint8_t> read_file(const fs::path& path) {
+  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) fail_io("cannot open", path);
+  std::vector<std::uint8_t> out;
+  std::uint8_t buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd.get(), buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail_io("cannot read", path);
+    }
+    if (n == 0) break;
+    out.insert(out.end(), buf, buf + n);
+  }
+  return out;
+}
+
+std::string clock_text(double seconds) {
+  const long s = std::lround(std::max(seconds, 0.0));
+  char buf[32];
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+cache::Lattice parse_lattice(std::string_view text) {
+  const auto x = text.find('x');
+  if (x == std::string_view::npos) fail_input("--lattice: expected AxB, e.g. 32x8, got '" +
+                                              std::string(text) + "'");
+  cache::Lattice l{cli::parse_int("--lattice", text.substr(0, x), cache::kMinLatticeAlong,
+                                  cache::kMaxLatticeAlong),
+                   cli::parse_int("--lattice", text.substr(x + 1), cache::kMinLatticeAcross,
+                                  cache::kMaxLatticeAcross)};
+  cache::validate(l);
+  return l;
+}
+
+/// The progress display: a bar with the time left on a terminal, a line every
+/// 10 % (or 10 s) otherwise.
+class Progress {
+ public:
+  Progress(std::ostream& out, bool tty, std::string label, int total, int done)
+      : out_(out), tty_(tty), label_(std::move(label)), total_(total), start_done_(done),
+        start_(Clock::now()), last_(start_) {}
+
+  void show(int done, bool final) {
+    const auto now = Clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const int fresh = done - start_done_;
+    const double eta = fresh > 0 ? elapsed / fresh * (total_ - done) : -1;
+    const double frac = total_ > 0 ? static_cast<double>(done) / total_ : 1.0;
+    const std::string eta_text = eta >= 0 ? clock_text(eta) : "--:--";
+    if (tty_) {
+      constexpr int kWidth = 30;
+      const int fill = static_cast<int>(frac * kWidth);
+      std::string bar(fill, '#');
+      bar.resize(kWidth, '-');
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "\r%s [%s] %3d%% %d/%d poses  %s elapsed  ETA %s ",
+                    label_.c_str(), bar.c_str(), static_cast<int>(frac * 100), done, total_,
+                    clock_text(elapsed).c_str(), eta_text.c_str());
+      out_ << buf;
+      if (final) out_ << '\n';
+      out_.flush();
+      return;
+    }
+    const int step = static_cast<int>(frac * 10);
+    if (final ? done == last_done_
+              : step <= last_step_ && std::chrono::duration<double>(now - last_).count() < 10.0)
+      return;
+    last_step_ = step;
+    last_done_ = done;
+    last_ = now;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s: %d/%d poses (%d%%), %.1f s elapsed, ETA %s\n",
+                  label_.c_str(), done, total_, static_cast<int>(frac * 100), elapsed,
+                  eta_text.c_str());
+    out_ << buf;
+    out_.flush();
+  }
+
+ private:
+  std::ostream& out_;
+  bool tty_;
+  std::string label_;
+  int total_, start_done_;
+  Clock::time_point start_, last_;
+  int last_step_ = -1;
+  int last_done_ = -1;
+};
+
+/// Runs @p lines with @p threads workers; @p done_line(b, block) is called (from
+/// a worker, serialised) when line b is finished; @p tick() from the calling
+/// thread every 200 ms and at the end. Rethrows the first worker failure.
+void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int threads,
+               int pose_delay_ms, std::atomic<int>& poses_done,
+               const std::function<void(int, std::vector<std::uint8_t>)>& done_line,
+               const std::function<void()>& tick) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::exception_ptr failure;
+  int running = 0;
+  auto worker = [&] {
+    try {
+      for (;;) {
+        const std::size_t k = next.fetch_add(1);
+        if (k >= lines.size() || stop) break;
+        const int b = lines[k];
+        auto poses = sweep_line(key, b, [&] {
+          if (pose_delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(pose_delay_ms));
+          poses_done.fetch_add(1);
+          if (stop) throw std::runtime_error("stopped");
+        });
+        auto block = cache::encode_block(key, static_cast<std::uint32_t>(b), poses);
+        std::lock_guard lock(mutex);
+        done_line(b, std::move(block));
+      }
+    } catch (...) {
+      std::lock_guard lock(mutex);
+      if (!failure && !stop) failure = std::current_exception();
+      stop = true;
+    }
+    std::lock_guard lock(mutex);
+    --running;
+    cv.notify_all();
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(lines.size())));
+  std::vector<std::thread> pool;
+  running = n;
+  for (int t = 0; t < n; ++t) pool.emplace_back(worker);
+  {
+    std::unique_lock lock(mutex);
+    while (running > 0) {
+      cv.wait_for(lock, std::chrono::milliseconds(200));
+      lock.unlock();
+      if (tick) tick();
+      lock.lock();
+    }
+  }
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+int resolve_threads(int threads) {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw > 0 ? static_cast<int>(hw) : 1;
+}
+
+/// True when @p path holds a valid cache file for @p key.
+bool valid_cache(const fs::path& path, const cache::CacheKey& key) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  try {
+    const auto bytes = read_file(path);
+    cache::CacheFile file(bytes, key);
+    return true;
+  } catch (const InvalidInput&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+std::string_view pageturn_version() { return PAGETURN_VERSION; }
+
+cache::CacheKey precompute_key(std::string_view model, const ModelOptions& options,
+                               const cache::Lattice& lattice) {
+  cache::validate(lattice);
+  const auto instance = make_model(model, options);
+  return cache::make_key(instance->name(), options, lattice, instance->solver(),
+                         instance->tolerance(), pageturn_version());
+}
+
+std::vector<std::vector<Vec3>> sweep_line(const cache::CacheKey& key, int b,
+                                          const std::function<void()>& on_pose) {
+  const auto model = make_model(key.model, cache::model_options(key));
+  std::vector<std::vector<Vec3>> poses(key.lattice.along);
+  Pose pose;
+  for (int a = 0; a < key.lattice.along; ++a) {
+    const Vec2 p = cache::lattice_point(key.sheet, key.lattice, a, b);
+    try {
+      model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+    } catch (const InvalidInput& e) {
+      fail_input("model " + key.model + " failed at lattice point (" + std::to_string(a) + ", " +
+                 std::to_string(b) + "): " + e.what());
+    }
+    if (pose.kind != PoseKind::grid || !finite(pose) ||
+        pose.vertices.size() != static_cast<std::size_t>(key.grid.vertex_count()))
+      fail_input("model " + key.model + " gave no finite grid pose at lattice point (" +
+                 std::to_string(a) + ", " + std::to_string(b) + ")");
+    poses[a] = pose.vertices;
+    if (on_pose) on_pose();
+  }
+  return poses;
+}
+
+std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads) {
+  std::vector<int> lines(key.lattice.across);
+  for (int b = 0; b < key.lattice.across; ++b) lines[b] = b;
+  std::vector<std::vector<std::uint8_t>> blocks(key.lattice.across);
+  std::atomic<int> poses{0};
+  run_lines(key, lines, resolve_threads(threads), 0, poses,
+            [&](int b, std::vector<std::uint8_t> block) { blocks[b] = std::move(block); }, {});
+  std::vector<std::uint8_t> out = cache::encode_header(key);
+  for (const auto& block : blocks) out.insert(out.end(), block.begin(), block.end());
+  return out;
+}
+
+std::string precompute_command(std::string_view model, const ModelOptions& o,
+                               const cache::Lattice& lattice, const fs::path& cache_dir) {
+  std::string cmd = "pageturn precompute --model " + std::string(model) + " --page " +
+                    cache::format_number(o.sheet.width) + "x" +
+                    cache::format_number(o.sheet.height) + " --grid " + std::to_string(o.grid.nx) +
+                    "x" + std::to_string(o.grid.ny) + " --paper " + o.paper;
+  if (o.spine != Spine::hinged) cmd += " --spine clamped";
+  if (o.support != Support::stack) cmd += " --support none";
+  cmd += " --lattice " + std::to_string(lattice.along) + "x" + std::to_string(lattice.across);
+  cmd += " --cache-dir " + (cache_dir.empty() ? std::string("DIR") : cache_dir.string());
+  return cmd;
+}
+
+PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, bool tty) {
+  const auto t0 = Clock::now();
+  if (req.cache_dir.empty()) fail_input("precompute needs --cache-dir DIR");
+  const cache::CacheKey key = precompute_key(req.model, req.options, req.lattice);
+  const cache::FileLayout sizes = cache::layout(key);
+  std::error_code ec;
+  fs::create_directories(req.cache_dir, ec);
+  if (ec) fail_input("--cache-dir: cannot create '" + req.cache_dir.string() + "': " + ec.message());
+
+  PrecomputeResult result;
+  result.path = req.cache_dir / cache::file_name(key);
+  const fs::path partial_path = result.path.string() + ".partial";
+  const fs::path tmp_path = result.path.string() + ".tmp";
+  const std::string label = "precompute " + key.model + " " + std::to_string(key.grid.nx) + "x" +
+                            std::to_string(key.grid.ny) + " lattice " +
+                            std::to_string(key.lattice.along) + "x" +
+                            std::to_string(key.lattice.across);
+
+  // The partial file, locked so that two runs for one key never interleave.
+  Fd partial(::open(partial_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644));
+  if (partial.get() < 0) fail_io("cannot open", partial_path);
+  if (::flock(partial.get(), LOCK_EX | LOCK_NB) != 0)
+    fail_input("another precompute for this key is running (it holds '" + partial_path.string() +
+               "')");
+
+  if (valid_cache(result.path, key)) {
+    ::unlink(partial_path.c_str());
+    result.already_cached = true;
+    log << label << ": already cached in " << result.path.string() << '\n';
+    return result;
+  }
+
+  // Keep the valid blocks of an earlier run; drop a torn last block.
+  const std::vector<std::uint8_t> header = cache::encode_header(key);
+  std::vector<std::vector<std::uint8_t>> blocks(key.lattice.across);
+  {
+    const auto old = read_file(partial_path);
+    std::size_t keep = 0;
+    if (old.size() >= header.size() && std::equal(header.begin(), header.end(), old.begin())) {
+      keep = header.size();
+      while (keep + sizes.block_bytes <= old.size()) {
+        const std::span<const std::uint8_t> block(old.data() + keep, sizes.block_bytes);
+        try {
+          const std::uint32_t b = cache::check_block(key, block);
+          if (!blocks[b].empty()) break;
+          blocks[b].assign(block.begin(), block.end());
+        } catch (const InvalidInput&) {
+          break;
+        }
+        keep += sizes.block_bytes;
+      }
+    } else if (!old.empty()) {
+      log << label << ": discarding " << partial_path.string() << " (another key or damaged)\n";
+    }
+    if (::ftruncate(partial.get(), static_cast<off_t>(keep)) != 0)
+      fail_io("cannot truncate", partial_path);
+    if (::lseek(partial.get(), static_cast<off_t>(keep), SEEK_SET) < 0)
+      fail_io("cannot seek", partial_path);
+    if (keep == 0) write_all(partial.get(), header, partial_path);
+    sync(partial.get(), partial_path);
+  }
+  std::vector<int> missing;
+  for (int b = 0; b < key.lattice.across; ++b)
+    if (blocks[b].empty()) missing.push_back(b);
+  result.resumed_lines = key.lattice.across - static_cast<int>(missing.size());
+  if (result.resumed_lines > 0)
+    log << label << ": resuming, " << result.resumed_lines << " of " << key.lattice.across
+        << " lines already done\n";
+
+  const int total = key.lattice.point_count();
+  std::atomic<int> done{result.resumed_lines * key.lattice.along};
+  Progress progress(log, tty, label, total, done.load());
+  const int threads = resolve_threads(req.threads);
+  run_lines(
+      key, missing, threads, req.pose_delay_ms, done,
+      [&](int b, std::vector<std::uint8_t> block) {
+        write_all(partial.get(), block, partial_path);
+        sync(partial.get(), partial_path);
+        blocks[b] = std::move(block);
+        ++result.computed_lines;
+      },
+      [&] { progress.show(done.load(), false); });
+  progress.show(done.load(), true);
+
+  // Assemble the final file: temporary file, fsync, rename, fsync the directory.
+  {
+    Fd tmp(::open(tmp_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+    if (tmp.get() < 0) fail_io("cannot create", tmp_path);
+    write_all(tmp.get(), header, tmp_path);
+    for (const auto& block : blocks) write_all(tmp.get(), block, tmp_path);
+    sync(tmp.get(), tmp_path);
+  }
+  if (::rename(tmp_path.c_str(), result.path.c_str()) != 0) fail_io("cannot rename", tmp_path);
+  {
+    Fd dir(::open(req.cache_dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (dir.get() >= 0) ::fsync(dir.get());
+  }
+  ::unlink(partial_path.c_str());
+  result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.1f s", result.seconds);
+  log << label << ": wrote " << result.path.string() << " (" << sizes.file_bytes << " bytes, "
+      << result.computed_lines << " lines computed, " << result.resumed_lines << " resumed, "
+      << buf << ", " << threads << " threads)\n";
+  return result;
+}
+
+int run_precompute(const std::vector<std::string>& argv) {
+  const cli::Args args(argv, {},
+                       {"model", "page", "grid", "paper", "spine", "support", "lattice", "threads",
+                        "cache-dir", "pose-delay-ms"});
+  PrecomputeRequest req;
+  const auto model = args.get("model");
+  if (!model) fail_input("precompute needs --model NAME");
+  req.model = *model;
+  req.options = cli::model_options(args);
+  if (auto v = args.get("lattice")) req.lattice = parse_lattice(*v);
+  if (auto v = args.get("threads")) req.threads = cli::parse_int("--threads", *v, 1, 256);
+  const auto dir = args.get("cache-dir");
+  if (!dir || dir->empty()) fail_input("precompute needs --cache-dir DIR");
+  req.cache_dir = *dir;
+  if (auto v = args.get("pose-delay-ms"))
+    req.pose_delay_ms = cli::parse_int("--pose-delay-ms", *v, 0, 60000);
+  precompute(req, std::cerr, ::isatty(STDERR_FILENO) != 0);
+  return 0;
+}
+
+}  // namespace pageturn

@@ -1,0 +1,87 @@
+#pragma once
+/// @file `pageturn precompute`: fills the turn cache (DESIGN.md, "Turn cache").
+///
+/// The lattice (protocol/cache_file.hpp, lens coordinates) has B lines across the
+/// turn, each of A pointer positions from the corner at rest (φ = 0) to the turned
+/// corner (φ = π). Each line is swept in order by its own fresh model instance, so
+/// every pose warm-starts from its converged neighbour on the line, and a line's
+/// poses depend on nothing but the key and the line: lines run in parallel on all
+/// cores and the file is the same whatever the thread count or interruptions.
+///
+/// Finished lines are appended, fsync'd, to "<file>.partial" (the header, then the
+/// blocks in completion order, each with its checksum); a run that finds that file
+/// keeps its valid blocks and computes only the missing lines, so a precompute
+/// killed at any moment resumes without redoing finished work. The final file is
+/// written to "<file>.tmp", fsync'd and renamed, so that a crash never leaves a
+/// half-written file under the final name.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "models/model.hpp"
+#include "protocol/cache_file.hpp"
+
+namespace pageturn {
+
+/// The default lattice, chosen from the accuracy table of bench/cache_accuracy
+/// (README, "Turn cache").
+inline constexpr cache::Lattice kDefaultLattice{32, 8};
+
+/// This build's version, recorded in every cache key.
+std::string_view pageturn_version();
+
+/// The key of a cache for @p model: builds the model once to read its solver and
+/// tolerance. @throws InvalidInput for an unknown model or bad options.
+cache::CacheKey precompute_key(std::string_view model, const ModelOptions& options,
+                               const cache::Lattice& lattice);
+
+/// Poses lattice line @p b with a fresh model: a = 0..A−1 in order, each pose
+/// warm-starting from the previous one. Returns the A vertex arrays (bottom
+/// corner, grid order). @p on_pose is called after each pose (progress).
+/// @throws InvalidInput when the model fails or gives a non-finite pose.
+std::vector<std::vector<Vec3>> sweep_line(const cache::CacheKey& key, int b,
+                                          const std::function<void()>& on_pose = {});
+
+/// The whole file for @p key, computed in memory with @p threads threads (tests
+/// and benchmarks; the command writes through precompute()).
+std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads);
+
+struct PrecomputeRequest {
+  std::string model;
+  ModelOptions options;
+  cache::Lattice lattice = kDefaultLattice;
+  int threads = 0;  ///< 0: every core
+  std::filesystem::path cache_dir;
+  int pose_delay_ms = 0;  ///< testing aid: sleep after each pose (to interrupt a run)
+};
+
+struct PrecomputeResult {
+  std::filesystem::path path;  ///< the final file
+  bool already_cached = false;  ///< a valid file was there: nothing done
+  int resumed_lines = 0;        ///< lines taken from the partial file
+  int computed_lines = 0;       ///< lines computed by this run
+  double seconds = 0;
+};
+
+/// Runs a precompute, writing progress to @p progress: a bar with the time left
+/// when @p tty, plain lines otherwise. @throws InvalidInput for bad input, a
+/// model failure or an I/O error (finished lines stay in the partial file).
+PrecomputeResult precompute(const PrecomputeRequest& request, std::ostream& progress, bool tty);
+
+/// `pageturn precompute` with the arguments after the subcommand; returns the
+/// exit code (0 ok, 2 bad input, 1 failure).
+int run_precompute(const std::vector<std::string>& args);
+
+/// The command line that fills the cache for a key (the server's not_cached
+/// answer tells it), e.g. "pageturn precompute --model fem-shell --page
+/// 0.15x0.22 --grid 16x24 --paper office80 --lattice 32x8 --cache-dir cache".
+std::string precompute_command(std::string_view model, const ModelOptions& options,
+                               const cache::Lattice& lattice,
+                               const std::filesystem::path& cache_dir);
+
+}  // namespace pageturn
