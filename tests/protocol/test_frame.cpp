@@ -222,6 +222,32 @@ TEST(Frame, KnownBytesOfASmallFrame) {
   EXPECT_NEAR(f.points[3].y, 0.22, 1.7e-6);
 }
 
+TEST(Frame, KnownBytesOfARestingPeel2dFrame) {
+  // The second example of PROTOCOL.md: peel2d at rest (pointer on the corner),
+  // f32, seq 1: one front polygon, the whole page, 148 bytes.
+  auto model = make_model("peel2d", ModelOptions{});
+  Pose pose;
+  model->pose({0.15, 0.0, Corner::bottom}, pose);
+  std::vector<std::uint8_t> buf;
+  ASSERT_FALSE(encode_frame(pose, 1, Encoding::f32, buf));
+  const char* hex =
+      "50 54 52 4e 01 01 00 00 01 00 00 00 01 00 00 00 "
+      "04 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 "
+      "00 00 00 00 00 00 80 3f 00 00 80 3f 00 00 80 3f "
+      "00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 "
+      "00 00 04 00 00 00 00 00 00 00 00 00 00 00 00 00 "
+      "9a 99 19 3e 00 00 00 00 00 00 00 00 9a 99 19 3e "
+      "ae 47 61 3e 00 00 00 00 00 00 00 00 ae 47 61 3e "
+      "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3f "
+      "00 00 00 00 00 00 80 3f 00 00 80 3f 00 00 00 00 "
+      "00 00 80 3f";
+  std::vector<std::uint8_t> expected;
+  for (const char* c = hex; *c; c += (c[2] ? 3 : 2))
+    expected.push_back(static_cast<std::uint8_t>(std::stoi(std::string(c, 2), nullptr, 16)));
+  ASSERT_EQ(expected.size(), 148u);
+  EXPECT_EQ(buf, expected);
+}
+
 TEST(Frame, Q16ErrorBoundHoldsAndIsTight) {
   std::mt19937_64 rng(42);
   for (auto [lo, hi] : std::vector<std::pair<double, double>>{
