@@ -232,6 +232,8 @@ std::string key_difference(const CacheKey& f, const CacheKey& e) {
   return "";
 }
 
+bool CacheKey::operator==(const CacheKey& other) const { return key_difference(*this, other).empty(); }
+
 std::string file_name(const CacheKey& k) {
   return k.model + "_" + format_number(k.sheet.width) + "x" + format_number(k.sheet.height) + "_" +
          std::to_string(k.grid.nx) + "x" + std::to_string(k.grid.ny) + "_" + k.paper + "_" +
@@ -375,8 +377,8 @@ std::vector<std::uint8_t> encode_block(const CacheKey& k, std::uint32_t index,
 
 CacheKey parse_header(std::span<const std::uint8_t> bytes) {
   if (bytes.empty()) refuse(Damage::empty, "the file is empty");
-  if (bytes.size() < kFileMagic.size() ||
-      !std::equal(kFileMagic.begin(), kFileMagic.end(), bytes.begin()))
+  const std::size_t m = std::min(bytes.size(), kFileMagic.size());
+  if (!std::equal(kFileMagic.begin(), kFileMagic.begin() + m, bytes.begin()))
     refuse(Damage::bad_magic, "not a pageturn cache file (no PTCACHE magic)");
   if (bytes.size() < kFixedHeaderBytes + 8)
     refuse(Damage::truncated, "truncated in the header (" + std::to_string(bytes.size()) + " bytes)");

@@ -47,6 +47,7 @@ struct Lattice {
   int along = 32;   ///< A
   int across = 8;   ///< B
   int point_count() const { return along * across; }
+  bool operator==(const Lattice&) const = default;
 };
 
 /// Throws InvalidInput unless kMin… ≤ A, B ≤ kMax….
@@ -94,7 +95,8 @@ struct CacheKey {
   double tolerance = 0;
   std::string version;  ///< pageturn version that made the file
 
-  bool operator==(const CacheKey&) const = default;
+  /// Every field equal (key_difference() is empty).
+  bool operator==(const CacheKey& other) const;
 };
 
 /// The key for @p model with @p options, the stock's current constants, and the
