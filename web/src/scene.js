@@ -95,9 +95,17 @@ export class BookScene {
     this.scene.add(this.book);
 
     this.scene.add(new THREE.AmbientLight(0xffffff, 1.15));
+    // The light casts the lifted page's shadow on the pages beneath (grid models).
     const sun = new THREE.DirectionalLight(0xffffff, 1.9);
     sun.position.set(-0.25, -0.35, 1.0);
-    this.scene.add(sun);
+    sun.castShadow = true;
+    sun.shadow.mapSize.set(1024, 1024);
+    sun.shadow.bias = -0.0005;
+    sun.shadow.radius = 4;
+    this.scene.add(sun, sun.target);
+    this.sun = sun;
+    this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = THREE.PCFShadowMap;
 
     this.blank = this.#solidTexture('#fbf8f0');
     this.endpaper = this.#solidTexture('#c9b8a0');
@@ -135,6 +143,14 @@ export class BookScene {
     this.right = new THREE.Mesh(pageGeom(), this.#pageMaterial());
     this.left.position.set(-W / 2, H / 2, 0);
     this.right.position.set(W / 2, H / 2, 0);
+    this.left.receiveShadow = this.right.receiveShadow = true;
+    // The shadow camera covers the open book and the height a page can reach.
+    const cam = this.sun.shadow.camera;
+    const r = Math.hypot(2 * W, H);
+    Object.assign(cam, { left: -r, right: r, top: r, bottom: -r, near: 0.01, far: 4 * r });
+    this.sun.position.set(-0.25 * r * 2, H / 2 - 0.35 * r * 2, 2 * r);
+    this.sun.target.position.set(0, H / 2, 0);
+    cam.updateProjectionMatrix();
     this.book.add(this.left, this.right);
     const edgeMat = new THREE.MeshLambertMaterial({ map: this.edge });
     const coverMat = new THREE.MeshLambertMaterial({ color: 0x5b2a1e });
@@ -168,7 +184,7 @@ export class BookScene {
    */
   setStacks(leftLeaves, rightLeaves) {
     const total = Math.max(1, leftLeaves + rightLeaves);
-    const perLeaf = Math.min(0.00035, 0.014 / total);
+    const perLeaf = Math.min(0.0006, 0.016 / total);
     [leftLeaves, rightLeaves].forEach((n, side) => {
       const t = Math.max(0.0004, n * perLeaf);
       const { box, cover } = this.stacks[side];
@@ -228,7 +244,7 @@ export class BookScene {
     const needH = H * 1.12;
     const needW = 2 * W * 1.08;
     const dist = Math.max(needH, needW / aspect) / (2 * Math.tan(fov / 2));
-    const tilt = THREE.MathUtils.degToRad(12);
+    const tilt = THREE.MathUtils.degToRad(16);
     this.camera.position.set(0, H / 2 - dist * Math.sin(tilt), dist * Math.cos(tilt));
     this.camera.up.set(0, 1, 0);
     this.camera.lookAt(0, H / 2, 0);
@@ -316,6 +332,8 @@ export class BookScene {
       });
       const meshes = geometries.map((geo, side) => new THREE.Mesh(geo, new THREE.MeshLambertMaterial({
         map: this.blank, side: side ? THREE.BackSide : THREE.FrontSide })));
+      meshes[0].castShadow = true;
+      meshes[0].material.shadowSide = THREE.DoubleSide;
       for (const mesh of meshes) this.leaf.add(mesh);
       g = this.gridMeshes = { nx, ny, positions, geometries, meshes, uvKey: '' };
     }
