@@ -1,1 +1,8 @@
+# Google Benchmark programs. pageturn_add_bench(NAME SOURCES... LIBS...)
+function(pageturn_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark pageturn::warnings)
+endfunction()
 
+pageturn_add_bench(bench_geometric SOURCES bench_geometric.cpp LIBS pageturn::models)

@@ -45,7 +45,7 @@ struct Wrap {
     const double dy = y + a;
     const double rr = std::sqrt(x * x + dy * dy);
     if (rr == 0.0) return {0.0, y, 0.0};
-    const double half_beta = 0.5 * std::atan2(x, dy) / s;
+    const double half_beta = 0.5 * std::atan(x / dy) / s;  // x ≥ 0, dy > 0 here
     const double sh = std::sin(half_beta), ch = std::cos(half_beta);
     const double r = rr * s;
     const double vers = 2.0 * sh * sh;  // 1 − cos β

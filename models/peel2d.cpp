@@ -1,5 +1,6 @@
 #include "models/peel2d.hpp"
 
+#include <algorithm>
 #include <array>
 
 #include "models/crease.hpp"
@@ -8,27 +9,13 @@ namespace pageturn {
 
 namespace {
 
-/// One Sutherland–Hodgman pass: the part of the convex polygon @p in with
-/// sign·side(q) ≤ 0 goes to @p out (as (point, uv) with uv = point / size).
-void clip_half(const std::array<Vec2, 4>& in, const CreaseFrame& f, double sign,
-               std::vector<Vec2>& out) {
-  out.clear();
-  for (std::size_t k = 0; k < in.size(); ++k) {
-    const Vec2 a = in[k], b = in[(k + 1) % in.size()];
-    const double sa = sign * f.side(a), sb = sign * f.side(b);
-    if (sa <= 0) out.push_back(a);
-    if ((sa < 0 && sb > 0) || (sa > 0 && sb < 0)) {
-      const double t = sa / (sa - sb);
-      out.push_back(a + t * (b - a));
-    }
-  }
-}
-
-double signed_area(const std::vector<Vec2>& p) {
-  double a = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) a += cross(p[k], p[(k + 1) % p.size()]);
-  return 0.5 * a;
-}
+/// A convex polygon of at most 6 points on the stack (a rectangle clipped by one
+/// line has at most 5).
+struct Poly {
+  std::array<Vec2, 6> p;
+  int n = 0;
+  void add(Vec2 q) { p[static_cast<std::size_t>(n++)] = q; }
+};
 
 }  // namespace
 
@@ -40,56 +27,75 @@ void Peel2d::pose_bottom(const Target& target, Pose& out) {
   const double w = sheet().width, h = sheet().height;
   out.kind = PoseKind::polygons;
   out.vertices.clear();
-  // Reuse the three polygons' buffers from pose to pose.
-  out.polygons.resize(3);
-  auto& front = out.polygons[0];
-  auto& back = out.polygons[1];
-  auto& beneath = out.polygons[2];
-  front.side = Side::front;
-  back.side = Side::back;
-  beneath.side = Side::beneath;
 
   const std::array<Vec2, 4> page{{{0, 0}, {w, 0}, {w, h}, {0, h}}};  // D C B A
   const CreaseFrame f = crease_frame(sheet(), target.planar);
   // A fold shorter than this (a nanometre on a book page) is no fold.
   const bool at_rest = f.length <= 1e-9 * w;
 
-  thread_local std::vector<Vec2> kept, folded;
+  // One Sutherland–Hodgman pass splits the page along the crease: side ≤ 0 stays
+  // (front), side ≥ 0 is turned over; the cut points are the crease's ends.
+  Poly kept, folded;
+  Vec2 cut[2];
+  int cuts = 0;
+  std::array<double, 4> sd{};
   if (at_rest) {
-    kept.assign(page.begin(), page.end());
-    folded.clear();
+    for (const Vec2 q : page) kept.add(q);
   } else {
-    clip_half(page, f, +1.0, kept);    // side ≤ 0: stays
-    clip_half(page, f, -1.0, folded);  // side ≥ 0: turned over
-    out.crease = clip_to_page(sheet(), f.mid, f.direction);
+    for (std::size_t k = 0; k < 4; ++k) sd[k] = f.side(page[k]);
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::size_t k1 = (k + 1) & 3;
+      const Vec2 a = page[k], b = page[k1];
+      const double sa = sd[k], sb = sd[k1];
+      if (sa <= 0) kept.add(a);
+      if (sa >= 0) folded.add(a);
+      if (sa == 0 && cuts < 2) cut[cuts++] = a;
+      if ((sa < 0 && sb > 0) || (sa > 0 && sb < 0)) {
+        const Vec2 q = a + (sa / (sa - sb)) * (b - a);
+        kept.add(q);
+        folded.add(q);
+        if (cuts < 2) cut[cuts++] = q;
+      }
+    }
+    if (cuts == 2) {
+      out.crease.present = true;
+      const bool swap = cut[1].y < cut[0].y || (cut[1].y == cut[0].y && cut[1].x < cut[0].x);
+      out.crease.from = swap ? cut[1] : cut[0];
+      out.crease.to = swap ? cut[0] : cut[1];
+    }
   }
 
-  auto emit = [&](Polygon& poly, const std::vector<Vec2>& pts, bool reflect) {
-    poly.points.clear();
-    poly.uv.clear();
-    if (pts.size() < 3 || std::abs(signed_area(pts)) <= 1e-12 * w * h) return;
-    // Reflection across the crease reverses the winding: walk backwards so
-    // that every polygon stays counter-clockwise seen from +z.
-    const std::size_t n = pts.size();
+  // A polygon is degenerate (left out) when the crease only touches it: at rest
+  // nothing is folded, at the end of the turn nothing stays.
+  const double eps = 1e-12 * (w + h);
+  const bool has_front = kept.n >= 3 && (at_rest || std::min({sd[0], sd[1], sd[2], sd[3]}) < -eps);
+  const bool has_flap = !at_rest && folded.n >= 3 && sd[1] > eps;
+  const std::size_t count = static_cast<std::size_t>(has_front) + (has_flap ? 2 : 0);
+  if (out.polygons.size() != count) out.polygons.resize(count);
+  const double iw = 1.0 / w, ih = 1.0 / h;
+  std::size_t slot = 0;
+  auto emit = [&](Side side, const Poly& poly, bool reflect) {
+    Polygon& dst = out.polygons[slot++];
+    dst.side = side;
+    const auto n = static_cast<std::size_t>(poly.n);
+    if (dst.points.size() != n) {
+      dst.points.resize(n);
+      dst.uv.resize(n);
+    }
     for (std::size_t k = 0; k < n; ++k) {
-      const Vec2 q = reflect ? pts[n - 1 - k] : pts[k];
+      // Reflection across the crease reverses the winding: walk backwards so
+      // that every polygon stays counter-clockwise seen from +z.
+      const Vec2 q = reflect ? poly.p[n - 1 - k] : poly.p[k];
       const Vec2 p = reflect ? q - (2.0 * f.side(q)) * f.normal : q;
-      poly.points.push_back({p.x, p.y, 0.0});
-      poly.uv.push_back({q.x / w, q.y / h});
+      dst.points[k] = {p.x, p.y, 0.0};
+      dst.uv[k] = {q.x * iw, q.y * ih};
     }
   };
-  emit(front, kept, false);
-  emit(back, folded, true);
-  emit(beneath, folded, false);
-  // Drop the empty ones, keeping the order front, back, beneath.
-  std::size_t keep = 0;
-  for (std::size_t k = 0; k < out.polygons.size(); ++k) {
-    if (!out.polygons[k].points.empty()) {
-      if (keep != k) std::swap(out.polygons[keep], out.polygons[k]);
-      ++keep;
-    }
+  if (has_front) emit(Side::front, kept, false);
+  if (has_flap) {
+    emit(Side::back, folded, true);
+    emit(Side::beneath, folded, false);
   }
-  out.polygons.resize(keep);
 }
 
 }  // namespace pageturn

@@ -18,13 +18,32 @@ double g(double a) {
   return (a - std::sin(a)) / (1.0 - std::cos(a));
 }
 
-/// Solves g(a) = r for a ∈ (0, π], r ∈ (0, π/2], by bisection (monotone g; 60
-/// halvings reach double precision, a fixed cost of about a microsecond).
+/// Solves g(a) = r for a ∈ (0, π], r ∈ (0, π/2]: Newton safeguarded by bisection
+/// (g is increasing; g'(a) = (sin a (a − sin a) ... ) is written out below).
 double solve_g(double r) {
   double lo = 0.0, hi = kPi;
+  double a = std::min(3.0 * r, kPi);  // g(a) ≈ a/3 for small a
   for (int k = 0; k < 60; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (g(mid) < r ? lo : hi) = mid;
+    const double f = g(a) - r;
+    if (f < 0) lo = a; else hi = a;
+    if (std::abs(f) <= 1e-15 * r || hi - lo <= 1e-15) break;
+    // g'(a) = [(1 − cos a)² − (a − sin a) sin a] / (1 − cos a)².
+    const double c = 1.0 - std::cos(a), sn = std::sin(a);
+    const double dg = a < 1e-4 ? 1.0 / 3.0 : (c * c - (a - sn) * sn) / (c * c);
+    double next = dg > 0 ? a - f / dg : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    a = next;
+  }
+  return a;
+}
+
+/// Solves a / (a − sin a) = m for a ∈ (0, π], m ≥ 1 (the left side falls from ∞
+/// to 1): bisection on the monotone function, written as m (a − sin a) − a.
+double solve_offset_ratio(double m) {
+  double lo = 0.0, hi = kPi;
+  for (int k = 0; k < 55; ++k) {
+    const double a = 0.5 * (lo + hi);
+    (m * (a - std::sin(a)) - a < 0 ? lo : hi) = a;
   }
   return 0.5 * (lo + hi);
 }
@@ -65,13 +84,19 @@ void Peel3d::pose_bottom(const Target& target, Pose& out) {
     const double spine_limit = std::max(f.side({0, 0}), f.side({0, s.height}));
     bend = bend_for(f.length, z);
     if (bend.offset < spine_limit) {
-      double lo = 0.0, hi = z;
-      for (int k = 0; k < 50; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (bend_for(f.length, mid).offset >= spine_limit ? lo : hi) = mid;
+      // The highest z whose bend starts at the limit L = spine_limit ≤ 0. On the
+      // turned flat part (d ≥ πz/2) offset = −πz/4, so z = −4L/π; on the bend
+      // offset(a) = d/2 − d·a/(a − sin a) with z = d/g(a).
+      const double d = f.length, lim = spine_limit;
+      const double z_flat = -4.0 * lim / kPi;
+      if (d >= 0.5 * kPi * z_flat) {
+        z = z_flat;
+      } else {
+        const double a = solve_offset_ratio((0.5 * d - lim) / d);
+        z = d / g(a);
       }
-      z = lo;
       bend = bend_for(f.length, z);
+      bend.offset = std::max(bend.offset, lim);  // rounding: never past the spine
     }
     out.crease = clip_to_page(s, f.mid + bend.offset * f.normal, f.direction);
   }

@@ -21,8 +21,9 @@ Vec2 onto_disc(Vec2 p, Vec2 c, double r) {
 
 bool in_disc(Vec2 p, Vec2 c, double r) {
   // A relative slack of a few ulps so that a point just projected onto one circle
-  // still counts as inside it.
-  return norm(p - c) <= r * (1.0 + 1e-12);
+  // still counts as inside it. Squared, so that the common case needs no root.
+  const Vec2 d = p - c;
+  return d.x * d.x + d.y * d.y <= r * r * (1.0 + 4e-12);
 }
 
 }  // namespace
@@ -35,7 +36,7 @@ Vec3 Target::book(const Sheet& sheet) const {
 Vec2 constrain_corner(const Sheet& sheet, Vec2 p, bool* mapped) {
   if (!finite(p)) fail_input("pointer must be finite");
   const double w = sheet.width;
-  const double diag = std::hypot(sheet.width, sheet.height);
+  const double diag = std::sqrt(sheet.width * sheet.width + sheet.height * sheet.height);
   const Vec2 d{0, 0};
   const Vec2 a{0, sheet.height};
   Vec2 out = p;

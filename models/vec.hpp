@@ -20,7 +20,13 @@ constexpr Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
 constexpr Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
 constexpr double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 constexpr double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+/// |a|: a plain square root where the squares neither overflow nor underflow
+/// (several times faster than std::hypot), std::hypot otherwise.
+inline double norm(Vec2 a) {
+  const double r2 = a.x * a.x + a.y * a.y;
+  if (r2 < 1e300 && r2 > 1e-300) return std::sqrt(r2);
+  return std::hypot(a.x, a.y);
+}
 
 constexpr Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 constexpr Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }

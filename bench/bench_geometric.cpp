@@ -1,0 +1,90 @@
+// Time per pose of the four geometric models, beside the survey's Table 1
+// (Java, 2.8 GHz Pentium 4) and the targets of DESIGN.md.
+//
+//   build/release/bench/bench_geometric --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true
+//
+// Counters: `vs_survey` = survey time / our time (how many times faster);
+// `vs_target` = target time / our time (≥ 1 meets the target at 100×100; the
+// targets are for 100×100 and are shown on the other grids for scale only).
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "models/model.hpp"
+
+namespace {
+
+using namespace pageturn;
+
+struct Figures {
+  const char* model;
+  double survey_10;   // s per pose at 10×10 (Table 1)
+  double survey_100;  // s per pose at 100×100
+  double target_100;  // s per pose at 100×100 (DESIGN.md)
+};
+
+constexpr Figures kFigures[] = {
+    {"peel2d", 5e-5, 5e-5, 0.05e-6},
+    {"peel3d", 0.016, 5.96, 200e-6},
+    {"cylinder", 0.001, 0.31, 30e-6},
+    {"cone", 0.016, 6.44, 300e-6},
+};
+
+/// A turn of the bottom corner like the survey's: the corner moved along an arc
+/// from rest to the far side, lifted a little on the way, 199 in-betweens.
+std::vector<Pointer> turn_path(const Sheet& s) {
+  std::vector<Pointer> path;
+  for (int k = 0; k <= 198; ++k) {
+    const double t = k / 198.0;
+    path.push_back({s.width * (1 - 2 * t), 0.15 * s.width * 4 * t * (1 - t), Corner::bottom});
+  }
+  return path;
+}
+
+void pose_benchmark(benchmark::State& state, const Figures& f, Grid grid) {
+  ModelOptions o;
+  o.grid = grid;
+  auto model = make_model(f.model, o);
+  const auto path = turn_path(o.sheet);
+  Pose pose;
+  model->pose(path[0], pose);  // warm the buffers
+  std::size_t k = 0;
+  for (auto _ : state) {
+    model->pose(path[k], pose);
+    benchmark::DoNotOptimize(pose.vertices.data());
+    benchmark::DoNotOptimize(pose.polygons.data());
+    benchmark::ClobberMemory();
+    if (++k == path.size()) k = 0;
+  }
+  // Table 1 has 10×10 and 100×100; other grids are compared with 100×100.
+  const double survey = grid.nx == 10 && grid.ny == 10 ? f.survey_10 : f.survey_100;
+  state.counters["vs_survey"] = benchmark::Counter(survey, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["vs_target"] = benchmark::Counter(f.target_100, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel("survey " + std::to_string(survey * 1e6) + " us/pose; target(100x100) " +
+                 std::to_string(f.target_100 * 1e6) + " us");
+}
+
+int register_all() {
+  for (const Figures& f : kFigures) {
+    const std::string name = f.model;
+    if (name == "peel2d") {
+      benchmark::RegisterBenchmark("peel2d/-", pose_benchmark, f, Grid{16, 24});
+      continue;
+    }
+    for (const Grid g : {Grid{10, 10}, Grid{16, 24}, Grid{100, 100}}) {
+      benchmark::RegisterBenchmark(
+          (name + "/" + std::to_string(g.nx) + "x" + std::to_string(g.ny)).c_str(), pose_benchmark,
+          f, g);
+    }
+  }
+  return 0;
+}
+
+const int kRegistered = register_all();
+
+}  // namespace
+
+BENCHMARK_MAIN();
