@@ -100,6 +100,8 @@ test('2.x: sequences[0].canvases, viewingHint, viewingDirection and startCanvas'
   assert.equal(b.pages[0].image.service.version, 2);
   assert.equal(b.pages[0].image.service.id, `${BASE}/iiif2/c1`);
   assert.deepEqual(b.spreads.map((s) => s.pages), [[0], [1, 2], [3]]);
+  // Drawn mirrored, so the fold-out's left half goes on the recto side.
+  assert.deepEqual([b.spreads[2].left.u0, b.spreads[2].right.u0], [0.5, 0]);
 });
 
 test('2.x labels as language-tagged value arrays', () => {

@@ -277,8 +277,9 @@ export function readImageList(urls, options = {}) {
  * part of its image shown (a facing-pages canvas is split over both sides).
  * - paged: the first canvas alone on the right, then pairs;
  * - individuals: every canvas alone on the right;
- * - a facing-pages canvas always fills a spread alone.
- * @param {{pages:Page[], behavior:string}} book
+ * - a facing-pages canvas always fills a spread alone (its image's left half
+ *   on the left of the screen, whichever the direction).
+ * @param {{pages:Page[], behavior:string, direction?:string}} book
  * @returns {{left:null|{page:number,u0:number,u1:number}, right:null|{page:number,u0:number,u1:number}, pages:number[]}[]}
  */
 export function layoutSpreads(book) {
@@ -295,7 +296,10 @@ export function layoutSpreads(book) {
     if (p.facing) {
       if (pending !== null) push(slot(pending), null);
       pending = null;
-      push(slot(k, 0, 0.5), slot(k, 0.5, 1));
+      // The image's left half is on the left of the screen; a right-to-left
+      // book is drawn mirrored, so there its left half is the recto side.
+      if (book.direction === 'right-to-left') push(slot(k, 0.5, 1), slot(k, 0, 0.5));
+      else push(slot(k, 0, 0.5), slot(k, 0.5, 1));
     } else if (book.behavior === 'individuals' || (k === 0 && !spreads.length)) {
       push(null, slot(k));
     } else if (pending === null) {
