@@ -52,6 +52,30 @@ struct Wrap {
     return {2.0 * r * sh * ch, (x * x + y * y + 2.0 * y * a) / (rr + a) - r * s * vers,
             r * c * vers};
   }
+
+  /// Row y of the grid, vertices i = 1 … nx−1 at x = i·dx, turned by (cr, sr) about
+  /// the spine: the same map as operator() with the per-row terms hoisted.
+  void row(double y, double dx, int nx, double cr, double sr, Vec3* out) const {
+    if (flat || cylinder) {
+      for (int i = 1; i < nx; ++i) {
+        const Vec3 p = (*this)(dx * i, y);
+        out[i - 1] = {p.x * cr - p.z * sr, p.y, p.x * sr + p.z * cr};
+      }
+      return;
+    }
+    const double dy = y + a, dy2 = dy * dy, inv_dy = 1.0 / dy, k = 0.5 / s;
+    const double yy = y * y + 2.0 * y * a;
+    for (int i = 1; i < nx; ++i) {
+      const double x = dx * i;
+      const double rr = std::sqrt(x * x + dy2);
+      const double half_beta = k * std::atan(x * inv_dy);
+      const double sh = std::sin(half_beta), ch = std::cos(half_beta);
+      const double r = rr * s;
+      const double vers = 2.0 * sh * sh;
+      const double px = 2.0 * r * sh * ch, pz = r * c * vers;
+      out[i - 1] = {px * cr - pz * sr, (x * x + yy) / (rr + a) - r * s * vers, px * sr + pz * cr};
+    }
+  }
 };
 
 Vec3 corner_of(double w, double b, double u) { return Wrap(w, b, u)(w, 0.0); }
@@ -219,10 +243,8 @@ void Cone::pose_bottom(const Target& target, Pose& out) {
     v->y = y;
     v->z = 0.0;
     ++v;
-    for (int i = 1; i < gr.nx; ++i, ++v) {
-      const Vec3 p = wrap(dx * i, y);
-      *v = {p.x * cr - p.z * sr, p.y, p.x * sr + p.z * cr};
-    }
+    wrap.row(y, dx, gr.nx, cr, sr, v);
+    v += gr.nx - 1;
   }
   // Where the corner went: on the pointer where the cone can reach it.
   const Vec3 corner = out.vertices[static_cast<std::size_t>(gr.nx - 1)];
