@@ -18,24 +18,47 @@ static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559,
 /// float range, so that a pose that passes this check never becomes inf in f32.
 constexpr double kMaxCoordinate = 1.0e6;
 
-// Little-endian stores and loads, byte by byte (independent of the host order).
+// Little-endian stores and loads: plain copies on a little-endian host (the
+// compiler merges them into single moves), byte by byte elsewhere.
+constexpr bool kLittleHost = std::endian::native == std::endian::little;
+
 inline void put_u16(std::uint8_t* p, std::uint16_t v) {
-  p[0] = static_cast<std::uint8_t>(v);
-  p[1] = static_cast<std::uint8_t>(v >> 8);
+  if constexpr (kLittleHost) {
+    std::memcpy(p, &v, 2);
+  } else {
+    p[0] = static_cast<std::uint8_t>(v);
+    p[1] = static_cast<std::uint8_t>(v >> 8);
+  }
 }
 inline void put_u32(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v);
-  p[1] = static_cast<std::uint8_t>(v >> 8);
-  p[2] = static_cast<std::uint8_t>(v >> 16);
-  p[3] = static_cast<std::uint8_t>(v >> 24);
+  if constexpr (kLittleHost) {
+    std::memcpy(p, &v, 4);
+  } else {
+    p[0] = static_cast<std::uint8_t>(v);
+    p[1] = static_cast<std::uint8_t>(v >> 8);
+    p[2] = static_cast<std::uint8_t>(v >> 16);
+    p[3] = static_cast<std::uint8_t>(v >> 24);
+  }
 }
 inline void put_f32(std::uint8_t* p, float v) { put_u32(p, std::bit_cast<std::uint32_t>(v)); }
 inline std::uint16_t get_u16(const std::uint8_t* p) {
-  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+  if constexpr (kLittleHost) {
+    std::uint16_t v;
+    std::memcpy(&v, p, 2);
+    return v;
+  } else {
+    return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+  }
 }
 inline std::uint32_t get_u32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+  if constexpr (kLittleHost) {
+    std::uint32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+  } else {
+    return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+           (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+  }
 }
 inline float get_f32(const std::uint8_t* p) { return std::bit_cast<float>(get_u32(p)); }
 
@@ -59,30 +82,32 @@ Axis q16_axis(double lo, double hi) {
   return a;
 }
 
-inline std::uint16_t quantize(double v, double offset, double inverse_scale) {
-  const double q = std::nearbyint((v - offset) * inverse_scale);
-  return static_cast<std::uint16_t>(std::clamp(q, 0.0, kQ16Steps));
+/// Nearest step (ties up), clamped to 0..65535: truncation of a non-negative
+/// value + 0.5 (cheaper than nearbyint, which is a library call here).
+inline std::uint16_t round_step(double steps) {
+  // max/min rather than clamp: branch-free minsd/maxsd.
+  return static_cast<std::uint16_t>(std::min(std::max(steps + 0.5, 0.0), kQ16Steps + 0.25));
 }
 
-inline std::uint16_t quantize_unit(double u) {
-  return static_cast<std::uint16_t>(std::clamp(std::nearbyint(u * kQ16Steps), 0.0, kQ16Steps));
+inline std::uint16_t quantize(double v, double offset, double inverse_scale) {
+  return round_step((v - offset) * inverse_scale);
 }
+
+inline std::uint16_t quantize_unit(double u) { return round_step(u * kQ16Steps); }
 
 std::size_t bytes_per_point(Encoding e) { return e == Encoding::f32 ? 12 : 6; }
 std::size_t bytes_per_uv(Encoding e) { return e == Encoding::f32 ? 8 : 4; }
 
 /// Bounding box of points; false if any coordinate is non-finite or absurd.
+/// std::min/max skip NaN, so a running sum (NaN and inf propagate) catches those.
 template <class Visit>
 bool bounding_box(Visit&& each_point, Vec3& lo, Vec3& hi) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   lo = {inf, inf, inf};
   hi = {-inf, -inf, -inf};
-  bool ok = true;
+  double sum = 0;
   each_point([&](const Vec3& p) {
-    // !(|v| <= bound) is also true for NaN.
-    if (!(std::abs(p.x) <= kMaxCoordinate) || !(std::abs(p.y) <= kMaxCoordinate) ||
-        !(std::abs(p.z) <= kMaxCoordinate))
-      ok = false;
+    sum += p.x + p.y + p.z;
     lo.x = std::min(lo.x, p.x);
     lo.y = std::min(lo.y, p.y);
     lo.z = std::min(lo.z, p.z);
@@ -90,7 +115,10 @@ bool bounding_box(Visit&& each_point, Vec3& lo, Vec3& hi) {
     hi.y = std::max(hi.y, p.y);
     hi.z = std::max(hi.z, p.z);
   });
-  return ok;
+  // !(a <= b) is also true for NaN.
+  const auto within = [](double v) { return std::abs(v) <= kMaxCoordinate; };
+  return std::isfinite(sum) && within(lo.x) && within(lo.y) && within(lo.z) && within(hi.x) &&
+         within(hi.y) && within(hi.z);
 }
 
 /// Writes points (f32 or q16) starting at @p p; returns the end.
