@@ -266,7 +266,7 @@ FileLayout layout(const CacheKey& k) {
       5 * 2 + k.model.size() + k.paper.size() + k.solver.size() + k.solver_option.size() +
       k.version.size();
   f.header_bytes = align8(kFixedHeaderBytes + strings) + 8;
-  f.pose_bytes = 24 + 6 * static_cast<std::size_t>(k.grid.vertex_count());
+  f.pose_bytes = 36 + 6 * static_cast<std::size_t>(k.grid.vertex_count());
   f.block_bytes = align8(8 + static_cast<std::size_t>(k.lattice.along) * f.pose_bytes) + 8;
   f.file_bytes = f.header_bytes + static_cast<std::size_t>(k.lattice.across) * f.block_bytes;
   return f;
@@ -324,7 +324,7 @@ std::vector<std::uint8_t> encode_header(const CacheKey& k) {
 }
 
 std::vector<std::uint8_t> encode_block(const CacheKey& k, std::uint32_t index,
-                                       std::span<const std::vector<Vec3>> poses) {
+                                       std::span<const CachedPose> poses) {
   const FileLayout f = layout(k);
   const auto n = static_cast<std::size_t>(k.grid.vertex_count());
   if (poses.size() != static_cast<std::size_t>(k.lattice.along))
@@ -334,10 +334,12 @@ std::vector<std::uint8_t> encode_block(const CacheKey& k, std::uint32_t index,
   out.reserve(f.block_bytes);
   for (std::uint8_t m : kBlockMagic) out.push_back(m);
   put_u32(out, index);
-  for (const auto& pose : poses) {
+  for (const CachedPose& cached : poses) {
+    const std::vector<Vec3>& pose = cached.vertices;
     if (pose.size() != n)
       fail_input("cache block: a pose has " + std::to_string(pose.size()) + " vertices, expected " +
                  std::to_string(n));
+    if (!finite(cached.target)) fail_input("cache block: a pose has a non-finite target");
     std::array<double, 3> lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     for (const Vec3& v : pose) {
       if (!finite(v)) fail_input("cache block: a pose has a non-finite vertex");
@@ -360,6 +362,9 @@ std::vector<std::uint8_t> encode_block(const CacheKey& k, std::uint32_t index,
     }
     for (float o : off) put_f32(out, o);
     for (float s : scale) put_f32(out, s);
+    put_f32(out, static_cast<float>(cached.target.x));
+    put_f32(out, static_cast<float>(cached.target.y));
+    put_f32(out, static_cast<float>(cached.target.z));
     for (const Vec3& v : pose) {
       const double c[3] = {v.x, v.y, v.z};
       for (int a = 0; a < 3; ++a) {
@@ -467,9 +472,9 @@ std::uint32_t check_block(const CacheKey& k, std::span<const std::uint8_t> block
     refuse(Damage::bad_block, "block index " + std::to_string(index) + " out of range");
   for (int a = 0; a < k.lattice.along; ++a) {
     const std::uint8_t* q = p + 8 + a * f.pose_bytes;
-    for (int c = 0; c < 6; ++c) {
+    for (int c = 0; c < 9; ++c) {
       const float v = get_f32(q + 4 * c);
-      if (!std::isfinite(v) || (c >= 3 && v < 0))
+      if (!std::isfinite(v) || (c >= 3 && c < 6 && v < 0))
         refuse(Damage::bad_block, "block " + std::to_string(index) + ": a pose box is not finite");
     }
   }
@@ -511,7 +516,8 @@ CacheFile::PoseView CacheFile::pose(int a, int b) const {
     v.offset[c] = get_f32(p + 4 * c);
     v.scale[c] = get_f32(p + 12 + 4 * c);
   }
-  v.q = p + 24;
+  v.target = {get_f32(p + 24), get_f32(p + 28), get_f32(p + 32)};
+  v.q = p + 36;
   return v;
 }
 

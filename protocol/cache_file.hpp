@@ -147,7 +147,7 @@ class CacheFileError : public InvalidInput {
 /// Byte sizes of a file for a key.
 struct FileLayout {
   std::size_t header_bytes = 0;
-  std::size_t pose_bytes = 0;   ///< 24 + 6·nx·ny
+  std::size_t pose_bytes = 0;   ///< 36 + 6·nx·ny
   std::size_t block_bytes = 0;  ///< 8 + A·pose_bytes, padded to 8, + 8
   std::size_t file_bytes = 0;   ///< header + B·block
 };
@@ -160,11 +160,17 @@ std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);
 /// The header of a file for @p key.
 std::vector<std::uint8_t> encode_header(const CacheKey& key);
 
-/// Block @p index: the A poses of lattice line b = index, each nx·ny vertices in
-/// grid order (bottom-corner frame), quantized to q16 over its bounding box.
+/// One lattice pose as the model gave it (bottom-corner frame).
+struct CachedPose {
+  std::vector<Vec3> vertices;  ///< nx·ny, grid order
+  Vec3 target;                 ///< Pose::target.position the model reported
+};
+
+/// Block @p index: the A poses of lattice line b = index, the vertices quantized
+/// to q16 over each pose's bounding box, the target as f32.
 /// @throws InvalidInput for a wrong count or a non-finite vertex.
 std::vector<std::uint8_t> encode_block(const CacheKey& key, std::uint32_t index,
-                                       std::span<const std::vector<Vec3>> poses);
+                                       std::span<const CachedPose> poses);
 
 /// Validates one block of a file for @p key (size, magic, checksum, pose data);
 /// returns its index. @throws CacheFileError.
@@ -192,6 +198,7 @@ class CacheFile {
   struct PoseView {
     std::array<float, 3> offset;
     std::array<float, 3> scale;
+    Vec3 target;
     const std::uint8_t* q;  ///< 3·nx·ny little-endian u16
     Vec3 vertex(int k) const;
   };

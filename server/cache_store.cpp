@@ -51,7 +51,7 @@ CacheTable::~CacheTable() {
   if (data_) ::munmap(const_cast<std::uint8_t*>(data_), size_);
 }
 
-void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out) const {
+void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target) const {
   const cache::CacheKey& k = key();
   const Vec2 c = cache::lattice_coords(k.sheet, k.lattice, planar);
   // Cell (a0, b0) with weights: bilinear in the lattice coordinates.
@@ -63,6 +63,8 @@ void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out) const {
   const double w00 = (1 - s) * (1 - t), w10 = s * (1 - t), w01 = (1 - s) * t, w11 = s * t;
   const int n = k.grid.vertex_count();
   out.resize(static_cast<std::size_t>(n));
+  if (target)
+    *target = w00 * p00.target + w10 * p10.target + w01 * p01.target + w11 * p11.target;
   for (int i = 0; i < n; ++i) {
     const Vec3 v = w00 * p00.vertex(i) + w10 * p10.vertex(i) + w01 * p01.vertex(i) +
                    w11 * p11.vertex(i);
@@ -76,7 +78,7 @@ CachedModel::CachedModel(std::shared_ptr<const CacheTable> table)
 void CachedModel::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
   out.polygons.clear();
-  table_->interpolate(target.planar, out.vertices);
+  table_->interpolate(target.planar, out.vertices, &out.target.position);
   out.iterations = 0;  // no solver ran: an interpolation
 }
 

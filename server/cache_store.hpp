@@ -36,10 +36,13 @@ class CacheTable {
   const cache::CacheKey& key() const { return file_->key(); }
   const std::filesystem::path& path() const { return path_; }
   std::size_t bytes() const { return size_; }
+  /// The validated file (its lattice poses).
+  const cache::CacheFile& file() const { return *file_; }
 
   /// The interpolated vertices (bottom-corner frame, grid order) for a target in
-  /// the lens: bilinear in the lattice coordinates of @p planar. Thread-safe.
-  void interpolate(Vec2 planar, std::vector<Vec3>& out) const;
+  /// the lens: bilinear in the lattice coordinates of @p planar, and the model's
+  /// target interpolated the same way into @p target when given. Thread-safe.
+  void interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target = nullptr) const;
 
  private:
   CacheTable() = default;

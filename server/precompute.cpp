@@ -254,10 +254,10 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
                          instance->tolerance(), pageturn_version());
 }
 
-std::vector<std::vector<Vec3>> sweep_line(const cache::CacheKey& key, int b,
+std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
                                           const std::function<void()>& on_pose) {
   const auto model = make_model(key.model, cache::model_options(key));
-  std::vector<std::vector<Vec3>> poses(key.lattice.along);
+  std::vector<cache::CachedPose> poses(key.lattice.along);
   Pose pose;
   for (int a = 0; a < key.lattice.along; ++a) {
     const Vec2 p = cache::lattice_point(key.sheet, key.lattice, a, b);
@@ -271,7 +271,7 @@ std::vector<std::vector<Vec3>> sweep_line(const cache::CacheKey& key, int b,
         pose.vertices.size() != static_cast<std::size_t>(key.grid.vertex_count()))
       fail_input("model " + key.model + " gave no finite grid pose at lattice point (" +
                  std::to_string(a) + ", " + std::to_string(b) + ")");
-    poses[a] = pose.vertices;
+    poses[a] = {pose.vertices, pose.target.position};
     if (on_pose) on_pose();
   }
   return poses;

@@ -41,10 +41,9 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
                                const cache::Lattice& lattice);
 
 /// Poses lattice line @p b with a fresh model: a = 0..A−1 in order, each pose
-/// warm-starting from the previous one. Returns the A vertex arrays (bottom
-/// corner, grid order). @p on_pose is called after each pose (progress).
+/// warm-starting from the previous one. Returns the A poses (bottom corner). @p on_pose is called after each pose (progress).
 /// @throws InvalidInput when the model fails or gives a non-finite pose.
-std::vector<std::vector<Vec3>> sweep_line(const cache::CacheKey& key, int b,
+std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
                                           const std::function<void()>& on_pose = {});
 
 /// The whole file for @p key, computed in memory with @p threads threads (tests

@@ -10,3 +10,4 @@ endfunction()
 
 add_subdirectory(models)
 add_subdirectory(protocol)
+add_subdirectory(server)

@@ -23,12 +23,13 @@ CacheKey small_key(Grid grid = {3, 4}, Lattice lattice = {5, 3}) {
 }
 
 /// Poses with a recognisable, smooth pattern and an extra spread in z per pose.
-std::vector<std::vector<Vec3>> poses_for(const CacheKey& k, int b) {
-  std::vector<std::vector<Vec3>> out(k.lattice.along);
+std::vector<CachedPose> poses_for(const CacheKey& k, int b) {
+  std::vector<CachedPose> out(k.lattice.along);
   for (int a = 0; a < k.lattice.along; ++a) {
+    out[a].target = {0.1 * a, 0.01 * b, 0.02};
     for (int j = 0; j < k.grid.ny; ++j)
       for (int i = 0; i < k.grid.nx; ++i)
-        out[a].push_back({0.15 * i / (k.grid.nx - 1) * std::cos(0.1 * a),
+        out[a].vertices.push_back({0.15 * i / (k.grid.nx - 1) * std::cos(0.1 * a),
                           0.22 * j / (k.grid.ny - 1) + 0.001 * b,
                           0.05 * std::sin(0.3 * a + i) * (b + 1)});
   }
@@ -136,10 +137,12 @@ TEST(CacheFile, RoundTripWithinTheQuantizationStep) {
     for (int a = 0; a < k.lattice.along; ++a) {
       const auto got = file.vertices(a, b);
       const auto view = file.pose(a, b);
-      ASSERT_EQ(got.size(), want[a].size());
+      ASSERT_EQ(got.size(), want[a].vertices.size());
+      EXPECT_NEAR(view.target.x, want[a].target.x, 1e-7);
+      EXPECT_NEAR(view.target.y, want[a].target.y, 1e-7);
+      const auto& w = want[a].vertices;
       for (std::size_t i = 0; i < got.size(); ++i) {
-        const double e[3] = {got[i].x - want[a][i].x, got[i].y - want[a][i].y,
-                             got[i].z - want[a][i].z};
+        const double e[3] = {got[i].x - w[i].x, got[i].y - w[i].y, got[i].z - w[i].z};
         for (int c = 0; c < 3; ++c) {
           // Half a step plus the f32 rounding of the dequantization.
           EXPECT_LE(std::abs(e[c]), 0.5 * view.scale[c] + 1e-7) << a << " " << b << " " << i;
@@ -300,7 +303,10 @@ TEST(CacheFile, NotACacheFile) {
 TEST(CacheFile, EncodeRefusesBadPoses) {
   const CacheKey k = small_key();
   auto poses = poses_for(k, 0);
-  poses[2][1].z = std::nan("");
+  poses[2].vertices[1].z = std::nan("");
+  EXPECT_THROW(encode_block(k, 0, poses), InvalidInput);
+  poses = poses_for(k, 0);
+  poses[1].target.x = HUGE_VAL;
   EXPECT_THROW(encode_block(k, 0, poses), InvalidInput);
   poses = poses_for(k, 0);
   poses.pop_back();

@@ -1,0 +1,208 @@
+// `pageturn precompute` as a real subprocess: a run killed with SIGKILL mid-way
+// resumes without redoing finished lines and writes the same bytes as an
+// uninterrupted run; bad input is refused.
+
+#include "server/precompute.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace pageturn {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path binary() {
+  const char* dir = std::getenv("PAGETURN_BINARY_DIR");
+  return fs::path(dir ? dir : ".") / "server" / "pageturn";
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("pageturn-precompute-" + std::to_string(::getpid()) + "-" + std::to_string(next_++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  static inline int next_ = 0;
+};
+
+/// Starts the binary with @p args, stderr and stdout into @p log; returns the pid.
+pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all{binary().string(), "precompute"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid) return -1000;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
+  return -999;
+}
+
+int run(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = start(args, log);
+  return pid < 0 ? -1 : wait_exit(pid);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+std::uintmax_t size_or_zero(const fs::path& p) {
+  std::error_code ec;
+  const auto s = fs::file_size(p, ec);
+  return ec ? 0 : s;
+}
+
+const std::vector<std::string> kKey = {"--model", "peel3d", "--grid", "9x11", "--lattice", "20x12"};
+
+std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+TEST(Precompute, KilledMidRunResumesToTheSameBytes) {
+  ASSERT_TRUE(fs::exists(binary())) << binary();
+  TempDir dir;
+  ModelOptions o;
+  o.grid = {9, 11};
+  const cache::CacheKey key = precompute_key("peel3d", o, {20, 12});
+  const cache::FileLayout sizes = cache::layout(key);
+  const fs::path name = cache::file_name(key);
+
+  // Uninterrupted, one thread.
+  const fs::path ref = dir.path() / "ref";
+  ASSERT_EQ(run(with(kKey, {"--threads", "1", "--cache-dir", ref.string()}), dir.path() / "ref.log"),
+            0)
+      << read_text(dir.path() / "ref.log");
+  const std::string reference = read_text(ref / name);
+  ASSERT_EQ(reference.size(), sizes.file_bytes);
+
+  // Slowed down (40 ms per pose, 2 threads) and killed once 3 lines are done.
+  const fs::path cut = dir.path() / "cut";
+  const fs::path partial = cut / (name.string() + ".partial");
+  const pid_t pid = start(with(kKey, {"--threads", "2", "--pose-delay-ms", "40", "--cache-dir",
+                                      cut.string()}),
+                          dir.path() / "cut.log");
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (size_or_zero(partial) < sizes.header_bytes + 3 * sizes.block_bytes &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit(pid), -SIGKILL);
+  EXPECT_FALSE(fs::exists(cut / name)) << "the final file exists after a kill";
+  const std::uintmax_t kept = size_or_zero(partial);
+  ASSERT_GE(kept, sizes.header_bytes + 3 * sizes.block_bytes);
+  const int done = static_cast<int>((kept - sizes.header_bytes) / sizes.block_bytes);
+  ASSERT_LT(done, key.lattice.across) << "the run finished before it was killed";
+
+  // A torn last block (as if killed mid-write) must be dropped, not trusted.
+  {
+    std::ofstream f(partial, std::ios::binary | std::ios::app);
+    f << std::string(sizes.block_bytes / 3, 'X');
+  }
+
+  // Resumed: only the missing lines are computed.
+  const fs::path resume_log = dir.path() / "resume.log";
+  ASSERT_EQ(run(with(kKey, {"--threads", "2", "--cache-dir", cut.string()}), resume_log), 0)
+      << read_text(resume_log);
+  const std::string text = read_text(resume_log);
+  EXPECT_NE(text.find("resuming, " + std::to_string(done) + " of 12 lines already done"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find(std::to_string(12 - done) + " lines computed, " + std::to_string(done) +
+                      " resumed"),
+            std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(partial));
+  EXPECT_FALSE(fs::exists(cut / (name.string() + ".tmp")));
+  EXPECT_TRUE(read_text(cut / name) == reference) << "resumed file differs from the reference";
+
+  // And a third run finds it cached.
+  const fs::path again_log = dir.path() / "again.log";
+  ASSERT_EQ(run(with(kKey, {"--cache-dir", cut.string()}), again_log), 0);
+  EXPECT_NE(read_text(again_log).find("already cached"), std::string::npos);
+}
+
+TEST(Precompute, SameBytesInProcessAndWhateverTheThreadCount) {
+  ModelOptions o;
+  o.grid = {6, 7};
+  const auto key = precompute_key("cone", o, {9, 5});
+  const auto one = compute_cache_file(key, 1);
+  EXPECT_EQ(one, compute_cache_file(key, 2));
+  EXPECT_EQ(one, compute_cache_file(key, 5));
+  EXPECT_NO_THROW(cache::CacheFile(one, key));
+}
+
+TEST(Precompute, ADamagedFinalFileIsRecomputed) {
+  TempDir dir;
+  const auto args = with(kKey, {"--cache-dir", dir.path().string()});
+  ASSERT_EQ(run(args, dir.path() / "1.log"), 0);
+  ModelOptions o;
+  o.grid = {9, 11};
+  const fs::path file = dir.path() / cache::file_name(precompute_key("peel3d", o, {20, 12}));
+  const std::string good = read_text(file);
+  {
+    std::fstream f(file, std::ios::binary | std::ios::in | std::ios::out);
+    f.seekp(static_cast<std::streamoff>(good.size() / 2));
+    f.put('!');
+  }
+  ASSERT_EQ(run(args, dir.path() / "2.log"), 0);
+  EXPECT_EQ(read_text(dir.path() / "2.log").find("already cached"), std::string::npos);
+  EXPECT_TRUE(read_text(file) == good);
+}
+
+TEST(Precompute, RefusesBadInput) {
+  TempDir dir;
+  const fs::path log = dir.path() / "bad.log";
+  const std::string d = dir.path().string();
+  EXPECT_EQ(run({"--model", "nosuch", "--cache-dir", d}, log), 2);
+  EXPECT_EQ(run({"--model", "cone"}, log), 2);                                   // no --cache-dir
+  EXPECT_EQ(run({"--model", "cone", "--lattice", "1x8", "--cache-dir", d}, log), 2);
+  EXPECT_EQ(run({"--model", "cone", "--lattice", "32", "--cache-dir", d}, log), 2);
+  EXPECT_EQ(run({"--model", "cone", "--threads", "0", "--cache-dir", d}, log), 2);
+  EXPECT_EQ(run({"--model", "cone", "--grid", "1x1", "--cache-dir", d}, log), 2);
+  const std::string text = read_text(log);
+  EXPECT_NE(text.find("unknown model"), std::string::npos) << text;
+  EXPECT_NE(text.find("--cache-dir"), std::string::npos) << text;
+  EXPECT_NE(text.find("lattice"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace pageturn
