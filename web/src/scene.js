@@ -184,7 +184,7 @@ export class BookScene {
    */
   setStacks(leftLeaves, rightLeaves) {
     const total = Math.max(1, leftLeaves + rightLeaves);
-    const perLeaf = Math.min(0.0006, 0.016 / total);
+    const perLeaf = Math.min(0.0012, 0.025 / total);
     [leftLeaves, rightLeaves].forEach((n, side) => {
       const t = Math.max(0.0004, n * perLeaf);
       const { box, cover } = this.stacks[side];

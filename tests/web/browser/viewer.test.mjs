@@ -104,7 +104,10 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await page.waitForFunction(() => { const b = document.querySelector('page-turn-book'); return b && !b.turn; }, null, { timeout: 10000 });
   }
 
-  const screenshot = async () => readPng(await page.locator('page-turn-book').screenshot());
+  // A screenshot of the book element (page.screenshot with a clip: a locator
+  // screenshot waits for the page to settle, which is slow under SwiftShader).
+  const png = async () => page.screenshot({ clip: await page.locator('page-turn-book').boundingBox() });
+  const screenshot = async () => readPng(await png());
 
   async function openDemo(manifest) {
     await page.goto(`http://127.0.0.1:${port}/`);
@@ -124,7 +127,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     server = await startServer(port);
     userDir = mkdtempSync(path.join(os.tmpdir(), 'pageturn-chromium-'));
     context = await chromium.launchPersistentContext(userDir, {
-      executablePath: chromiumPath, headless: true, viewport: { width: 1000, height: 720 },
+      executablePath: chromiumPath, headless: true, viewport: { width: 900, height: 640 },
       args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
         '--disable-component-update', '--disable-sync', '--no-first-run'],
     });
@@ -148,7 +151,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.match(s.status, /^Live: cone/);
     // Something was drawn: the screenshot is not one flat colour.
     const shot = await screenshot();
-    writeFileSync(path.join(artifacts, 'viewer-demo.png'), await page.locator('page-turn-book').screenshot());
+    writeFileSync(path.join(artifacts, 'viewer-demo.png'), await png());
     const blank = { ...shot, rgba: shot.rgba.map((_, k) => shot.rgba[k % 4]) };
     assert.ok(changedFraction(shot, blank) > 0.2, 'the book is drawn');
     assert.deepEqual(errors, []);
@@ -264,7 +267,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
       await drag({ x: W - 0.002, y: 0.002 }, { x: 0.03, y: 0.07 }, { release: false });
       await page.waitForFunction((n) => document.querySelector('page-turn-book').stats.framesDrawn > n + 3, drawn0, { timeout: 10000 });
       await sleep(150);
-      writeFileSync(path.join(artifacts, `viewer-midturn-${model}.png`), await page.locator('page-turn-book').screenshot());
+      writeFileSync(path.join(artifacts, `viewer-midturn-${model}.png`), await png());
       ++shots;
       await page.mouse.up();
       await waitTurnEnd();
@@ -272,6 +275,35 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     console.log(`# wrote ${shots} mid-turn screenshots to ${artifacts}`);
     assert.ok(shots >= 2);
     assert.deepEqual(errors, []);
+  });
+
+  test('two books on one page keep their own state; goTo and the events', async () => {
+    await page.goto(`http://127.0.0.1:${port}/two-books.html`);
+    await page.waitForFunction(() => [...document.querySelectorAll('page-turn-book')].every((b) => b.book && b.connectionState === 'ready'), null, { timeout: 20000 });
+    const read = () => page.evaluate(() => [...document.querySelectorAll('page-turn-book')].map((b) => ({
+      spread: b.spread, direction: b.book.direction, model: b.shadowRoot.querySelector('select').value, turns: b.stats.turns })));
+    let books = await read();
+    assert.deepEqual(books.map((b) => [b.direction, b.model]), [['left-to-right', 'peel2d'], ['right-to-left', 'cylinder']]);
+    const events = page.evaluate(() => new Promise((resolve) => {
+      const seen = [];
+      const b = document.getElementById('ltr');
+      for (const type of ['turnstart', 'turnend', 'pagechange']) {
+        b.addEventListener(type, (ev) => {
+          seen.push([type, ev.detail.direction ?? ev.detail.spread]);
+          if (type === 'turnend') resolve(seen);
+        });
+      }
+    }));
+    await page.evaluate(() => document.getElementById('ltr').next());
+    assert.deepEqual(await events, [['turnstart', 'forward'], ['pagechange', 1], ['turnend', 'forward']]);
+    books = await read();
+    assert.equal(books[0].spread, 1);
+    assert.equal(books[1].spread, 0, 'the other book did not move');
+    assert.equal(books[1].turns, 0);
+    await page.evaluate(() => document.getElementById('rtl').goTo(9));
+    books = await read();
+    assert.equal(books[1].spread, 5, 'goTo(9): the spread holding page index 9 (pages 10-11)');
+    assert.equal(books[0].spread, 1);
   });
 
   test('with the server stopped the viewer says so, still turns pages, and reconnects', async () => {
