@@ -140,13 +140,18 @@ test('malformed frames are refused with a message naming the problem', () => {
     [(b) => b.buf.slice(0, 100), /must be 112 bytes, got 100/],
     [(b) => { b.v.setFloat32(64, NaN, true); return b.buf; }, /not finite/],
     [(b) => { b.v.setFloat32(20, Infinity, true); return b.buf; }, /non-finite number in the header/],
-    [(b) => { b.v.setFloat32(20, 1.5, true); return b.buf; }, /progress 1.5 outside/],
     [(b) => { b.v.setUint16(12, 1, true); b.v.setUint32(16, 1, true); return b.buf; }, /smaller than 2x2/],
+    [(b) => { b.v.setUint16(12, 257, true); b.v.setUint32(16, 514, true); return b.buf; }, /side over 256/],
+    [(b) => { b.v.setFloat32(36, 2, true); return b.buf; }, /f32 frame must carry offset 0 and scale 1/],
+    [(b) => { b.v.setFloat32(28, 0.5, true); return b.buf; }, /f32 frame must carry offset 0 and scale 1/],
+    [(b) => { b.v.setUint8(6, 1); b.v.setFloat32(40, -1, true); return b.buf; }, /negative scale/],
   ];
   for (const [mutate, message] of cases) {
     assert.throws(() => decodeFrame(mutate(good())), (e) => e instanceof FrameError && message.test(e.message), String(message));
   }
   assert.throws(() => decodeFrame('PTRN'), FrameError);
+  const many = header({ kind: 1, encoding: 1, a: 65, b: 0, points: 0 }, 4 * 65);
+  assert.throws(() => decodeFrame(many.buf), /65 polygons is more than 64/);
   // A polygon table that does not add up.
   const { buf, v } = header({ kind: 1, encoding: 1, a: 1, b: 0, points: 3 }, 4 + 18 + 12);
   v.setUint16(66, 4, true);
@@ -154,4 +159,42 @@ test('malformed frames are refused with a message naming the problem', () => {
   v.setUint16(66, 3, true);
   v.setUint8(64, 3);
   assert.throws(() => decodeFrame(buf), /unknown side 3/);
+});
+
+/** Bytes from the hex dumps of PROTOCOL.md (whitespace-separated pairs). */
+const hex = (text) => Uint8Array.from(text.trim().split(/\s+/), (h) => parseInt(h, 16));
+
+test('PROTOCOL.md §7.4: the 2 x 2 q16 grid at rest, seq 7', () => {
+  const f = decodeFrame(hex(`
+    50 54 52 4e 01 00 01 00 07 00 00 00 02 00 02 00
+    04 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00
+    00 00 00 00 34 9a 19 36 90 48 61 36 00 00 00 00
+    00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00
+    00 00 00 00 00 00 ff ff 00 00 00 00 00 00 ff ff
+    00 00 ff ff ff ff 00 00`));
+  assert.deepEqual([f.kind, f.encoding, f.seq, f.nx, f.ny, f.pointCount, f.progress, f.crease], ['grid', 'q16', 7, 2, 2, 4, 0, null]);
+  const want = [[0, 0, 0], [0.15, 0, 0], [0, 0.22, 0], [0.15, 0.22, 0]];
+  want.flat().forEach((x, k) => assert.ok(Math.abs(f.positions[k] - x) < 2e-7, `coordinate ${k}: ${f.positions[k]}`));
+});
+
+test('PROTOCOL.md §7.5: peel2d at rest, f32, seq 1', () => {
+  const f = decodeFrame(hex(`
+    50 54 52 4e 01 01 00 00 01 00 00 00 01 00 00 00
+    04 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00
+    00 00 00 00 00 00 80 3f 00 00 80 3f 00 00 80 3f
+    00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00
+    00 00 04 00
+    00 00 00 00 00 00 00 00 00 00 00 00
+    9a 99 19 3e 00 00 00 00 00 00 00 00
+    9a 99 19 3e ae 47 61 3e 00 00 00 00
+    00 00 00 00 ae 47 61 3e 00 00 00 00
+    00 00 00 00 00 00 00 00
+    00 00 80 3f 00 00 00 00
+    00 00 80 3f 00 00 80 3f
+    00 00 00 00 00 00 80 3f`));
+  assert.equal(f.kind, 'polygons');
+  assert.equal(f.seq, 1);
+  assert.deepEqual(f.polygons, [{ side: 'front', start: 0, count: 4 }]);
+  assert.deepEqual(Array.from(f.uvs), [0, 0, 1, 0, 1, 1, 0, 1]);
+  assert.deepEqual(Array.from(f.positions), [0, 0, 0, 0.15, 0, 0, 0.15, 0.22, 0, 0, 0.22, 0].map(Math.fround));
 });

@@ -1,6 +1,6 @@
 /**
- * @file The WebSocket session with the pageturn server (FRAME.md /
- * protocol/PROTOCOL.md): hello → ready, grabs → binary frames, model switches,
+ * @file The WebSocket session with the pageturn server (protocol/PROTOCOL.md,
+ * normative): hello → ready, grabs → binary frames, model switches,
  * errors; reconnects with exponential backoff when the server is unreachable or
  * drops. One per book: no global state.
  *
@@ -71,7 +71,7 @@ export class Connection extends EventTarget {
     this.ws = ws;
     ws.onopen = () => {
       ++this.attempts;
-      ws.send(JSON.stringify({ type: 'hello', protocol: 1, encoding: 'q16', ...this.hello() }));
+      this.sendHello();
     };
     ws.onmessage = (ev) => {
       if (typeof ev.data === 'string') this.#text(ev.data);
@@ -123,6 +123,16 @@ export class Connection extends EventTarget {
       ++this.stats.badFrames;
       this.#emit('error', { code: 'bad_frame', message: e instanceof FrameError ? e.message : String(e) });
     }
+  }
+
+  /**
+   * Sends hello (again: a refused hello leaves the session open without
+   * settings, PROTOCOL.md §3), with @p overrides over the element's fields.
+   */
+  sendHello(overrides = {}) {
+    if (this.ws?.readyState !== 1) return false;
+    this.ws.send(JSON.stringify({ type: 'hello', protocol: 1, encoding: 'q16', ...this.hello(), ...overrides }));
+    return true;
   }
 
   /** True when grabs can be sent and answered. */

@@ -1,7 +1,8 @@
 /**
  * @file Decoder of the server's binary geometry frames (protocol version 1,
- * /work/notes/FRAME.md; protocol/PROTOCOL.md is normative). Pure: no DOM, runs
- * in node for the unit tests.
+ * protocol/PROTOCOL.md §7, which is normative). It checks every consistency
+ * rule of §7.1 and refuses the frame otherwise. Pure: no DOM, runs in node for
+ * the unit tests.
  *
  * Layout (little-endian), 64-byte header then payload:
  *   0 magic "PTRN" · 4 u8 version (1) · 5 u8 kind (0 grid, 1 polygons, 2 profile)
@@ -18,6 +19,10 @@ export const HEADER_BYTES = 64;
 export const KINDS = ['grid', 'polygons', 'profile'];
 export const ENCODINGS = ['f32', 'q16'];
 export const SIDES = ['front', 'back', 'beneath'];
+/** Limits of PROTOCOL.md §7.1. */
+export const MAX_GRID_SIDE = 256;
+export const MAX_POLYGONS = 64;
+export const MAX_POINTS = 65536;
 
 /** A frame that does not follow the wire format. */
 export class FrameError extends Error {
@@ -73,18 +78,24 @@ export function decodeFrame(data) {
   for (const x of [progress, ...offset, ...scale, ...c]) {
     if (!Number.isFinite(x)) throw new FrameError('non-finite number in the header');
   }
-  if (progress < 0 || progress > 1) throw new FrameError(`progress ${progress} outside [0, 1]`);
+  if (scale.some((x) => x < 0)) throw new FrameError('negative scale in the header');
+  if (encoding === 'f32' && (offset.some((x) => x !== 0) || scale.some((x) => x !== 1))) {
+    throw new FrameError('an f32 frame must carry offset 0 and scale 1');
+  }
+  if (pointCount > MAX_POINTS) throw new FrameError(`${pointCount} points is more than ${MAX_POINTS}`);
 
   let nx = 0;
   let ny = 0;
   let polygonCount = 0;
   if (kind === 'polygons') {
     polygonCount = a;
+    if (polygonCount > MAX_POLYGONS) throw new FrameError(`${polygonCount} polygons is more than ${MAX_POLYGONS}`);
     if (b !== 0) throw new FrameError(`polygon frame with ${b} in the ny field (must be 0)`);
   } else {
     nx = a;
     ny = b;
     if (nx < 2 || ny < 2) throw new FrameError(`grid ${nx}x${ny} is smaller than 2x2`);
+    if (nx > MAX_GRID_SIDE || ny > MAX_GRID_SIDE) throw new FrameError(`grid ${nx}x${ny} has a side over ${MAX_GRID_SIDE}`);
     const expected = kind === 'grid' ? nx * ny : nx;
     if (pointCount !== expected) {
       throw new FrameError(`${kind} ${nx}x${ny} needs ${expected} points, header says ${pointCount}`);
@@ -108,7 +119,6 @@ export function decodeFrame(data) {
       const side = SIDES[sideCode];
       if (!side) throw new FrameError(`polygon ${k} has unknown side ${sideCode}`);
       const count = v.getUint16(HEADER_BYTES + 4 * k + 2, true);
-      if (count < 3) throw new FrameError(`polygon ${k} has ${count} points (fewer than 3)`);
       polygons.push({ side, start, count });
       start += count;
     }
@@ -152,7 +162,9 @@ export function decodeFrame(data) {
   const crease = flags & 2 ? { from: [c[0], c[1]], to: [c[2], c[3]] } : null;
   return {
     version, kind, encoding, topCorner: (flags & 1) !== 0, seq, nx, ny, pointCount,
-    progress, offset, scale, crease, positions, polygons, uvs,
+    // progress is 0..1 by the protocol; clamped so that a rounding slip cannot
+    // push the viewer's state outside it.
+    progress: Math.min(1, Math.max(0, progress)), offset, scale, crease, positions, polygons, uvs,
   };
 }
 

@@ -265,6 +265,7 @@ export class PageTurnBook extends HTMLElement {
     });
     c.addEventListener('ready', (ev) => {
       const r = ev.detail;
+      c.fellBack = false;
       if (Array.isArray(r.models) && r.models.length) this.#fillModels(r.models);
       this.ui.model.value = r.model;
       if (Array.isArray(r.grid)) this.grid = r.grid;
@@ -275,6 +276,13 @@ export class PageTurnBook extends HTMLElement {
     c.addEventListener('error', (ev) => {
       const e = ev.detail;
       this.#status(this.connectionState, `Server: ${e.message ?? e.code}`);
+      if (!c.ready && ['unknown_model', 'not_cached', 'unknown_paper'].includes(e.code) && !c.fellBack) {
+        // The hello was refused for its model or paper: ask for the protocol's
+        // defaults instead, so that the book is still served live.
+        c.fellBack = true;
+        c.sendHello({ model: 'cone', paper: 'office80' });
+        return;
+      }
       if (['unknown_model', 'not_cached', 'out_of_range'].includes(e.code) && this.serverModel) {
         this.ui.model.value = this.serverModel;
       }
