@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <utility>
 
 namespace pageturn::protocol {
 namespace {
@@ -295,13 +296,13 @@ std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq,
   return std::nullopt;
 }
 
-std::variant<DecodedFrame, ProtocolError> decode_frame(std::span<const std::uint8_t> bytes) {
+std::optional<ProtocolError> decode_frame(std::span<const std::uint8_t> bytes, DecodedFrame& f) {
   if (bytes.size() < kFrameHeaderBytes)
     return bad_frame("shorter than the 64-byte header (" + std::to_string(bytes.size()) +
                      " bytes)");
   const std::uint8_t* p = bytes.data();
   if (std::memcmp(p, kFrameMagic.data(), 4) != 0) return bad_frame("magic is not \"PTRN\"");
-  DecodedFrame f;
+  f.crease = Crease{};
   f.version = p[4];
   if (f.version != kProtocolVersion)
     return ProtocolError{ErrorCode::unsupported_protocol,
@@ -372,6 +373,7 @@ std::variant<DecodedFrame, ProtocolError> decode_frame(std::span<const std::uint
                      std::to_string(expected));
 
   const std::uint8_t* q = p + kFrameHeaderBytes;
+  if (f.kind != FrameKind::polygons) f.polygons.clear();
   if (f.kind == FrameKind::polygons) {
     std::uint64_t total = 0;
     f.polygons.resize(f.nx);
@@ -417,6 +419,12 @@ std::variant<DecodedFrame, ProtocolError> decode_frame(std::span<const std::uint
       }
     }
   }
+  return std::nullopt;
+}
+
+std::variant<DecodedFrame, ProtocolError> decode_frame(std::span<const std::uint8_t> bytes) {
+  DecodedFrame f;
+  if (auto error = decode_frame(bytes, f)) return std::move(*error);
   return f;
 }
 

@@ -98,6 +98,10 @@ struct DecodedFrame {
 /// unsupported_protocol for another version). Never throws.
 std::variant<DecodedFrame, ProtocolError> decode_frame(std::span<const std::uint8_t> bytes);
 
+/// Same, decoding into @p out and reusing its buffers (no allocation once warm:
+/// for a load generator). On error @p out holds a partial frame; do not use it.
+std::optional<ProtocolError> decode_frame(std::span<const std::uint8_t> bytes, DecodedFrame& out);
+
 /// Worst-case absolute error (metres) of a q16-encoded coordinate whose axis'
 /// bounding box is [lo, hi], as decoded in double precision: half a quantization
 /// step of the f32 scale actually sent, plus the rounding of the f32 offset

@@ -381,6 +381,37 @@ TEST(Frame, SameGeometryIgnoresOnlyTheSeq) {
   EXPECT_FALSE(same_geometry(a, std::span<const std::uint8_t>(a).first(a.size() - 1)));
 }
 
+TEST(Frame, DecodingIntoAReusedFrameGivesTheSameResult) {
+  auto peel = make_model("peel2d", ModelOptions{});
+  auto cone = make_model("cone", ModelOptions{});
+  Pose folded, curled;
+  peel->pose({0.1, 0.0, Corner::bottom}, folded);
+  cone->pose({0.1, 0.03, Corner::top}, curled);
+  ASSERT_TRUE(folded.crease.present);
+  std::vector<std::uint8_t> a, b;
+  ASSERT_FALSE(encode_frame(folded, 1, Encoding::q16, a));
+  ASSERT_FALSE(encode_frame(curled, 2, Encoding::q16, b));
+  DecodedFrame reused;
+  for (int round = 0; round < 2; ++round) {
+    for (const auto* bytes : {&a, &b}) {
+      ASSERT_FALSE(decode_frame(*bytes, reused));
+      const auto fresh = decode_frame(*bytes);
+      const DecodedFrame& f = expect_frame(fresh);
+      EXPECT_EQ(reused.kind, f.kind);
+      EXPECT_EQ(reused.seq, f.seq);
+      EXPECT_EQ(reused.crease.present, f.crease.present);
+      EXPECT_EQ(reused.polygons.size(), f.polygons.size());
+      ASSERT_EQ(reused.points.size(), f.points.size());
+      for (std::size_t k = 0; k < f.points.size(); ++k) EXPECT_EQ(reused.points[k].x, f.points[k].x);
+    }
+  }
+  // A refused frame reports its error through the reuse overload too.
+  a[4] = 9;
+  const auto error = decode_frame(a, reused);
+  ASSERT_TRUE(error);
+  EXPECT_EQ(error->code, ErrorCode::unsupported_protocol);
+}
+
 // --- malformed frames ---
 
 std::vector<std::uint8_t> valid_grid_frame(Encoding enc) {
