@@ -154,6 +154,9 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     writeFileSync(path.join(artifacts, 'viewer-demo.png'), await png());
     const blank = { ...shot, rgba: shot.rgba.map((_, k) => shot.rgba[k % 4]) };
     assert.ok(changedFraction(shot, blank) > 0.2, 'the book is drawn');
+    // Lazy loading: only the current spread and its neighbours have textures.
+    const loaded = await page.evaluate(() => document.querySelector('page-turn-book').store.entries.size);
+    assert.ok(loaded >= 1 && loaded <= 10, `textures held: ${loaded} of the book's ${s.spreads} spreads`);
     assert.deepEqual(errors, []);
   });
 
@@ -207,6 +210,15 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     const s = await state();
     assert.equal(s.spread, s.spreads - 1);
     await page.keyboard.press('Home');
+    assert.equal((await state()).spread, 0);
+    // A click near the outer edge of the right page turns it; on the left page, back.
+    const edge = await corner(W * 0.95, H * 0.5);
+    await page.mouse.click(edge.x, edge.y);
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 1);
+    const leftEdge = await corner(-W * 0.95, H * 0.5);
+    await page.mouse.click(leftEdge.x, leftEdge.y);
+    await waitTurnEnd();
     assert.equal((await state()).spread, 0);
     // The buttons are focusable and labelled.
     const labels = await page.evaluate(() => [...document.querySelector('page-turn-book').shadowRoot.querySelectorAll('button')].map((b) => b.getAttribute('aria-label')));
