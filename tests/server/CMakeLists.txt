@@ -1,3 +1,34 @@
+# Server tests: unit tests of the Beast-free parts, and integration tests over
+# loopback with a Beast WebSocket client (tests/server/client.*) against the
+# server in-process and the real `pageturn serve`.
+pageturn_add_test(test_server_static_files
+  SOURCES test_static_files.cpp
+  LIBS pageturn::server)
+pageturn_add_test(test_server_metrics
+  SOURCES test_metrics.cpp
+  LIBS pageturn::server)
+
+add_library(pageturn_test_client STATIC client.cpp)
+target_link_libraries(pageturn_test_client PUBLIC pageturn::server PRIVATE pageturn::warnings)
+target_compile_definitions(pageturn_test_client PRIVATE
+  PAGETURN_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PAGETURN_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+pageturn_add_test(test_server_serve
+  SOURCES test_serve.cpp
+  LIBS pageturn_test_client pageturn::server nlohmann_json::nlohmann_json)
+# The tests run the real binary (serve, and solve for the reference geometry).
+add_dependencies(test_server_serve pageturn)
+
+# The independent peer: the npm package `ws` against the real server.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME server_ws_peer
+    COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/ws_peer.test.mjs)
+  set_tests_properties(server_ws_peer PROPERTIES
+    ENVIRONMENT "PAGETURN_SOURCE_DIR=${PROJECT_SOURCE_DIR};PAGETURN_BINARY_DIR=${PROJECT_BINARY_DIR}"
+    TIMEOUT 60)
+endif()
+
 # The turn cache (tests/server/test_cache_store.cpp, test_precompute.cpp).
 pageturn_add_test(test_cache_store
   SOURCES test_cache_store.cpp
