@@ -2,7 +2,7 @@
 // buffers built by hand from /work/notes/FRAME.md (protocol/PROTOCOL.md).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { decodeFrame, encodeFrame, expandProfile, FrameError } from '../../web/src/frame.js';
+import { decodeFrame, encodeFrame, expandProfile, FrameError, isNewerSeq, nextSeq } from '../../web/src/frame.js';
 
 /** A 64-byte header written field by field at the offsets of the spec. */
 function header({ kind, encoding, flags = 0, seq = 0, a, b, points, progress = 0,
@@ -197,4 +197,16 @@ test('PROTOCOL.md §7.5: peel2d at rest, f32, seq 1', () => {
   assert.deepEqual(f.polygons, [{ side: 'front', start: 0, count: 4 }]);
   assert.deepEqual(Array.from(f.uvs), [0, 0, 1, 0, 1, 1, 0, 1]);
   assert.deepEqual(Array.from(f.positions), [0, 0, 0, 0.15, 0, 0, 0.15, 0.22, 0, 0, 0.22, 0].map(Math.fround));
+});
+
+test('sequence numbers: newer by u32 serial arithmetic, wrapping allowed', () => {
+  assert.equal(isNewerSeq(5, null), true);
+  assert.equal(isNewerSeq(6, 5), true);
+  assert.equal(isNewerSeq(5, 5), false);
+  assert.equal(isNewerSeq(4, 5), false);
+  assert.equal(nextSeq(0xffffffff), 0);
+  assert.equal(isNewerSeq(0, 0xffffffff), true, 'after the wrap');
+  assert.equal(isNewerSeq(0xffffffff, 2), false, 'before the wrap');
+  assert.equal(isNewerSeq(0x7fffffff, 0), true);
+  assert.equal(isNewerSeq(0x80000001, 0), false);
 });

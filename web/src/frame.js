@@ -169,6 +169,20 @@ export function decodeFrame(data) {
 }
 
 /**
+ * True when grab sequence number @p seq is newer than @p than (u32 serial
+ * number arithmetic, RFC 1982: seq may wrap past 2³² − 1, PROTOCOL.md §5.2).
+ * Anything is newer than null (nothing drawn yet).
+ */
+export function isNewerSeq(seq, than) {
+  if (than === null || than === undefined) return true;
+  const d = (seq - than) >>> 0;
+  return d !== 0 && d < 0x80000000;
+}
+
+/** The sequence number after @p seq, wrapping at 2³². */
+export const nextSeq = (seq) => (seq + 1) >>> 0;
+
+/**
  * Expands a profile frame (the cylinder: one row j = 0 of nx points) to the full
  * grid: vertex (i, j) = (x_i, H·j/(ny−1), z_i).
  * @param {ReturnType<typeof decodeFrame>} frame a frame of kind 'profile'

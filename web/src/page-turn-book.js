@@ -22,7 +22,7 @@ import { readBook, readImageList, spreadOfPage, spreadLabel } from './manifest.j
 import { BookScene } from './scene.js';
 import { TextureStore } from './textures.js';
 import { Connection, serverUrl } from './connection.js';
-import { expandProfile } from './frame.js';
+import { expandProfile, isNewerSeq, nextSeq } from './frame.js';
 import { peel2dFrame, constrainCorner } from './peel2d.js';
 
 const MODELS = ['peel2d', 'peel3d', 'cylinder', 'cone', 'spring-basic', 'spring-bend', 'spring-dihedral', 'fem-shell'];
@@ -94,7 +94,7 @@ export class PageTurnBook extends HTMLElement {
     this.turn = null;
     this.queue = [];
     this.seq = 0;
-    this.drawnSeq = -1;
+    this.drawnSeq = null; // seq of the newest pose drawn
     this.grid = [16, 24];
     this.stats = { grabsSent: 0, framesReceived: 0, framesDrawn: 0, framesDropped: 0, localPoses: 0, turns: 0 };
     this.connectionState = 'closed';
@@ -426,7 +426,7 @@ export class PageTurnBook extends HTMLElement {
   #poseAt(p) {
     const t = this.turn;
     t.pointer = p;
-    const seq = ++this.seq;
+    const seq = (this.seq = nextSeq(this.seq));
     if (this.connection?.live && this.connection.grab(seq, p.x, p.y, t.corner)) {
       ++this.stats.grabsSent;
       t.lastSeq = seq;
@@ -440,7 +440,7 @@ export class PageTurnBook extends HTMLElement {
     ++this.stats.framesReceived;
     if (!this.turn) return; // a late answer to a turn that has ended
     // Latest wins: never draw a frame older than the newest drawn.
-    if (frame.seq <= this.drawnSeq) {
+    if (!isNewerSeq(frame.seq, this.drawnSeq)) {
       ++this.stats.framesDropped;
       return;
     }
@@ -453,7 +453,7 @@ export class PageTurnBook extends HTMLElement {
   #draw(pose) {
     const t = this.turn;
     if (!t) return;
-    this.drawnSeq = Math.max(this.drawnSeq, pose.seq);
+    if (isNewerSeq(pose.seq, this.drawnSeq)) this.drawnSeq = pose.seq;
     if (!pose.local) ++this.stats.framesDrawn;
     t.faces.front = t.faces.front && this.#face(t.faces.front.slot);
     t.faces.back = t.faces.back && this.#face(t.faces.back.slot);
@@ -492,7 +492,7 @@ export class PageTurnBook extends HTMLElement {
   #endTurn(complete) {
     const t = this.turn;
     if (!t) return;
-    if (this.connection?.live) this.connection.release(++this.seq);
+    if (this.connection?.live) this.connection.release((this.seq = nextSeq(this.seq)));
     this.turn = null;
     this.scene.clearTurn();
     this.ui.canvas.classList.remove('dragging');

@@ -177,6 +177,15 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     const changed = changedFraction(still, during);
     console.log(`# drag: ${(100 * changed).toFixed(1)} % of the book's pixels changed`);
     assert.ok(changed > 0.03, `the canvas changed while dragging (${changed})`);
+    // A frame older than the newest drawn (as from a reordering proxy) is dropped.
+    const dropped = await page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      const drawn = b.stats.framesDrawn;
+      const dropped0 = b.stats.framesDropped;
+      b.connection.dispatchEvent(new CustomEvent('frame', { detail: { seq: 1, kind: 'grid', nx: 2, ny: 2, positions: new Float32Array(12) } }));
+      return { drawn: b.stats.framesDrawn - drawn, dropped: b.stats.framesDropped - dropped0 };
+    });
+    assert.deepEqual(dropped, { drawn: 0, dropped: 1 });
     await page.mouse.up();
     await waitTurnEnd();
     assert.equal((await state()).spread, 0, 'released short of the spine: the page falls back');
