@@ -475,7 +475,9 @@ export class PageTurnBook extends HTMLElement {
     const from = { ...t.pointer };
     const to = { x: complete ? -W : W, y: y0 };
     const span = Math.abs(to.x - from.x) / (2 * W);
-    const duration = (180 + 520 * span) / speed;
+    // Readers who ask for less motion get a quick turn.
+    const reduced = globalThis.matchMedia?.('(prefers-reduced-motion: reduce)').matches;
+    const duration = (180 + 520 * span) / speed / (reduced ? 4 : 1);
     const lift = (t.corner === 'top' ? -1 : 1) * (complete ? 0.12 : 0.04) * H * span;
     t.animating = true;
     const start = performance.now();
@@ -600,7 +602,8 @@ export class PageTurnBook extends HTMLElement {
   }
 
   #key(ev) {
-    if (ev.target !== this && ev.composedPath()[0]?.tagName === 'SELECT') return;
+    // The model control keeps its own arrow keys.
+    if (ev.composedPath()[0]?.tagName === 'SELECT') return;
     const rtl = this.book?.direction === 'right-to-left';
     const map = {
       ArrowRight: rtl ? -1 : +1, ArrowLeft: rtl ? +1 : -1, PageDown: +1, PageUp: -1,

@@ -304,10 +304,12 @@ export class BookScene {
   clearTurn() {
     if (this.gridMeshes) for (const mesh of this.gridMeshes.meshes) mesh.visible = false;
     if (this.polyMeshes) for (const mesh of this.polyMeshes) mesh.visible = false;
+    if (this.flapShadow) this.flapShadow.visible = false;
   }
 
   #showGrid(pose, faces, m) {
     if (this.polyMeshes) for (const mesh of this.polyMeshes) mesh.visible = false;
+    if (this.flapShadow) this.flapShadow.visible = false;
     const { nx, ny } = pose;
     let g = this.gridMeshes;
     if (!g || g.nx !== nx || g.ny !== ny) {
@@ -413,6 +415,16 @@ export class BookScene {
       const fold = Math.abs((C[0] - from[0]) * normal[0] + (C[1] - from[1]) * normal[1]);
       width = Math.max(0.002, Math.min(0.2 * W, 0.6 * fold));
     }
+    // The small shadow the flap drops on the page next to it (survey §2: "a small
+    // shadow can be applied to the top of the visible edge of the page being
+    // turned"): the flap's outline, shifted away from the light, under the flap.
+    if (!this.flapShadow) {
+      this.flapShadow = new THREE.Mesh(new THREE.BufferGeometry(),
+        new THREE.MeshBasicMaterial({ color: 0x000000, transparent: true, opacity: 0.16, depthWrite: false }));
+      this.flapShadow.position.z = (Z_FLAP - Z_LEAF) / 2;
+      this.flapShadow.renderOrder = 2.5;
+      this.leaf.add(this.flapShadow);
+    }
     const modeOf = { front: 0, back: 1, beneath: 2 };
     const parts = [[], [], []];
     for (const poly of pose.polygons) parts[modeOf[poly.side]].push(poly);
@@ -433,6 +445,16 @@ export class BookScene {
         }
       }
       mesh.visible = pos.length > 0;
+      if (mode === 1) {
+        const sh = this.flapShadow;
+        sh.visible = pos.length > 0 && has;
+        sh.geometry.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
+        sh.geometry.computeBoundingSphere();
+        // Away from the light (which stands to the screen's left and front).
+        const d = Math.min(0.003, 0.08 * width);
+        sh.position.x = m ? -d : d;
+        sh.position.y = d * 0.6;
+      }
       mesh.geometry.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
       mesh.geometry.setAttribute('uv', new THREE.Float32BufferAttribute(uv, 2));
       mesh.geometry.computeBoundingSphere();
