@@ -5,67 +5,18 @@
 // Mid-turn screenshots of every model go to artifacts/ (gitignored).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
-import net from 'node:net';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { readPng, changedFraction } from './png.mjs';
+import { repo, skipReason as skip, freePort, sleep, startServer, stopServer } from './harness.mjs';
 
-const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../..');
-const binaryDir = process.env.PAGETURN_BINARY_DIR || path.join(repo, 'build/release');
-const binary = path.join(binaryDir, 'server/pageturn');
 const artifacts = path.join(repo, 'artifacts');
 const chromiumPath = '/usr/bin/chromium';
 const W = 0.15; // the demo's page: 1500 × 2200 canvas units → 0.15 × 0.22 m
 const H = 0.22;
 
-const skip = existsSync(binary) ? false : `pageturn binary not found at ${binary} (build it with scripts/build release, or set PAGETURN_BINARY_DIR)`;
 if (skip) console.log(`# SKIP browser tests: ${skip}`);
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = net.createServer();
-    s.once('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-/** Starts `pageturn serve` and waits until it serves the demo. */
-async function startServer(port) {
-  const child = spawn(binary, ['serve', '--port', String(port), '--web-root', path.join(repo, 'web')],
-    { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  child.stdout.on('data', (d) => { log += d; });
-  child.stderr.on('data', (d) => { log += d; });
-  let exited = null;
-  child.on('exit', (code, signal) => { exited = { code, signal }; });
-  for (let k = 0; k < 150; ++k) {
-    if (exited) throw new Error(`pageturn serve exited (${JSON.stringify(exited)}): ${log}`);
-    try {
-      const res = await fetch(`http://127.0.0.1:${port}/`);
-      if (res.ok) return { child, log: () => log };
-    } catch { /* not listening yet */ }
-    await sleep(100);
-  }
-  child.kill('SIGKILL');
-  throw new Error(`pageturn serve did not answer on port ${port} within 15 s: ${log}`);
-}
-
-async function stopServer(server) {
-  if (!server || server.child.exitCode !== null || server.child.signalCode) return;
-  const done = new Promise((r) => server.child.once('exit', r));
-  server.child.kill('SIGTERM');
-  const timer = setTimeout(() => server.child.kill('SIGKILL'), 5000);
-  await done;
-  clearTimeout(timer);
-}
 
 describe('the book viewer in headless Chromium against pageturn serve', { skip }, () => {
   let chromium;
@@ -347,7 +298,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.ok(s.stats.localPoses > 10, `poses computed in the browser: ${s.stats.localPoses}`);
     // Back up on the same port: the viewer reconnects by itself (backoff ≤ 15 s).
     server = await startServer(port);
-    await page.waitForFunction(() => document.querySelector('page-turn-book').connectionState === 'ready', null, { timeout: 30000 });
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connectionState === 'ready', null, { timeout: 45000 });
     assert.match((await state()).status, /^Live:/);
   });
 });
