@@ -6,3 +6,7 @@ function(pageturn_add_bench name)
 endfunction()
 
 pageturn_add_bench(bench_geometric SOURCES bench_geometric.cpp LIBS pageturn::models)
+
+# Turn-cache accuracy table (interpolated vs direct solve, memory per lattice).
+add_executable(cache_accuracy cache_accuracy.cpp)
+target_link_libraries(cache_accuracy PRIVATE pageturn::cache pageturn::warnings)

@@ -10,6 +10,11 @@ add_library(pageturn_models
   cylinder.cpp
   cone.cpp
   elastica.cpp
+  fem_shape.cpp
+  fem_element.cpp
+  fem_mesh.cpp
+  fem_solver.cpp
+  fem_shell.cpp
 )
 add_library(pageturn::models ALIAS pageturn_models)
 target_include_directories(pageturn_models PUBLIC ${PROJECT_SOURCE_DIR})

@@ -94,8 +94,8 @@ struct Constitutive {
 Constitutive constitutive(const ShellMaterial& m) {
   const double E = m.youngs_modulus, nu = m.poisson_ratio, t = m.thickness;
   const double f = E / (1 - nu * nu);
-  return {f, f * nu, f * (1 - nu) / 2, t, t * t * t / 12,
-          m.shear_correction * E / (2 * (1 + nu)) * t};
+  return {f, f * nu, f * (1 - nu) / 2, t * m.stiff_scale, t * t * t / 12,
+          m.shear_correction * E / (2 * (1 + nu)) * t * m.stiff_scale};
 }
 
 }  // namespace

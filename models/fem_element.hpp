@@ -77,6 +77,9 @@ struct ShellMaterial {
   double poisson_ratio = 0.33;      ///< ν
   double thickness = 1e-4;          ///< t, m
   double shear_correction = 5.0 / 6.0;  ///< K
+  /// Multiplies the membrane and transverse-shear stiffness (not bending): the
+  /// solver's stiffness continuation (fem_solver.cpp); 1 for the real sheet.
+  double stiff_scale = 1.0;
 };
 
 /// Values of w_i, ∂w_i/∂X, ∂w_i/∂Y at one quadrature point of a flat reference

@@ -7,6 +7,7 @@
 #include "models/cone.hpp"
 #include "models/cylinder.hpp"
 #include "models/error.hpp"
+#include "models/fem_shell.hpp"
 #include "models/peel2d.hpp"
 #include "models/peel3d.hpp"
 
@@ -17,7 +18,10 @@ namespace {
 constexpr std::array<std::string_view, 8> kNames{
     "peel2d", "peel3d", "cylinder", "cone",
     "spring-basic", "spring-bend", "spring-dihedral", "fem-shell"};
-constexpr std::array<std::string_view, 4> kAvailable{"peel2d", "peel3d", "cylinder", "cone"};
+constexpr std::array<std::string_view, 5> kAvailable{"peel2d", "peel3d", "cylinder", "cone",
+                                                   "fem-shell"};
+/// The geometric models, served live (DESIGN.md table); the rest come from the cache.
+constexpr std::array<std::string_view, 4> kLive{"peel2d", "peel3d", "cylinder", "cone"};
 
 std::string join(std::span<const std::string_view> names) {
   std::string out;
@@ -97,7 +101,7 @@ std::span<const std::string_view> model_names() { return kNames; }
 std::span<const std::string_view> available_model_names() { return kAvailable; }
 
 bool is_live_model(std::string_view name) {
-  return std::find(kAvailable.begin(), kAvailable.end(), name) != kAvailable.end();
+  return std::find(kLive.begin(), kLive.end(), name) != kLive.end();
 }
 
 std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions& options) {
@@ -105,6 +109,7 @@ std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions&
   if (name == "peel3d") return std::make_unique<Peel3d>(options);
   if (name == "cylinder") return std::make_unique<Cylinder>(options);
   if (name == "cone") return std::make_unique<Cone>(options);
+  if (name == "fem-shell") return std::make_unique<FemShell>(options);
   if (std::find(kNames.begin(), kNames.end(), name) != kNames.end()) {
     fail_input("model '" + std::string(name) + "' is not available in this build yet; available: " +
                join(kAvailable));

@@ -37,7 +37,7 @@ add_library(pageturn_server
 add_library(pageturn::server ALIAS pageturn_server)
 target_include_directories(pageturn_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pageturn_server
-  PUBLIC pageturn::cli pageturn::protocol Boost::headers Threads::Threads spdlog::spdlog
+  PUBLIC pageturn::cache pageturn::cli pageturn::protocol Boost::headers Threads::Threads spdlog::spdlog
   PRIVATE pageturn::warnings)
 
 add_executable(pageturn main.cpp)

@@ -3,24 +3,48 @@
 #include <algorithm>
 #include <utility>
 
+#include <spdlog/spdlog.h>
+
 #include "models/error.hpp"
+#include "server/cache_store.hpp"
 
 namespace pageturn::server {
+
+namespace {
+
+/// The process-wide store of @p cache_dir (null without one), opened at the first
+/// call -- SharedState's served_models() at start-up -- which logs every file
+/// served or refused.
+std::shared_ptr<const CacheStore> cache_store(const std::filesystem::path& cache_dir) {
+  if (cache_dir.empty()) return nullptr;
+  return CacheStore::shared(cache_dir, [](const std::string& line) {
+    if (line.find("refusing") != std::string::npos)
+      spdlog::error("{}", line);
+    else
+      spdlog::info("{}", line);
+  });
+}
+
+}  // namespace
 
 LivePoseSource::LivePoseSource(std::string_view model, const ModelOptions& options, bool expensive)
     : model_(make_model(model, options)), expensive_(expensive) {}
 
 CachePoseSource::Opened CachePoseSource::open(const std::filesystem::path& cache_dir,
-                                              std::string_view model, const ModelOptions&) {
-  // The seam for the cache store: find and map the file for this key here.
+                                              std::string_view model,
+                                              const ModelOptions& options) {
+  const auto store = cache_store(cache_dir);
+  if (store) {
+    if (auto cached = store->make_model(model, options))
+      return {std::unique_ptr<CachePoseSource>(
+                  new CachePoseSource(std::string(model), std::move(cached))),
+              std::nullopt};
+  }
   std::string why = "model '" + std::string(model) + "' is served from the turn cache, and ";
-  why += cache_dir.empty() ? std::string("this server has no --cache-dir")
-                           : "no cache file for these settings is in '" + cache_dir.string() + "'";
+  why += !store ? std::string("this server has no --cache-dir")
+                : "no cache file for these settings is in '" + cache_dir.string() +
+                      "'; fill it with: " + store->precompute_command(model, options);
   return {nullptr, protocol::make_error(protocol::ErrorCode::not_cached, why)};
-}
-
-void CachePoseSource::pose(const Pointer&, Pose&) {
-  fail_input("the turn cache for '" + model_ + "' is not available");
 }
 
 OpenedSource open_pose_source(std::string_view model, const ModelOptions& options,
@@ -46,10 +70,13 @@ OpenedSource open_pose_source(std::string_view model, const ModelOptions& option
   return {std::move(opened.source), std::nullopt};
 }
 
-std::vector<std::string> served_models(const std::filesystem::path&) {
+std::vector<std::string> served_models(const std::filesystem::path& cache_dir) {
   std::vector<std::string> out;
   for (auto name : available_model_names())
     if (is_live_model(name)) out.emplace_back(name);
+  if (const auto store = cache_store(cache_dir))
+    for (const auto& name : store->models())
+      if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
   return out;
 }
 

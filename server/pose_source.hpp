@@ -44,9 +44,9 @@ class LivePoseSource final : public PoseSource {
   bool expensive_;
 };
 
-/// A physical model served from the turn cache. The cache store is not written
-/// yet: open() answers not_cached for every key, so the server refuses these
-/// models with the protocol's not_cached error until it is.
+/// A physical model served from the turn cache (server/cache_store.hpp): the
+/// directory's store is opened once per process and shared by every session;
+/// open() answers not_cached, with the precompute command, for a missing key.
 class CachePoseSource final : public PoseSource {
  public:
   struct Opened {
@@ -60,11 +60,13 @@ class CachePoseSource final : public PoseSource {
   protocol::Source source() const override { return protocol::Source::cache; }
   std::string_view model() const override { return model_; }
   bool expensive() const override { return false; }
-  void pose(const Pointer& pointer, Pose& out) override;
+  void pose(const Pointer& pointer, Pose& out) override { cached_->pose(pointer, out); }
 
  private:
-  explicit CachePoseSource(std::string model) : model_(std::move(model)) {}
+  CachePoseSource(std::string model, std::unique_ptr<PageModel> cached)
+      : model_(std::move(model)), cached_(std::move(cached)) {}
   std::string model_;
+  std::unique_ptr<PageModel> cached_;  ///< a CachedModel over the shared mapped table
 };
 
 /// The source for a session's settings: live for the geometric models, the

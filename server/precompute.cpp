@@ -14,6 +14,7 @@
 #include <exception>
 #include <iostream>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <thread>
 #include <utility>
@@ -259,13 +260,41 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
   const auto model = make_model(key.model, cache::model_options(key));
   std::vector<cache::CachedPose> poses(key.lattice.along);
   Pose pose;
+  const double v = static_cast<double>(b) / (key.lattice.across - 1);
+  auto pose_at = [&](double phi) {
+    const Vec2 p = cache::lens_point(key.sheet, phi, v);
+    model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+  };
   for (int a = 0; a < key.lattice.along; ++a) {
     const Vec2 p = cache::lattice_point(key.sheet, key.lattice, a, b);
     try {
-      model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+      try {
+        model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+      } catch (const SolveError&) {
+        // The model kept its last converged pose (lattice point a − 1): approach
+        // point a from it in smaller steps of φ along the line, 4 then 16.
+        if (a == 0) throw;
+        const double phi0 = std::numbers::pi * (a - 1) / (key.lattice.along - 1);
+        const double phi1 = std::numbers::pi * a / (key.lattice.along - 1);
+        bool done = false;
+        for (int steps : {4, 16}) {
+          try {
+            for (int k = 1; k < steps; ++k) pose_at(phi0 + (phi1 - phi0) * k / steps);
+            model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+            done = true;
+            break;
+          } catch (const SolveError&) {
+            if (steps == 16) throw;
+          }
+        }
+        if (!done) throw;
+      }
     } catch (const InvalidInput& e) {
       fail_input("model " + key.model + " failed at lattice point (" + std::to_string(a) + ", " +
                  std::to_string(b) + "): " + e.what());
+    } catch (const SolveError& e) {
+      fail_input("model " + key.model + " did not converge at lattice point (" + std::to_string(a) +
+                 ", " + std::to_string(b) + "), even in 16 sub-steps: " + e.what());
     }
     if (pose.kind != PoseKind::grid || !finite(pose) ||
         pose.vertices.size() != static_cast<std::size_t>(key.grid.vertex_count()))

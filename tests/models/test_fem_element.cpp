@@ -274,6 +274,13 @@ void expect_patch_passes(const Patch& p, const std::function<Eigen::Matrix<doubl
   EXPECT_LT(interior, 1e-10 * f.cwiseAbs().maxCoeff());
 }
 
+TEST(FemElement, SpuriousModesDoNotSurviveAssembly) {
+  // Both spurious modes are non-communicable: a free 2 × 2 patch of reduced-
+  // integration elements has only the six rigid-body modes.
+  const Patch p = patch([](double s, double t) { return Eigen::Vector2d(1.2 * s, 0.9 * t); });
+  EXPECT_EQ(zero_modes(assemble(p, thick_material())), 6);
+}
+
 TEST(FemElement, MembranePatchTestOnADistortedMesh) {
   // Interior corner node moved off the lattice: non-parallelogram elements.
   const Patch p = patch([](double s, double t) {

@@ -191,9 +191,13 @@ TEST(FemReferences, ConvergesUnderMeshRefinement) {
 }
 
 TEST(FemReferences, SurveyNewmarkReachesTheStaticEquilibrium) {
+  // Both to the same tolerance: residual ≤ 1e-5 of a node's weight (and, for
+  // Newmark, every node slower than 1e-5 m/s).
   Pose fast, survey;
-  make_model("fem-shell", cantilever(7, 5, "fast"))->pose_free(fast);
-  make_model("fem-shell", cantilever(7, 5, "survey"))->pose_free(survey);
+  ModelOptions of = cantilever(7, 5, "fast"), os = cantilever(7, 5, "survey");
+  of.tolerance = os.tolerance = 1e-5;
+  make_model("fem-shell", of)->pose_free(fast);
+  make_model("fem-shell", os)->pose_free(survey);
   ASSERT_EQ(fast.vertices.size(), survey.vertices.size());
   double diff = 0;
   for (std::size_t k = 0; k < fast.vertices.size(); ++k)

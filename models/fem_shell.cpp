@@ -1,0 +1,125 @@
+#include "models/fem_shell.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "models/error.hpp"
+
+namespace pageturn {
+
+namespace {
+
+constexpr double kGravity = 9.81;
+/// Defaults (ModelOptions value 0): residual ≤ tolerance × node weight.
+constexpr double kFastTolerance = 1e-6;
+constexpr double kSurveyTolerance = 1e-3;
+constexpr double kSurveyTimeStep = 0.02;  // the survey's Δh = 20 ms (Section 6.1)
+constexpr int kFastBudget = 400;
+constexpr int kSurveyBudget = 3000;
+
+fem::ShellProblem make_problem(const ModelOptions& o) {
+  const PaperStock& stock = paper_stock(o.paper);
+  if (!std::isfinite(o.stiffness_scale) || o.stiffness_scale <= 0)
+    fail_input("stiffness scale must be a positive number, got " + std::to_string(o.stiffness_scale));
+  fem::ShellProblem p;
+  p.length = o.sheet.width;
+  p.width = o.sheet.height;
+  p.elements_x = fem::elements_for(o.grid.nx);
+  p.elements_y = fem::elements_for(o.grid.ny);
+  p.material = {stock.youngs_modulus * o.stiffness_scale, stock.poisson_ratio, stock.thickness,
+                stock.shear_correction};
+  p.areal_density = stock.grammage;
+  p.gravity = kGravity;
+  p.clamped = o.spine == Spine::clamped;
+  p.stack = o.support == Support::stack;
+  return p;
+}
+
+}  // namespace
+
+FemShell::FemShell(const ModelOptions& options) : PageModel(options) {
+  const ModelOptions& o = this->options();
+  if (o.solver != "fast" && o.solver != "survey")
+    fail_input("fem-shell solver must be 'fast' or 'survey', got '" + o.solver + "'");
+  survey_ = o.solver == "survey";
+  if (!std::isfinite(o.time_step) || o.time_step < 0 || o.time_step > 1)
+    fail_input("time step must be in (0, 1] s (0 for the default), got " + std::to_string(o.time_step));
+  if (!std::isfinite(o.tolerance) || o.tolerance < 0 || o.tolerance >= 1)
+    fail_input("tolerance must be in (0, 1) (0 for the default), got " + std::to_string(o.tolerance));
+  if (o.max_iterations < 0) fail_input("max iterations must not be negative");
+  shell_ = std::make_unique<fem::ShellSolver>(make_problem(o));
+  samples_ = fem::grid_samples(shell_->mesh(), o.grid.nx, o.grid.ny);
+  corner_ = shell_->mesh().node_at(2 * shell_->mesh().elements_x(), 0);
+
+  tolerance_ = o.tolerance > 0 ? o.tolerance : (survey_ ? kSurveyTolerance : kFastTolerance);
+  settings_.force_tolerance = tolerance_ * shell_->node_weight();
+  settings_.speed_tolerance = tolerance_;  // m/s
+  settings_.max_iterations = o.max_iterations > 0 ? o.max_iterations : (survey_ ? kSurveyBudget : kFastBudget);
+  settings_.time_step = o.time_step > 0 ? o.time_step : kSurveyTimeStep;
+  settings_.max_substep = 0.1 * o.sheet.width;
+  const PaperStock& stock = paper_stock(o.paper);
+  const double D = stock.bending_stiffness() * o.stiffness_scale;
+  const double omega1 = 3.516 * std::sqrt(D / stock.grammage) / (o.sheet.width * o.sheet.width);
+  settings_.damping = 2 * omega1;
+  // Newmark's dissipative member γ = 0.6, β = (γ + ½)²/4 instead of eq. 33's
+  // trapezoidal γ = ½, β = ¼: see the file comment of fem_shell.hpp.
+  settings_.newmark_gamma = 0.6;
+  settings_.newmark_beta = 0.25 * (0.6 + 0.5) * (0.6 + 0.5);
+}
+
+fem::SolveReport FemShell::solve() {
+  fem::SolveReport r = survey_ ? shell_->solve_dynamic(settings_) : shell_->solve_static(settings_);
+  if (!r.converged) {
+    throw SolveError("fem-shell (" + solver() + "): " + r.message + " after " +
+                     std::to_string(r.iterations) + " iterations; the page keeps its last pose");
+  }
+  return r;
+}
+
+void FemShell::write(Pose& out, int iterations) const {
+  const auto& x = shell_->positions();
+  const auto& mesh = shell_->mesh();
+  const bool stack = options().support == Support::stack;
+  out.kind = PoseKind::grid;
+  out.grid = grid();
+  out.vertices.resize(samples_.size());
+  for (std::size_t k = 0; k < samples_.size(); ++k) {
+    const auto& s = samples_[k];
+    const auto& nodes = mesh.element(s.element);
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int a = 0; a < fem::kNodes; ++a) p += s.w[a] * x[nodes[a]];
+    if (stack) p.z() = std::max(p.z(), 0.0);
+    out.vertices[k] = {p.x(), p.y(), p.z()};
+  }
+  // The spine column is on the Y axis exactly (its nodes are fixed there).
+  for (int j = 0; j < out.grid.ny; ++j) {
+    auto& v = out.vertices[static_cast<std::size_t>(j) * out.grid.nx];
+    v.x = 0;
+    v.z = 0;
+  }
+  out.iterations = std::max(1, iterations);
+  out.polygons.clear();
+}
+
+void FemShell::pose_bottom(const Target& target, Pose& out) {
+  const Vec3 t = target.position;
+  shell_->set_prescribed(corner_, Eigen::Vector3d(t.x, t.y, t.z));
+  const fem::SolveReport r = solve();
+  write(out, r.iterations);
+}
+
+void FemShell::pose_free(Pose& out) {
+  shell_->clear_prescribed();
+  const fem::SolveReport r = solve();
+  write(out, r.iterations);
+  const Eigen::Vector3d c = shell_->positions()[corner_];
+  out.target = Target{};
+  out.target.planar = {c.x(), c.y()};
+  out.target.position = {c.x(), c.y(), c.z()};
+  out.crease.present = false;
+  out.rows_identical = false;
+  out.progress = std::clamp((sheet().width - c.x()) / (2 * sheet().width), 0.0, 1.0);
+}
+
+}  // namespace pageturn
