@@ -199,7 +199,9 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await page.waitForFunction(() => document.querySelector('page-turn-book').stats.framesDrawn > 3, null, { timeout: 10000 });
     const p = await corner(0.05, 0.05);
     assert.ok(p.x < spine.x, 'mid-drag the pointer is still left of the spine');
-    const during = await screenshot();
+    const duringPng = await png();
+    writeFileSync(path.join(artifacts, 'viewer-midturn-rtl.png'), duringPng);
+    const during = readPng(duringPng);
     assert.ok(changedFraction(still, during) > 0.03);
     await page.mouse.up();
     await waitTurnEnd();
@@ -276,6 +278,22 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     books = await read();
     assert.equal(books[1].spread, 5, 'goTo(9): the spread holding page index 9 (pages 10-11)');
     assert.equal(books[0].spread, 1);
+  });
+
+  test('the grid follows the page\'s size on screen; a bad manifest is reported', async () => {
+    await openDemo();
+    const gridOf = async () => page.evaluate(() => document.querySelector('page-turn-book').connection.ready.grid);
+    const [nx0] = await gridOf();
+    await page.setViewportSize({ width: 480, height: 400 });
+    await page.waitForFunction((n) => document.querySelector('page-turn-book').connection.ready.grid[0] < 0.75 * n, nx0, { timeout: 10000 });
+    const [nx1, ny1] = await gridOf();
+    console.log(`# grid ${nx0} columns at 900 px wide, ${nx1}x${ny1} at 480 px`);
+    assert.ok(ny1 > nx1, 'rows in the page\'s proportion');
+    await page.setViewportSize({ width: 900, height: 640 });
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('manifest', 'demo/no-such-manifest.json'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.message').textContent.includes('404'), null, { timeout: 10000 });
+    const message = await page.evaluate(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.message').textContent);
+    assert.match(message, /could not load the manifest demo\/no-such-manifest.json: HTTP 404/);
   });
 
   test('with the server stopped the viewer says so, still turns pages, and reconnects', async () => {
