@@ -312,7 +312,9 @@ export class PageTurnBook extends HTMLElement {
 
   /** Sends the page size and grid again (after a new book or a resize). */
   #helloAgain() {
-    if (this.connection?.live) this.connection.model({ model: this.model, page: this.sheet, grid: this.grid });
+    // The model in force (after a refused hello it may differ from the attribute).
+    const model = this.connection?.ready?.model ?? this.model;
+    if (this.connection?.live) this.connection.model({ model, page: this.sheet, grid: this.grid });
   }
 
   // Layout ---------------------------------------------------------------------
