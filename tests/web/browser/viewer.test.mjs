@@ -280,6 +280,27 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal(books[0].spread, 1);
   });
 
+  test('touch and pen pointers drag pages; the canvas does not scroll (touch-action: none)', async () => {
+    await openDemo();
+    const touchAction = await page.evaluate(() => getComputedStyle(document.querySelector('page-turn-book').shadowRoot.querySelector('canvas')).touchAction);
+    assert.equal(touchAction, 'none');
+    for (const [pointerType, want] of [['touch', 1], ['pen', 2]]) {
+      const a = await corner(W - 0.002, 0.002);
+      const b = await corner(-0.1, 0.02);
+      // Pointer events as a touch screen or a pen sends them.
+      await page.evaluate(([a, b, pointerType]) => {
+        const canvas = document.querySelector('page-turn-book').shadowRoot.querySelector('canvas');
+        const fire = (type, p) => canvas.dispatchEvent(new PointerEvent(type, { pointerType, pointerId: 7, isPrimary: true,
+          clientX: p.x, clientY: p.y, bubbles: true, cancelable: true, composed: true, button: 0, buttons: type === 'pointerup' ? 0 : 1 }));
+        fire('pointerdown', a);
+        for (let k = 1; k <= 12; ++k) fire('pointermove', { x: a.x + ((b.x - a.x) * k) / 12, y: a.y + ((b.y - a.y) * k) / 12 });
+        fire('pointerup', b);
+      }, [a, b, pointerType]);
+      await waitTurnEnd();
+      assert.equal((await state()).spread, want, `${pointerType} drag turned the page`);
+    }
+  });
+
   test('the grid follows the page\'s size on screen; a bad manifest is reported', async () => {
     await openDemo();
     const gridOf = async () => page.evaluate(() => document.querySelector('page-turn-book').connection.ready.grid);
