@@ -28,7 +28,7 @@ const WORDS = ('page turn paper sheet spine corner crease curl bend fold leaf bo
   'motion gesture edge verso recto folio quire binding stiff supple weight gravity rest').split(' ');
 const sentence = (n) => Array.from({ length: n }, () => WORDS[Math.floor(random() * WORDS.length)]).join(' ');
 // A line of text that fits between the margins (about 0.55 em per character).
-const line = (maxChars) => {
+const textLine = (maxChars) => {
   let out = WORDS[Math.floor(random() * WORDS.length)];
   for (;;) {
     const w = WORDS[Math.floor(random() * WORDS.length)];
@@ -98,7 +98,7 @@ function pageSvg(n) {
         y += 700;
         continue;
       }
-      out.push(`<text x="${margin}" y="${y}" font-size="44">${esc(line(44 + Math.floor(random() * 5)))}</text>`);
+      out.push(`<text x="${margin}" y="${y}" font-size="44">${esc(textLine(44 + Math.floor(random() * 5)))}</text>`);
       y += 64;
     }
   }
