@@ -25,7 +25,7 @@ commands:
           [--format json|obj] [--out FILE]
   precompute --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
           [--spine hinged|clamped] [--support stack|none] [--lattice AxB]
-          [--threads N] --cache-dir DIR
+          [--threads N] [--keep-going] --cache-dir DIR
   --help, --version
 )";
 

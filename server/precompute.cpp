@@ -174,7 +174,8 @@ class Progress {
 /// a worker, serialised) when line b is finished; @p tick() from the calling
 /// thread every 200 ms and at the end. Rethrows the first worker failure.
 void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int threads,
-               int pose_delay_ms, std::atomic<int>& poses_done,
+               int pose_delay_ms, bool keep_going, std::atomic<int>& failures,
+               std::atomic<int>& poses_done,
                const std::function<void(int, std::vector<std::uint8_t>)>& done_line,
                const std::function<void()>& tick) {
   std::atomic<std::size_t> next{0};
@@ -189,11 +190,17 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
         const std::size_t k = next.fetch_add(1);
         if (k >= lines.size() || stop) break;
         const int b = lines[k];
-        auto poses = sweep_line(key, b, [&] {
-          if (pose_delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(pose_delay_ms));
-          poses_done.fetch_add(1);
-          if (stop) throw std::runtime_error("stopped");
-        });
+        int failed = 0;
+        auto poses = sweep_line(
+            key, b,
+            [&] {
+              if (pose_delay_ms > 0)
+                std::this_thread::sleep_for(std::chrono::milliseconds(pose_delay_ms));
+              poses_done.fetch_add(1);
+              if (stop) throw std::runtime_error("stopped");
+            },
+            keep_going, &failed);
+        failures.fetch_add(failed);
         auto block = cache::encode_block(key, static_cast<std::uint32_t>(b), poses);
         std::lock_guard lock(mutex);
         done_line(b, std::move(block));
@@ -256,7 +263,8 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
 }
 
 std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
-                                          const std::function<void()>& on_pose) {
+                                          const std::function<void()>& on_pose, bool keep_going,
+                                          int* failed) {
   const auto model = make_model(key.model, cache::model_options(key));
   std::vector<cache::CachedPose> poses(key.lattice.along);
   Pose pose;
@@ -293,8 +301,14 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
       fail_input("model " + key.model + " failed at lattice point (" + std::to_string(a) + ", " +
                  std::to_string(b) + "): " + e.what());
     } catch (const SolveError& e) {
-      fail_input("model " + key.model + " did not converge at lattice point (" + std::to_string(a) +
-                 ", " + std::to_string(b) + "), even in 16 sub-steps: " + e.what());
+      if (!keep_going || a == 0)
+        fail_input("model " + key.model + " did not converge at lattice point (" +
+                   std::to_string(a) + ", " + std::to_string(b) + "), even in 16 sub-steps: " +
+                   e.what());
+      poses[a] = poses[a - 1];
+      if (failed) ++*failed;
+      if (on_pose) on_pose();
+      continue;
     }
     if (pose.kind != PoseKind::grid || !finite(pose) ||
         pose.vertices.size() != static_cast<std::size_t>(key.grid.vertex_count()))
@@ -306,12 +320,13 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
   return poses;
 }
 
-std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads) {
+std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads,
+                                             bool keep_going) {
   std::vector<int> lines(key.lattice.across);
   for (int b = 0; b < key.lattice.across; ++b) lines[b] = b;
   std::vector<std::vector<std::uint8_t>> blocks(key.lattice.across);
-  std::atomic<int> poses{0};
-  run_lines(key, lines, resolve_threads(threads), 0, poses,
+  std::atomic<int> poses{0}, failures{0};
+  run_lines(key, lines, resolve_threads(threads), 0, keep_going, failures, poses,
             [&](int b, std::vector<std::uint8_t> block) { blocks[b] = std::move(block); }, {});
   std::vector<std::uint8_t> out = cache::encode_header(key);
   for (const auto& block : blocks) out.insert(out.end(), block.begin(), block.end());
@@ -404,8 +419,9 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
   std::atomic<int> done{result.resumed_lines * key.lattice.along};
   Progress progress(log, tty, label, total, done.load());
   const int threads = resolve_threads(req.threads);
+  std::atomic<int> failures{0};
   run_lines(
-      key, missing, threads, req.pose_delay_ms, done,
+      key, missing, threads, req.pose_delay_ms, req.keep_going, failures, done,
       [&](int b, std::vector<std::uint8_t> block) {
         write_all(partial.get(), block, partial_path);
         sync(partial.get(), partial_path);
@@ -414,6 +430,9 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
       },
       [&] { progress.show(done.load(), false); });
   progress.show(done.load(), true);
+  if (failures > 0)
+    log << label << ": warning: " << failures.load()
+        << " lattice points did not converge and hold their neighbour's pose\n";
 
   // Assemble the final file: temporary file, fsync, rename, fsync the directory.
   {
@@ -439,7 +458,7 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
 }
 
 int run_precompute(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {},
+  const cli::Args args(argv, {"keep-going"},
                        {"model", "page", "grid", "paper", "spine", "support", "lattice", "threads",
                         "cache-dir", "pose-delay-ms"});
   PrecomputeRequest req;
@@ -452,6 +471,7 @@ int run_precompute(const std::vector<std::string>& argv) {
   const auto dir = args.get("cache-dir");
   if (!dir || dir->empty()) fail_input("precompute needs --cache-dir DIR");
   req.cache_dir = *dir;
+  req.keep_going = args.has("keep-going");
   if (auto v = args.get("pose-delay-ms"))
     req.pose_delay_ms = cli::parse_int("--pose-delay-ms", *v, 0, 60000);
   precompute(req, std::cerr, ::isatty(STDERR_FILENO) != 0);

@@ -41,14 +41,20 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
                                const cache::Lattice& lattice);
 
 /// Poses lattice line @p b with a fresh model: a = 0..A−1 in order, each pose
-/// warm-starting from the previous one. Returns the A poses (bottom corner). @p on_pose is called after each pose (progress).
+/// warm-starting from the previous one. Returns the A poses (bottom corner).
+/// @p on_pose is called after each pose (progress). A step the solver cannot
+/// take (SolveError) is retried from the previous point in 4, then 16 sub-steps
+/// of φ; if it still fails, the sweep throws, or with @p keep_going the point
+/// gets the previous point's pose and @p failed is incremented.
 /// @throws InvalidInput when the model fails or gives a non-finite pose.
 std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
-                                          const std::function<void()>& on_pose = {});
+                                          const std::function<void()>& on_pose = {},
+                                          bool keep_going = false, int* failed = nullptr);
 
 /// The whole file for @p key, computed in memory with @p threads threads (tests
 /// and benchmarks; the command writes through precompute()).
-std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads);
+std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads,
+                                             bool keep_going = false);
 
 struct PrecomputeRequest {
   std::string model;
@@ -57,6 +63,9 @@ struct PrecomputeRequest {
   int threads = 0;  ///< 0: every core
   std::filesystem::path cache_dir;
   int pose_delay_ms = 0;  ///< testing aid: sleep after each pose (to interrupt a run)
+  /// A lattice point the model cannot reach gets its neighbour's pose (counted
+  /// and reported) instead of failing the run.
+  bool keep_going = false;
 };
 
 struct PrecomputeResult {

@@ -38,3 +38,7 @@ pageturn_add_test(test_precompute
   LIBS pageturn::cache)
 # test_precompute runs the real binary (killed mid-run, then resumed).
 add_dependencies(test_precompute pageturn)
+# The turn cache served end to end by the in-process server.
+pageturn_add_test(test_serve_cache
+  SOURCES test_serve_cache.cpp
+  LIBS pageturn_test_client pageturn::server pageturn::cache)
