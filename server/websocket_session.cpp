@@ -78,6 +78,7 @@ void websocket_session::do_read() {
 
 void websocket_session::on_read(beast::error_code ec, std::size_t) {
   if (ec) return fail(ec, "websocket read");
+  ++reads_;
   if (close_) {  // closing: ignore everything but the peer's close
     buffer_.consume(buffer_.size());
     return do_read();
@@ -93,6 +94,15 @@ void websocket_session::on_read(beast::error_code ec, std::size_t) {
   buffer_.consume(buffer_.size());
   if (buffer_.capacity() > 2 * protocol::kMaxControlMessageBytes) buffer_.shrink_to_fit();
   do_read();
+  // A read that can complete at once (the next message is already here) has
+  // queued its handler by now, ahead of this check.
+  if (pending_ && job_)
+    net::post(ws_.get_executor(),
+              [self = shared_from_this(), reads = reads_] { self->compute_when_idle(reads); });
+}
+
+void websocket_session::compute_when_idle(std::uint64_t reads) {
+  if (reads == reads_ || coalesced_ >= kMaxCoalesced) maybe_compute();
 }
 
 void websocket_session::handle_text(std::string_view text) {
@@ -142,6 +152,7 @@ void websocket_session::handle_settings(const protocol::Hello& requested) {
   source_ = std::move(opened.source);
   ++generation_;
   pending_.reset();
+  pose_mean_ = 0;
   last_frame_.clear();
   ready_frame_.clear();
 
@@ -165,9 +176,11 @@ void websocket_session::handle_grab(const protocol::Grab& grab) {
   if (!settings_)
     return refuse(protocol::make_error(ErrorCode::not_ready, "send hello before grab", grab.seq));
   state_->metrics().grab_received();
-  if (pending_) state_->metrics().grab_stale();  // latest wins
-  pending_ = grab;
-  maybe_compute();
+  if (pending_) {  // latest wins
+    state_->metrics().grab_stale();
+    ++coalesced_;
+  }
+  pending_ = grab;  // computed by compute_when_idle once no newer grab is waiting
 }
 
 void websocket_session::compute(Job& job) {
@@ -197,7 +210,8 @@ void websocket_session::maybe_compute() {
   job->grab = *pending_;
   job->encoding = settings_->encoding;
   pending_.reset();
-  if (!job->source->expensive()) {
+  coalesced_ = 0;
+  if (!job->source->expensive() && pose_mean_ <= kInlinePoseSeconds) {
     compute(*job);
     return on_computed(std::move(job));
   }
@@ -212,6 +226,7 @@ void websocket_session::maybe_compute() {
 
 void websocket_session::on_computed(std::unique_ptr<Job> job) {
   state_->metrics().pose_time(job->source->model(), job->seconds);
+  pose_mean_ = pose_mean_ == 0 ? job->seconds : 0.8 * pose_mean_ + 0.2 * job->seconds;
   const bool current = job->generation == generation_ && !close_;
   if (current) {
     if (job->error) {

@@ -46,6 +46,12 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// Refused messages in a row (without a valid one between) before closing with
   /// policy_error.
   static constexpr int kMaxErrorsInARow = 64;
+  /// Grabs coalesced (replaced unread-through) before a pose is computed anyway,
+  /// so that a peer sending without pause still gets frames.
+  static constexpr int kMaxCoalesced = 32;
+  /// Poses slower than this (running mean) go to the worker pool even for small
+  /// grids, so that one slow model does not hold the session's I/O thread.
+  static constexpr double kInlinePoseSeconds = 50e-6;
 
  private:
   /// A pose job: handed to the worker pool and back, reused (no allocation once warm).
@@ -68,6 +74,11 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   void handle_settings(const protocol::Hello& settings);
   void handle_grab(const protocol::Grab& grab);
   void maybe_compute();
+  /// Computes the pending grab unless another message was read since @p reads
+  /// (then that message's own check decides): grabs already waiting in the
+  /// socket are read and coalesced first, so a busy server computes only the
+  /// newest one instead of working through a backlog.
+  void compute_when_idle(std::uint64_t reads);
   void on_computed(std::unique_ptr<Job> job);
   void refuse(const protocol::ProtocolError& error, bool strike = false);
   void send_text(std::string text);
@@ -88,6 +99,9 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   std::unique_ptr<Job> job_;                 ///< null while a pose is computing
   int strikes_ = 0;
   int errors_in_a_row_ = 0;
+  std::uint64_t reads_ = 0;   ///< messages read so far
+  int coalesced_ = 0;         ///< grabs replaced since the last pose started
+  double pose_mean_ = 0;      ///< running mean of this session's pose time, seconds
 
   // The one writer.
   std::deque<std::string> texts_;
