@@ -10,6 +10,15 @@ add_library(pageturn_models
   cylinder.cpp
   cone.cpp
   elastica.cpp
+  spring_kernels.cpp
+  dihedral_kernels.cpp
+  sparse_solver.cpp
+  spring_calibration.cpp
+  spring_system.cpp
+  spring_model.cpp
+  spring_basic.cpp
+  spring_bend.cpp
+  spring_dihedral.cpp
   fem_shape.cpp
   fem_element.cpp
   fem_mesh.cpp

@@ -10,6 +10,9 @@
 #include "models/fem_shell.hpp"
 #include "models/peel2d.hpp"
 #include "models/peel3d.hpp"
+#include "models/spring_basic.hpp"
+#include "models/spring_bend.hpp"
+#include "models/spring_dihedral.hpp"
 
 namespace pageturn {
 
@@ -18,8 +21,9 @@ namespace {
 constexpr std::array<std::string_view, 8> kNames{
     "peel2d", "peel3d", "cylinder", "cone",
     "spring-basic", "spring-bend", "spring-dihedral", "fem-shell"};
-constexpr std::array<std::string_view, 5> kAvailable{"peel2d", "peel3d", "cylinder", "cone",
-                                                   "fem-shell"};
+constexpr std::array<std::string_view, 8> kAvailable{"peel2d", "peel3d", "cylinder", "cone",
+                                                   "spring-basic", "spring-bend",
+                                                   "spring-dihedral", "fem-shell"};
 /// The geometric models, served live (DESIGN.md table); the rest come from the cache.
 constexpr std::array<std::string_view, 4> kLive{"peel2d", "peel3d", "cylinder", "cone"};
 
@@ -109,6 +113,9 @@ std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions&
   if (name == "peel3d") return std::make_unique<Peel3d>(options);
   if (name == "cylinder") return std::make_unique<Cylinder>(options);
   if (name == "cone") return std::make_unique<Cone>(options);
+  if (name == "spring-basic") return std::make_unique<SpringBasic>(options);
+  if (name == "spring-bend") return std::make_unique<SpringBend>(options);
+  if (name == "spring-dihedral") return std::make_unique<SpringDihedral>(options);
   if (name == "fem-shell") return std::make_unique<FemShell>(options);
   if (std::find(kNames.begin(), kNames.end(), name) != kNames.end()) {
     fail_input("model '" + std::string(name) + "' is not available in this build yet; available: " +

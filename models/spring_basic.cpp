@@ -1,0 +1,67 @@
+#include "models/spring_basic.hpp"
+
+#include <cmath>
+
+#include "models/spring_calibration.hpp"
+
+namespace pageturn {
+
+SpringBasic::SpringBasic(const ModelOptions& options)
+    : SpringModel(options, Integrator::explicit_euler) {
+  const PaperStock& p = stock();
+  const Grid& g = grid();
+  const Spacing h = grid_spacing(sheet(), g);
+  const double nu = p.poisson_ratio;
+  // Stretch and shear (spring_calibration.hpp): C11 = E t/(1 − ν²), C12 = ν C11,
+  // so a strip pulled along x or y has stiffness E·t per unit width.
+  const double c11 = p.membrane_stiffness() / (1 - nu * nu);
+  const LatticeSprings mem = lattice_springs(c11, nu * c11, h.hx, h.hy);
+  // Bend springs: the plate's D11 = D, D12 = νD on bonds of double length,
+  // k̃ = lattice/4, stores ½ k̃ L² κ_n². A Hooke spring of length L on an arc of
+  // curvature κ is shortened by δ = L − 2/κ sin(κL/2) ≈ L³κ²/24 and stores
+  // ½ k_b δ² = ½ k_b L⁶ κ⁴ / 576; equal at κ = κ_ref when
+  //   k_b = 576 k̃ / (L⁴ κ_ref²).
+  // (At κ < κ_ref the spring is softer than the plate, at κ > κ_ref stiffer:
+  // Provot's sheet has no bending stiffness at the flat state, §4.2's point.)
+  const double d = p.bending_stiffness();
+  const LatticeSprings bend = lattice_springs(d, nu * d, h.hx, h.hy);
+  const double kref = reference_curvature();
+  auto provot_k = [kref](double ktilde, double len) {
+    return 576.0 * ktilde / (std::pow(len, 4) * kref * kref);
+  };
+
+  SpringParts parts;
+  parts.vertex_count = g.vertex_count();
+  parts.mass.resize(parts.vertex_count);
+  parts.absolute_damping.resize(parts.vertex_count);
+  // Eq. 5: D = −K_d ṗ with K_d = 2 ω1 m_ij, critical damping of the page's
+  // slowest (cantilever) mode, so the explicit integration settles in a few 1/ω1.
+  const double w1 = fundamental_frequency(p, sheet());
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const int v = j * g.nx + i;
+      parts.mass[v] = vertex_mass(p, sheet(), g, i, j);
+      parts.absolute_damping[v] = 2.0 * w1 * parts.mass[v];
+    }
+  for (const LatticeBond& b : provot_lattice(sheet(), g)) {
+    SpringElement s;
+    s.a = b.a;
+    s.b = b.b;
+    s.rest = b.rest;
+    s.law = SpringLaw::hooke;
+    switch (b.family) {
+      case SpringFamily::stretch_x: s.k = mem.kx; s.limited = s.membrane = true; break;
+      case SpringFamily::stretch_y: s.k = mem.ky; s.limited = s.membrane = true; break;
+      case SpringFamily::shear: s.k = mem.kd; s.limited = s.membrane = true; break;
+      case SpringFamily::bend_x: s.k = provot_k(bend.kx / 4, b.rest); break;
+      case SpringFamily::bend_y: s.k = provot_k(bend.ky / 4, b.rest); break;
+      case SpringFamily::bend_diag: s.k = provot_k(bend.kd / 4, b.rest); break;
+    }
+    s.k *= b.share;
+    parts.springs.push_back(s);
+  }
+  parts.strain_limit = 0.1;  // τc, §4.1.2
+  init(std::move(parts), 0.0);
+}
+
+}  // namespace pageturn

@@ -1,0 +1,70 @@
+#include "models/spring_calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pageturn {
+
+LatticeSprings lattice_springs(double c11, double c12, double hx, double hy) {
+  // k_x ≥ 0 needs C12 ≤ C11 (hy/hx)², k_y ≥ 0 needs C12 ≤ C11 (hx/hy)²: on
+  // elongated cells the Poisson coupling is reduced to half that bound so that
+  // no spring is negative (the uniaxial stiffness C11 stays exact).
+  const double r = std::min(hx / hy, hy / hx);
+  c12 = std::min(c12, 0.5 * c11 * r * r);
+  const double l2 = hx * hx + hy * hy;
+  return {c11 * hy / hx - c12 * hx / hy, c11 * hx / hy - c12 * hy / hx, c12 * l2 / (2 * hx * hy)};
+}
+
+PaperStock scaled_stock(const PaperStock& stock, double s) {
+  PaperStock out = stock;
+  out.youngs_modulus *= s;
+  return out;
+}
+
+Spacing grid_spacing(const Sheet& sheet, const Grid& grid) {
+  return {sheet.width / (grid.nx - 1), sheet.height / (grid.ny - 1)};
+}
+
+double vertex_mass(const PaperStock& stock, const Sheet& sheet, const Grid& grid, int i, int j) {
+  const Spacing h = grid_spacing(sheet, grid);
+  const double wx = (i == 0 || i == grid.nx - 1) ? 0.5 : 1.0;
+  const double wy = (j == 0 || j == grid.ny - 1) ? 0.5 : 1.0;
+  return stock.grammage * h.hx * h.hy * wx * wy;
+}
+
+double fundamental_frequency(const PaperStock& stock, const Sheet& sheet) {
+  const double beta = 1.8751040687;
+  return beta * beta * std::sqrt(stock.bending_stiffness() / stock.grammage) /
+         (sheet.width * sheet.width);
+}
+
+std::vector<LatticeBond> provot_lattice(const Sheet& sheet, const Grid& grid) {
+  const int nx = grid.nx, ny = grid.ny;
+  const Spacing h = grid_spacing(sheet, grid);
+  std::vector<LatticeBond> out;
+  auto id = [nx](int i, int j) { return j * nx + i; };
+  auto edge_share = [](int k, int n) { return (k == 0 || k == n - 1) ? 0.5 : 1.0; };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      if (i + 1 < nx)
+        out.push_back({id(i, j), id(i + 1, j), h.hx, SpringFamily::stretch_x, edge_share(j, ny)});
+      if (j + 1 < ny)
+        out.push_back({id(i, j), id(i, j + 1), h.hy, SpringFamily::stretch_y, edge_share(i, nx)});
+      const double d = std::hypot(h.hx, h.hy);
+      if (i + 1 < nx && j + 1 < ny) {
+        out.push_back({id(i, j), id(i + 1, j + 1), d, SpringFamily::shear, 1.0});
+        out.push_back({id(i + 1, j), id(i, j + 1), d, SpringFamily::shear, 1.0});
+      }
+      if (i + 2 < nx)
+        out.push_back({id(i, j), id(i + 2, j), 2 * h.hx, SpringFamily::bend_x, edge_share(j, ny)});
+      if (j + 2 < ny)
+        out.push_back({id(i, j), id(i, j + 2), 2 * h.hy, SpringFamily::bend_y, edge_share(i, nx)});
+      if (i + 2 < nx && j + 2 < ny) {
+        out.push_back({id(i, j), id(i + 2, j + 2), 2 * d, SpringFamily::bend_diag, 1.0});
+        out.push_back({id(i + 2, j), id(i, j + 2), 2 * d, SpringFamily::bend_diag, 1.0});
+      }
+    }
+  return out;
+}
+
+}  // namespace pageturn

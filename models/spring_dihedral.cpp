@@ -1,0 +1,140 @@
+#include "models/spring_dihedral.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <utility>
+
+#include "models/dihedral_kernels.hpp"
+#include "models/mesh.hpp"
+#include "models/spring_bend.hpp"
+#include "models/spring_calibration.hpp"
+
+namespace pageturn {
+
+SpringDihedral::SpringDihedral(const ModelOptions& options)
+    : SpringModel(options, Integrator::newmark) {
+  const PaperStock& p = stock();
+  const Grid& g = grid();
+  const Spacing h = grid_spacing(sheet(), g);
+  const double nu = p.poisson_ratio;
+  const double c11 = p.membrane_stiffness() / (1 - nu * nu);
+  // Membrane. Edge springs (eq. 17: K l0 (1 − l/l0)² = ½ (2K/l0)(l − l0)²) give a
+  // lattice with C12 = C66 (spring_calibration.hpp); the area term (eq. 16:
+  // K A0 (1 − A/A0)² ≈ K A0 (tr ε)²) adds 2K to C11 and C12 alike. The isotropic
+  // plate C11, C12 = ν C11, C66 = (1 − ν) C11 / 2 is then matched exactly by
+  //   springs: C11_s = 3(1 − ν) C11 / 2, C12_s = C66 = (1 − ν) C11 / 2,
+  //   area:    K_stretch = (3ν − 1) C11 / 4,
+  // which is ≈ 0 (−0.25% of C11) for office80's ν = 0.33: at ν = 1/3 springs alone
+  // are exact. Each cell has one diagonal (Fig. 10), so that diagonal carries the
+  // stiffness of the two in the lattice formula.
+  const LatticeSprings mem =
+      lattice_springs(1.5 * (1 - nu) * c11, 0.5 * (1 - nu) * c11, h.hx, h.hy);
+  // Negative for ν < 1/3 (office80: −0.25% of C11): an area energy with K < 0
+  // is unbounded below under large expansion, so it is clamped at 0 and the
+  // lattice alone carries the membrane (C12 then 1.5% low).
+  const double k_stretch = std::max(0.0, (3 * nu - 1) * c11 / 4);
+  // Bending (eq. 19): E = K_bend (l0 / r) θ². A sheet bent to curvature κ across
+  // an edge bends the hinge by θ = κ·(distance between the two triangles'
+  // centroids) = κ (t1 + t2)/3 = 2κr, so the hinge stores K_bend l0 4r κ²; on
+  // this mesh every hinge across a cylindrical bend of the grid's axes has
+  // t1 = t2 = h⊥ and one hinge per cell: 4 K_bend l0 (h⊥/3) κ² / (l0 h⊥) =
+  // (4/3)·K_bend κ² per area... exactly: with r = h⊥/3 and θ = κ h⊥,
+  //   K_bend l0 (3/h⊥) κ² h⊥² = 3 K_bend κ² (l0 h⊥) ⇒ density 3 K_bend κ²,
+  // equal to ½ D κ² for K_bend = D / 6, for any grid. (Diagonal hinges stay flat
+  // under those bends; they carry twist.)
+  const double k_bend = p.bending_stiffness() / 6.0;
+  const double w1 = fundamental_frequency(p, sheet());
+
+  SpringParts parts;
+  parts.vertex_count = g.vertex_count();
+  parts.mass.resize(parts.vertex_count);
+  parts.absolute_damping.resize(parts.vertex_count);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const int v = j * g.nx + i;
+      parts.mass[v] = vertex_mass(p, sheet(), g, i, j);
+      parts.absolute_damping[v] = 2.0 * PairDamping{}.air_ratio * w1 * parts.mass[v];
+    }
+  const auto rest = rest_positions(sheet(), g);
+  auto pos = [&](int v) { return Eigen::Vector3d(rest[v].x, rest[v].y, rest[v].z); };
+  // Fig. 10's right-angled triangles, all with the diagonal v00–v11, as the
+  // viewer draws the grid. @note This triangulation couples bending to twist: a
+  // cantilever's tip tilts across its width by ≈ 15% of its sag (the survey saw
+  // "a slight twist" in this model, §6.2). Alternating the diagonal cancels the
+  // tilt but was measured to soften bending by 15–50% (the checkerboard lets
+  // cells fold along their diagonals), so the survey's mesh is kept.
+  const auto tris = grid_triangles(g, Side::front);
+  // Edges → (triangle, opposite vertex), with the direction as in the triangle.
+  struct Side1 {
+    int a, b, opposite, tri;
+  };
+  std::map<std::pair<int, int>, std::vector<Side1>> edges;
+  for (int t = 0; t < static_cast<int>(tris.size()); ++t) {
+    const auto& tr = tris[t];
+    for (int e = 0; e < 3; ++e) {
+      const int a = tr[e], b = tr[(e + 1) % 3], c = tr[(e + 2) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({a, b, c, t});
+    }
+    AreaElement ae{tr[0], tr[1], tr[2], triangle_area(pos(tr[0]), pos(tr[1]), pos(tr[2])), k_stretch};
+    parts.areas.push_back(ae);
+  }
+  const double area_v = h.hx * h.hy;
+  for (const auto& [key, sides] : edges) {
+    const auto [a, b] = key;
+    const Eigen::Vector3d d = pos(b) - pos(a);
+    const double l0 = d.norm();
+    const bool along_x = std::abs(d.y()) < 1e-12 * l0;
+    const bool along_y = std::abs(d.x()) < 1e-12 * l0;
+    double k = along_x ? mem.kx : along_y ? mem.ky : 2 * mem.kd;
+    if (sides.size() == 1) k *= 0.5;  // boundary edge: one cell's share
+    SpringElement s;
+    s.a = a;
+    s.b = b;
+    s.rest = l0;
+    s.k = k;
+    s.law = SpringLaw::hooke;
+    s.membrane = true;
+    parts.springs.push_back(s);
+    parts.damping_pairs.push_back(
+        {a, b, stretch_pair_damping(k, 0.5 * (parts.mass[a] + parts.mass[b]))});
+    if (sides.size() == 2) {
+      const Side1& s1 = sides[0];
+      const Side1& s2 = sides[1];
+      const double t1 = 2 * triangle_area(pos(s1.a), pos(s1.b), pos(s1.opposite)) / l0;
+      const double t2 = 2 * triangle_area(pos(s2.a), pos(s2.b), pos(s2.opposite)) / l0;
+      const double r = (t1 + t2) / 6.0;
+      HingeElement he{s1.a, s1.b, s1.opposite, s2.opposite, 0.0, k_bend * l0 / r};
+      parts.hinges.push_back(he);
+      const double span = (pos(s1.opposite) - pos(s2.opposite)).norm();
+      parts.damping_pairs.push_back(
+          {s1.opposite, s2.opposite,
+           bend_pair_damping(w1, p.grammage, area_v, span, sheet().width)});
+    }
+  }
+  if (options.spine == Spine::clamped) {
+    // Ghost column at x = −hx, fixed flat: each column-0 edge gets a hinge to the
+    // ghost triangle (v(0,j), v(0,j+1), g(j+1)). Its angle is the slope w₁/hx of
+    // the first cell, half the angle 2w₁/hx the mirror image w₋₁ = w₁ would give,
+    // and it stands for the half cell [0, hx/2]: weight 2 × the interior hinge's
+    // (½ · 2² / 1 = 2), so the clamp is the second-order condition w'(0) = 0.
+    const int base = g.vertex_count();
+    for (int j = 0; j < g.ny; ++j) parts.ghosts.emplace_back(-h.hx, rest[j * g.nx].y, 0.0);
+    parts.vertex_count += g.ny;
+    parts.mass.resize(parts.vertex_count, 0.0);
+    parts.absolute_damping.resize(parts.vertex_count, 0.0);
+    parts.ghost_clamp = true;
+    for (int j = 0; j + 1 < g.ny; ++j) {
+      // The column-0 edge has one triangle; the ghost mirrors its opposite vertex.
+      const auto& side = edges.at({j * g.nx, (j + 1) * g.nx}).front();
+      const int ghost = base + side.opposite / g.nx;
+      const double r = (h.hx + h.hx) / 6.0;
+      parts.hinges.push_back({side.a, side.b, side.opposite, ghost, 0.0, 2.0 * k_bend * h.hy / r});
+    }
+  }
+  init(std::move(parts), 0.020);  // Δh = 20 ms, the survey's (§6.1)
+}
+
+}  // namespace pageturn

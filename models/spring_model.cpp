@@ -1,0 +1,547 @@
+#include "models/spring_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
+
+#include "models/error.hpp"
+#include "models/mesh.hpp"
+#include "models/pointer.hpp"
+#include "models/spring_calibration.hpp"
+
+namespace pageturn {
+
+namespace {
+
+/// Corner speed of the integrators' drive, m/s (a brisk page turn).
+constexpr double kCornerSpeed = 0.5;
+/// Largest corner move per continuation substep of the static solver, in W.
+constexpr double kStaticSubstep = 0.1;
+
+std::string check_options(const ModelOptions& o) {
+  if (o.solver != "fast" && o.solver != "survey")
+    fail_input("solver must be 'fast' or 'survey', got '" + o.solver + "'");
+  if (!std::isfinite(o.time_step) || o.time_step < 0 || o.time_step > 1.0)
+    fail_input("time step must be in (0, 1] s (0 for the default), got " +
+               std::to_string(o.time_step));
+  if (!std::isfinite(o.tolerance) || o.tolerance < 0 || o.tolerance >= 1.0)
+    fail_input("tolerance must be in (0, 1) (0 for the default), got " +
+               std::to_string(o.tolerance));
+  if (o.max_iterations < 0 || o.max_iterations > 100'000'000)
+    fail_input("max iterations must be in [1, 1e8] (0 for the default)");
+  if (!std::isfinite(o.stiffness_scale) || o.stiffness_scale < 1e-3 || o.stiffness_scale > 1e3)
+    fail_input("stiffness scale must be in [1e-3, 1e3], got " +
+               std::to_string(o.stiffness_scale));
+  return o.paper;
+}
+
+}  // namespace
+
+SpringModel::SpringModel(const ModelOptions& options, Integrator survey)
+    : PageModel(options),
+      integrator_(survey),
+      stock_(scaled_stock(paper_stock(check_options(options)), options.stiffness_scale)) {}
+
+void SpringModel::init(SpringParts parts, double default_survey_dt) {
+  const ModelOptions& o = options();
+  const int nx = grid().nx, ny = grid().ny;
+  parts.support = o.support == Support::stack;
+  if (parts.support_stiffness <= 0) {
+    // k_c: the stiffest stretch-type spring (see spring_system.hpp for why).
+    for (const auto& s : parts.springs)
+      if (s.law != SpringLaw::arc_bend) parts.support_stiffness = std::max(parts.support_stiffness, s.k);
+    if (parts.support_stiffness <= 0) parts.support_stiffness = stock_.membrane_stiffness();
+  }
+  weight_ = 0;
+  for (double m : parts.mass) weight_ += m * parts.gravity;
+
+  std::vector<char> fixed(parts.vertex_count, 0);
+  const int cols = (o.spine == Spine::clamped && !parts.ghost_clamp) ? 2 : 1;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < std::min(cols, nx); ++i) fixed[j * nx + i] = 1;
+  for (int v = nx * ny; v < parts.vertex_count; ++v) fixed[v] = 1;
+  corner_ = nx - 1;  // (nx − 1, 0), bottom-corner frame
+  std::vector<char> held = fixed;
+  held[corner_] = 1;
+  free_ = std::make_unique<SpringSystem>(parts, fixed);
+  held_ = std::make_unique<SpringSystem>(std::move(parts), held);
+
+  const auto rest = rest_positions(sheet(), grid());
+  rest_.resize(3 * free_->vertex_count());
+  for (int v = 0; v < nx * ny; ++v) rest_.segment<3>(3 * v) << rest[v].x, rest[v].y, rest[v].z;
+  const auto& ghosts = free_->parts().ghosts;
+  for (std::size_t k = 0; k < ghosts.size(); ++k) rest_.segment<3>(3 * (nx * ny + k)) = ghosts[k];
+
+  survey_ = o.solver == "survey";
+  tol_ = o.tolerance > 0 ? o.tolerance : (survey_ ? 1e-3 : 1e-6);
+  if (o.time_step > 0) {
+    dt_ = o.time_step;
+  } else if (integrator_ == Integrator::explicit_euler) {
+    // Symplectic Euler is stable for dt < 2/ω_max; the Gershgorin bound
+    // λ_G ≥ ω_max² gives dt = 1/√λ_G ≤ half that, and absolute damping c/m
+    // needs dt < 2m/c, kept at a quarter.
+    const double lam = free_->frequency_bound_squared(rest_);
+    double dt = 1.0 / std::sqrt(lam);
+    const auto& p = free_->parts();
+    for (int v = 0; v < nx * ny; ++v)
+      if (p.absolute_damping[v] > 0) dt = std::min(dt, 0.5 * p.mass[v] / p.absolute_damping[v]);
+    dt_ = dt;
+  } else {
+    dt_ = default_survey_dt;
+  }
+  if (o.max_iterations > 0) {
+    budget_ = o.max_iterations;
+  } else if (!survey_) {
+    budget_ = 2000;
+  } else {
+    budget_ = integrator_ == Integrator::explicit_euler ? 2'000'000 : 50'000;
+  }
+  reset();
+}
+
+void SpringModel::reset() {
+  x_ = rest_;
+  v_ = Eigen::VectorXd::Zero(rest_.size());
+  x_good_ = x_;
+  v_good_ = v_;
+  gravity_level_ = gravity_level_good_ = 0;
+  solver_.invalidate();
+}
+
+std::string SpringModel::solver() const {
+  if (!survey_) return "newton";
+  switch (integrator_) {
+    case Integrator::explicit_euler: return "explicit-euler";
+    case Integrator::bdf2: return "bdf2";
+    case Integrator::newmark: return "newmark";
+  }
+  return "survey";
+}
+
+void SpringModel::fail(const std::string& why) {
+  x_ = x_good_;
+  v_ = v_good_;
+  gravity_level_ = gravity_level_good_;
+  for (auto* sys : {held_.get(), free_.get()}) {
+    sys->set_gravity_scale(1.0);
+    sys->set_membrane_scale(1.0);
+  }
+  solver_.invalidate();
+  throw SolveError(std::string(name()) + " (" + solver() + "): " + why +
+                   "; the model was reset to its last valid pose");
+}
+
+Vec3 SpringModel::corner_on_path(const Vec3& from, const Vec3& to, double t) const {
+  const double w = sheet().width;
+  auto heuristic = [&](double x, double y) {
+    const Vec2 c = constrain_corner(sheet(), {x, y});
+    return corner_height(w, norm(c));
+  };
+  const Vec2 p{from.x + t * (to.x - from.x), from.y + t * (to.y - from.y)};
+  const Vec2 c = constrain_corner(sheet(), p);
+  // Keep the start's and the end's offsets from the heuristic height, blended.
+  const double off0 = from.z - heuristic(from.x, from.y);
+  const double off1 = to.z - heuristic(to.x, to.y);
+  return {c.x, c.y, corner_height(w, norm(c)) + (1 - t) * off0 + t * off1};
+}
+
+void SpringModel::set_corner(bool held, const Vec3& p) {
+  if (!held) return;
+  x_.segment<3>(3 * corner_) << p.x, p.y, p.z;
+}
+
+void SpringModel::pose_bottom(const Target& target, Pose& out) { run(true, target.position, out); }
+
+void SpringModel::pose_free(Pose& out) {
+  run(false, Vec3{}, out);
+  const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
+  out.target = Target{};
+  out.target.planar = {c.x(), c.y()};
+  out.target.position = {c.x(), c.y(), c.z()};
+  out.crease.present = false;
+  out.rows_identical = false;
+  out.progress = std::clamp((sheet().width - c.x()) / (2 * sheet().width), 0.0, 1.0);
+}
+
+void SpringModel::run(bool held, const Vec3& target, Pose& out) {
+  if (held && !finite(target)) fail_input("target must be finite");
+  const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
+  const Vec3 from{c.x(), c.y(), c.z()};
+  SpringSystem& sys = held ? *held_ : *free_;
+  const int iterations = survey_ ? integrate(sys, held, from, target)
+                                 : solve_static(sys, held, from, target);
+  if (!x_.allFinite() || !v_.allFinite()) fail("non-finite state");
+  if (survey_) gravity_level_ = 1.0;
+  x_good_ = x_;
+  v_good_ = v_;
+  gravity_level_good_ = gravity_level_;
+  fill(out, iterations);
+}
+
+void SpringModel::fill(Pose& out, int iterations) const {
+  const int n = grid().vertex_count();
+  out.kind = PoseKind::grid;
+  out.grid = grid();
+  out.vertices.resize(n);
+  const bool stack = options().support == Support::stack;
+  for (int v = 0; v < n; ++v) {
+    // The support penalty lets a vertex sink ~1e-9 m; report it on the stack.
+    const double z = stack ? std::max(0.0, x_(3 * v + 2)) : x_(3 * v + 2);
+    out.vertices[v] = {x_(3 * v), x_(3 * v + 1), z};
+  }
+  out.iterations = std::max(1, iterations);
+  out.polygons.clear();
+}
+
+int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to) {
+  // Continuation in λ ∈ [0, 1]: gravity from the level the state is at rest
+  // under to full, and the corner along its path. A step of λ that Newton does
+  // not finish in kStepIterations is undone and halved; a finished one doubles
+  // the next (at most kStaticSubstep·W of corner travel per step).
+  // If that fails at the physical stiffness, the same continuation is run with
+  // the membrane softened by 10⁻⁴ and then stiffened ×10 at a time, each stage
+  // warm-started from the last: Newton on a nearly inextensible sheet crawls
+  // (each linearized step moves vertices along tangents, which stretches the
+  // stiff membrane to second order), while on a soft membrane it turns the sheet
+  // freely, and each ×10 stage then changes the shape very little.
+  v_.setZero();
+  const Eigen::VectorXd start = x_;
+  const double g0 = gravity_level_;
+  int iterations = 0;
+  auto continuation = [&](double tol_final, int per_step) -> bool {
+    const double w = sheet().width;
+    const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
+    const Vec3 c0 = held ? Vec3{c.x(), c.y(), c.z()} : from;
+    const double dist = held ? std::hypot(to.x - c0.x, to.y - c0.y) + std::abs(to.z - c0.z) : 0;
+    const double max_step = dist > 0 ? std::min(1.0, kStaticSubstep * w / dist) : 1.0;
+    const double gstart = sys.gravity_scale();
+    double lam = 0, step = max_step;
+    Eigen::VectorXd saved;
+    while (lam < 1.0) {
+      const double next = std::min(1.0, lam + step);
+      const bool last = next >= 1.0;
+      saved = x_;
+      sys.set_gravity_scale(gstart + (1.0 - gstart) * next);
+      if (held) set_corner(true, last ? to : corner_on_path(c0, to, next));
+      const int budget = std::min(per_step, budget_ - iterations);
+      if (budget <= 0) return false;
+      int used = 0;
+      const bool ok = newton(sys, last ? tol_final : std::max(tol_final, 1e-3), budget, used);
+      iterations += used;
+      if (ok) {
+        lam = next;
+        step = std::min(max_step, 2 * step);
+        continue;
+      }
+      x_ = saved;
+      step *= 0.5;
+      if (step < 1e-3) return false;
+    }
+    return true;
+  };
+  // A warm start close to the answer goes straight at the physical sheet;
+  // anything else (the first pose, a large corner move) takes the stiffness path.
+  const double move = held ? norm(to - from) : 0.0;
+  bool ok = false;
+  if (g0 >= 1.0 && move <= kStaticSubstep * sheet().width) {
+    sys.set_gravity_scale(g0);
+    sys.set_membrane_scale(1.0);
+    ok = continuation(tol_, 12);
+  }
+  if (!ok) {
+    x_ = start;
+    sys.set_gravity_scale(g0);
+    ok = true;
+    for (double m = 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
+      sys.set_membrane_scale(std::min(m, 1.0));
+      ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
+    }
+  }
+  sys.set_gravity_scale(1.0);
+  sys.set_membrane_scale(1.0);
+  if (!ok)
+    fail("Newton did not converge to tolerance " + std::to_string(tol_) + " in " +
+         std::to_string(iterations) + " iterations");
+  if (sys.max_strain(x_) > sys.parts().strain_bound)
+    fail("strain past " + std::to_string(sys.parts().strain_bound));
+  gravity_level_ = 1.0;
+  return iterations;
+}
+
+bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations) {
+  Eigen::VectorXd g, gr, p, xt, gp, gm, d3, q;
+  const double mu0 = std::pow(fundamental_frequency(stock_, sheet()), 2);
+  const double max_move = kStaticSubstep * sheet().width;
+  const double min_spacing = std::min(sheet().width / (grid().nx - 1), sheet().height / (grid().ny - 1));
+  double mu = 0;
+  iterations = 0;
+  for (int it = 0; it <= budget; ++it) {
+    const double e = sys.gradient(x_, g);
+    if (!std::isfinite(e) || !g.allFinite()) fail("non-finite energy or force");
+    if (sys.relative_residual(g) <= tol) return true;
+    if (it == budget) break;
+    iterations = it + 1;
+    sys.gather(g, gr);
+    // The exact Hessian when it is positive definite (quadratic convergence
+    // near the solution), else the projected one, else a growing shift μM.
+    bool ok = false;
+    bool project = false;
+    for (int attempt = 0; attempt < 16 && !ok; ++attempt) {
+      sys.assemble(x_, mu, 0.0, 1.0, project);
+      p.setZero(gr.size());
+      ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
+      if (!ok) {
+        if (!project) {
+          project = true;
+        } else {
+          mu = mu == 0 ? mu0 : 10 * mu;
+        }
+        solver_.invalidate();
+      }
+    }
+    if (!ok) return false;
+    double maxd = 0;
+    for (Eigen::Index k = 0; k < p.size(); k += 3) maxd = std::max(maxd, p.segment<3>(k).norm());
+    if (maxd > max_move) {
+      p *= max_move / maxd;
+      maxd = max_move;
+    }
+    // Second-order ("geodesic acceleration") correction of the Newton path
+    // x(t) = x + t p + ½ t² q, with H q = −∂³E[p, p] taken by a central difference
+    // of the gradient along p. A linearized step rotates a stiff-membrane sheet
+    // by moving vertices along tangents, which stretches every spring to second
+    // order and forces the line search to crawl; q supplies the in-plane
+    // second-order motion of a rotation, so steps can turn the sheet far.
+    const double eps = 1e-4 * min_spacing / std::max(maxd, 1e-300);
+    xt = x_;
+    sys.scatter_add(p, xt, eps);
+    sys.gradient(xt, gp);
+    xt = x_;
+    sys.scatter_add(p, xt, -eps);
+    sys.gradient(xt, gm);
+    sys.gather(Eigen::VectorXd((gp + gm - 2 * g) / (eps * eps)), d3);
+    q.setZero(d3.size());
+    if (!solver_.solve(sys.matrix(), -d3, q) || !q.allFinite()) q.setZero(d3.size());
+    double maxq = 0;
+    for (Eigen::Index k = 0; k < q.size(); k += 3) maxq = std::max(maxq, q.segment<3>(k).norm());
+    if (maxq > 2 * maxd) q *= 2 * maxd / maxq;  // keep the path close to the tangent
+    const double slope = p.dot(gr);
+    double t = 1;
+    for (;;) {
+      xt = x_;
+      sys.scatter_add(p, xt, t);
+      sys.scatter_add(q, xt, 0.5 * t * t);
+      const double et = sys.energy(xt);
+      if (std::isfinite(et) && et <= e + 1e-4 * t * slope + 1e-14 * std::abs(e)) break;
+      t *= 0.5;
+      if (t < 1e-10) break;
+    }
+    // Diagnostic trace of each Newton iteration (PAGETURN_DEBUG_NEWTON=1).
+    if (std::getenv("PAGETURN_DEBUG_NEWTON"))
+      std::fprintf(stderr, "newton %d r=%.3e e=%.9e mu=%.2e t=%.2e maxd=%.2e maxq=%.2e proj=%d fact=%d cg=%d\n", it,
+                   sys.relative_residual(g), e, mu, t, maxd, maxq, int(project), solver_.factorizations(),
+                   solver_.cg_iterations());
+    if (t < 1e-10) {
+      // No decrease along p: regularize harder and try again.
+      mu = std::max(mu0, 10 * mu);
+      solver_.invalidate();
+      continue;
+    }
+    x_ = xt;
+    if (t == 1 && mu > 0) {
+      mu /= 10;
+      if (mu < 1e-3 * mu0) mu = 0;
+    }
+  }
+  return false;
+}
+
+int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to) {
+  const double dt = dt_;
+  const auto& parts = sys.parts();
+  const Eigen::VectorXd& m = sys.mass_dofs();
+  // Corner ramp: path length (sampled) at kCornerSpeed.
+  int ramp = 0;
+  if (held) {
+    double len = 0;
+    Vec3 prev = from;
+    for (int k = 1; k <= 32; ++k) {
+      const Vec3 q = corner_on_path(from, to, k / 32.0);
+      len += norm(q - prev);
+      prev = q;
+    }
+    ramp = static_cast<int>(std::ceil(len / kCornerSpeed / dt));
+  }
+  const double ke_cap = 10.0 * weight_ * (sheet().width + sheet().height);
+  const double e_eps = 1e-9 * weight_ * sheet().width;
+  Eigen::VectorXd g, fd, gr, fr, rhs, dv, w, tmp, x_prev, v_prev, acc, xp, vp, ap;
+  bool have_prev = false;
+  double em_prev = std::numeric_limits<double>::infinity();
+  int rising = 0;
+  const std::vector<int>& fv = sys.free_vertices();
+  auto speed_max = [&]() {
+    double s = 0;
+    for (int v : fv) s = std::max(s, v_.segment<3>(3 * v).lpNorm<Eigen::Infinity>());
+    return s;
+  };
+  // H·w on the free dofs from A = a·M + c·C + k·H: H w = (A w − a M w − c C w)/k.
+  auto hessian_times = [&](double a, double c, double k, const Eigen::VectorXd& wr,
+                           Eigen::VectorXd& out) {
+    out = sys.matrix() * wr;
+    tmp = Eigen::VectorXd::Zero(x_.size());
+    sys.scatter_add(wr, tmp);
+    Eigen::VectorXd cw;
+    sys.damping_force(tmp, cw);  // −C w
+    Eigen::VectorXd cwr, mr;
+    sys.gather(cw, cwr);
+    sys.gather(m, mr);
+    out = (out - a * mr.cwiseProduct(wr) + c * cwr) / k;
+  };
+  auto move_corner = [&](int n) {
+    if (!held) return;
+    const double s = ramp > 0 ? std::min(1.0, double(n) / ramp) : 1.0;
+    const Vec3 c = s >= 1.0 ? to : corner_on_path(from, to, s);
+    const Eigen::Vector3d old = x_.segment<3>(3 * corner_);
+    set_corner(true, c);
+    v_.segment<3>(3 * corner_) = (x_.segment<3>(3 * corner_) - old) / dt;
+  };
+  if (integrator_ == Integrator::newmark) {
+    sys.gradient(x_, g);
+    sys.damping_force(v_, fd);
+    acc = Eigen::VectorXd::Zero(x_.size());  // fixed and massless ghost vertices: 0
+    for (int v : fv)
+      acc.segment<3>(3 * v) = (fd - g).segment<3>(3 * v) / parts.mass[v];
+  }
+  Eigen::VectorXd mr;
+  sys.gather(m, mr);
+  for (int n = 1; n <= budget_; ++n) {
+    const double e = sys.gradient(x_, g);
+    if (!std::isfinite(e) || !g.allFinite()) fail("non-finite energy or force");
+    if (n > ramp) {
+      if (held) v_.segment<3>(3 * corner_).setZero();
+      if (sys.relative_residual(g) <= tol_ && speed_max() <= tol_) return n - 1;
+      const double em = e + 0.5 * v_.dot(m.cwiseProduct(v_));
+      rising = em > em_prev + e_eps ? rising + 1 : 0;
+      em_prev = em;
+      if (rising >= 50) fail("mechanical energy grew for 50 steps at rest");
+    }
+    switch (integrator_) {
+      case Integrator::explicit_euler: {
+        // Eq. 7–8 (symplectic: position from the new velocity), then §4.1.2.
+        sys.damping_force(v_, fd);
+        for (int v : fv) {
+          v_.segment<3>(3 * v) += dt * (fd.segment<3>(3 * v) - g.segment<3>(3 * v)) / parts.mass[v];
+          x_.segment<3>(3 * v) += dt * v_.segment<3>(3 * v);
+        }
+        move_corner(n);
+        sys.limit_strain(x_);
+        break;
+      }
+      case Integrator::bdf2: {
+        // Eqs. 13–15 linearized once per step (Choi & Ko): with p, v the state
+        // at h − Δh and p', v' at h, solve for Δv = v'' − v'
+        //   [M + ⅔Δh C + 4⁄9 Δh² H] Δv = ⅓ M (v' − v) + ⅔Δh [F' − H (⅓(p' − p) + ⅔Δh v')],
+        // p'' = 4⁄3 p' − ⅓ p + ⅔ Δh v''. The first step of a pose is backward
+        // Euler: [M + Δh C + Δh² H] Δv = Δh (F' − Δh H v'), p'' = p' + Δh v''.
+        move_corner(n);
+        sys.gradient(x_, g);
+        sys.damping_force(v_, fd);
+        sys.gather(Eigen::VectorXd(fd - g), fr);
+        Eigen::VectorXd xr, vr, hw;
+        sys.gather(x_, xr);
+        sys.gather(v_, vr);
+        if (!have_prev) {
+          sys.assemble(x_, 1.0, dt, dt * dt);
+          hessian_times(1.0, dt, dt * dt, vr, hw);
+          rhs = dt * (fr - dt * hw);
+        } else {
+          Eigen::VectorXd xpr, vpr;
+          sys.gather(x_prev, xpr);
+          sys.gather(v_prev, vpr);
+          sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9);
+          w = (xr - xpr) / 3 + (2 * dt / 3) * vr;
+          hessian_times(1.0, 2 * dt / 3, 4 * dt * dt / 9, w, hw);
+          rhs = mr.cwiseProduct(vr - vpr) / 3 + (2 * dt / 3) * (fr - hw);
+        }
+        dv.setZero(rhs.size());
+        if (!solver_.solve(sys.matrix(), rhs, dv)) {
+          // Indefinite stiffness (compressed springs): the projected Jacobian.
+          solver_.invalidate();
+          if (!have_prev) sys.assemble(x_, 1.0, dt, dt * dt, true);
+          else sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9, true);
+          dv.setZero(rhs.size());
+          if (!solver_.solve(sys.matrix(), rhs, dv)) fail("BDF2 system not positive definite");
+        }
+        Eigen::VectorXd vnew = vr + dv, xnew;
+        if (!have_prev) {
+          xnew = xr + dt * vnew;
+        } else {
+          Eigen::VectorXd xpr;
+          sys.gather(x_prev, xpr);
+          xnew = (4.0 / 3) * xr - xpr / 3 + (2 * dt / 3) * vnew;
+        }
+        x_prev = x_;
+        v_prev = v_;
+        have_prev = true;
+        for (std::size_t f = 0; f < fv.size(); ++f) {
+          x_.segment<3>(3 * fv[f]) = xnew.segment<3>(3 * f);
+          v_.segment<3>(3 * fv[f]) = vnew.segment<3>(3 * f);
+        }
+        break;
+      }
+      case Integrator::newmark: {
+        // Average-acceleration Newmark (§4.3.2, β = ¼, γ = ½), solved by Newton:
+        //   a'(p') = 4/Δh² (p' − p − Δh v) − a,  v' = v + Δh/2 (a + a'),
+        //   R(p') = M a' − F(p', v') = 0,  ∂R/∂p' = 4/Δh² M + 2/Δh C + H.
+        xp = x_;
+        vp = v_;
+        ap = acc;
+        move_corner(n);
+        for (int v : fv)
+          x_.segment<3>(3 * v) += dt * vp.segment<3>(3 * v) + 0.5 * dt * dt * ap.segment<3>(3 * v);
+        Eigen::VectorXd anew = acc, r;
+        for (int k = 0; k < 12; ++k) {
+          for (int v : fv) {
+            anew.segment<3>(3 * v) = 4 / (dt * dt) *
+                                         (x_.segment<3>(3 * v) - xp.segment<3>(3 * v) -
+                                          dt * vp.segment<3>(3 * v)) -
+                                     ap.segment<3>(3 * v);
+            v_.segment<3>(3 * v) = vp.segment<3>(3 * v) +
+                                   0.5 * dt * (ap.segment<3>(3 * v) + anew.segment<3>(3 * v));
+          }
+          sys.gradient(x_, g);
+          sys.damping_force(v_, fd);
+          Eigen::VectorXd full = m.cwiseProduct(anew) + g - fd;
+          if (!full.allFinite()) fail("non-finite Newmark residual");
+          if (sys.relative_residual(full) <= std::max(0.1 * tol_, 1e-9)) break;
+          sys.gather(full, r);
+          sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0);
+          dv.setZero(r.size());
+          if (!solver_.solve(sys.matrix(), -r, dv)) {
+            solver_.invalidate();
+            sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, true);
+            dv.setZero(r.size());
+            if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
+          }
+          sys.scatter_add(dv, x_);
+        }
+        acc = anew;
+        break;
+      }
+    }
+    if (!x_.allFinite() || !v_.allFinite()) fail("non-finite state after step " + std::to_string(n));
+    const double strain = sys.max_strain(x_);
+    if (strain > parts.strain_bound)
+      fail("strain " + std::to_string(strain) + " past the bound " +
+           std::to_string(parts.strain_bound) + " at step " + std::to_string(n));
+    const double ke = 0.5 * v_.dot(m.cwiseProduct(v_));
+    if (ke > ke_cap) fail("kinetic energy past its bound at step " + std::to_string(n));
+  }
+  fail("not at rest to tolerance " + std::to_string(tol_) + " after " + std::to_string(budget_) +
+       " steps of " + std::to_string(dt) + " s");
+}
+
+}  // namespace pageturn

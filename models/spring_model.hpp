@@ -1,0 +1,118 @@
+#pragma once
+/// @file The common machinery of the three mass-spring models: boundary
+/// conditions, the driven corner, warm starts, the four solvers and divergence
+/// handling. Each model (spring_basic, spring_bend, spring_dihedral) builds its
+/// SpringParts and names its survey integrator.
+///
+/// Boundary conditions (DESIGN.md):
+/// - spine `hinged`: column i = 0 fixed at rest (free to rotate about it);
+///   `clamped`: column 0 fixed and the tangent along +x held by a fixed ghost
+///   column at x = −hx whose bend elements see the mirror image of column 1
+///   (the second-order clamped condition w₋₁ = w₁ of finite differences;
+///   spring-bend, spring-dihedral), or columns 0 and 1 fixed (spring-basic,
+///   first order in h).
+/// - support `stack`: the z ≥ 0 penalty of spring_system.hpp; `none`: off.
+/// - gravity along −z on the lumped masses.
+/// - the grabbed corner (vertex (nx−1, 0) in the bottom-corner frame) is a hard
+///   constraint: fixed at the target. Why hard: the survey drives it with "a
+///   sequence of forces sufficient to bring it to the point" (§6.2) — which is
+///   what a fixed vertex's reaction force is, exactly, with no drive stiffness to
+///   tune (a stiff spring would either miss the target or add the stiffest mode
+///   of the system, which is what limits explicit Euler's time step).
+///   The corner is moved there along a path, not in one jump: the pointer's
+///   planar position is interpolated from where the corner is to the target and
+///   mapped through the shared target_for() (tearing constraint, heuristic
+///   height), so an abrupt jump across the page becomes a turn over the spine,
+///   never a straight line through it. The static solver takes that path in
+///   substeps of at most 0.1 W (continuation), the integrators move the corner at
+///   0.5 m/s.
+///
+/// Solvers (ModelOptions::solver):
+/// - "fast": static Newton on the total potential energy, the equilibrium the
+///   integrators settle to. Sparse LDLᵀ reused across iterations and poses as a
+///   CG preconditioner (sparse_solver.hpp), Levenberg–Marquardt shift μM when
+///   the Hessian is indefinite (a backward-Euler-like step of size 1/√μ), and an
+///   Armijo backtracking line search on the energy. Warm-started.
+/// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
+///   Newmark), run until at rest.
+/// At rest: every free vertex's residual force ≤ tol × its weight (and for the
+/// integrators, every speed ≤ tol × 1 m/s). Defaults: tol = 1e-6 (fast), 1e-3
+/// (survey).
+///
+/// Divergence (non-finite value, strain of a stretch spring or triangle area
+/// past 50%, kinetic energy above ten times the work gravity could do over the
+/// page's size, or mechanical energy rising for 50 steps after the corner
+/// stopped) and non-convergence within the iteration budget throw SolveError
+/// after resetting the state to the last pose that converged (rest at start).
+/// A pose is only written on success, and it is always finite.
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "models/model.hpp"
+#include "models/spring_system.hpp"
+
+namespace pageturn {
+
+/// The survey integrator of a model.
+enum class Integrator : unsigned char { explicit_euler, bdf2, newmark };
+
+class SpringModel : public PageModel {
+ public:
+  PoseKind kind() const override { return PoseKind::grid; }
+  void pose_free(Pose& out) override;
+  /// "newton" for --solver fast, else "explicit-euler", "bdf2" or "newmark".
+  std::string solver() const override;
+  double tolerance() const override { return tol_; }
+  /// The time step of the survey integrator in use (s).
+  double time_step() const { return dt_; }
+  bool uses_survey_integrator() const { return survey_; }
+
+  /// The current state (3N positions, vertex-major, bottom-corner frame).
+  const Eigen::VectorXd& positions() const { return x_; }
+  /// Resets to the flat rest state (and forgets the warm start).
+  void reset();
+  /// The system with the corner held (true) or free (false): for tests.
+  const SpringSystem& system(bool corner_held) const {
+    return corner_held ? *held_ : *free_;
+  }
+  /// The stock after ModelOptions::stiffness_scale.
+  const PaperStock& stock() const { return stock_; }
+
+ protected:
+  SpringModel(const ModelOptions& options, Integrator survey);
+  /// Called by the concrete model's constructor with its elements; sets the
+  /// masses' support stiffness and fixed sets, picks the defaults.
+  void init(SpringParts parts, double default_survey_dt);
+  void pose_bottom(const Target& target, Pose& out) override;
+
+ private:
+  void run(bool held, const Vec3& target, Pose& out);
+  int solve_static(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
+  /// Newton to @p tol within @p budget iterations; false when it did not get
+  /// there (state left where it stopped). Throws only on non-finite values.
+  bool newton(SpringSystem& sys, double tol, int budget, int& iterations);
+  int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
+  void set_corner(bool held, const Vec3& p);
+  Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
+  [[noreturn]] void fail(const std::string& why);
+  void fill(Pose& out, int iterations) const;
+
+  Integrator integrator_;
+  PaperStock stock_;
+  bool survey_ = false;
+  double dt_ = 0, tol_ = 0;
+  int budget_ = 0;
+  int corner_ = 0;
+  std::unique_ptr<SpringSystem> held_, free_;
+  Eigen::VectorXd rest_, x_, v_, x_good_, v_good_;
+  ReusedFactorSolver solver_;
+  double weight_ = 0;  ///< the page's total weight, N
+  /// Gravity level the current state is at rest under (0 flat at rest, 1 after
+  /// any pose): the static solver's load continuation starts from it.
+  double gravity_level_ = 0, gravity_level_good_ = 0;
+};
+
+}  // namespace pageturn
