@@ -6,6 +6,13 @@ function(pageturn_add_bench name)
 endfunction()
 
 pageturn_add_bench(bench_geometric SOURCES bench_geometric.cpp LIBS pageturn::models)
+pageturn_add_bench(bench_fem SOURCES bench_fem.cpp LIBS pageturn::models)
+
+# The server's load generator with its bare Beast echo baseline (not Google Benchmark).
+add_executable(pageturn_load load.cpp)
+target_compile_definitions(pageturn_load PRIVATE PAGETURN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(pageturn_load PRIVATE pageturn::server pageturn::warnings)
+add_dependencies(pageturn_load pageturn)
 
 # Turn-cache accuracy table (interpolated vs direct solve, memory per lattice).
 add_executable(cache_accuracy cache_accuracy.cpp)
