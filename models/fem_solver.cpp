@@ -62,6 +62,7 @@ ShellSolver::ShellSolver(const ShellProblem& problem)
   node_weight_ = total_weight / n;
   element_size_ = std::min(problem.length / problem.elements_x, problem.width / problem.elements_y);
   contact_k_ = (node_weight_ > 0 ? node_weight_ : 1e-6) / problem.contact_penetration;
+  contact_damping_ = 2 * std::sqrt(contact_k_ * rho * problem.length * problem.width / n);
 
   dof_.assign(static_cast<std::size_t>(n) * kDofsPerNode, 0);
   build_pattern();
@@ -197,6 +198,15 @@ double ShellSolver::energy_of(const State& s) const {
     if (problem_.stack && s.x[i].z() < 0) energy += 0.5 * contact_k_ * s.x[i].z() * s.x[i].z();
     if (homotopy_.h > 0)
       energy -= homotopy_.h * (homotopy_.f0[i].dot(s.x[i] - homotopy_.x0[i]) + homotopy_.t0[i].dot(s.theta[i]));
+    if (inertia_.on && problem_.stack && inertia_.x0[i].z() < 0) {
+      // Contact dashpot c_k ẋ'_z on nodes in contact at the step's start (see
+      // assemble); the active set is fixed per step so that Φ stays smooth.
+      const Inertia& in = inertia_;
+      const double yz = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
+      const double pz = in.p(in.v0[i], in.a0[i]).z();
+      energy += contact_damping_ * (pz * (s.x[i].z() - in.x0[i].z()) +
+                                    in.gamma / (2 * in.beta * in.dt) * yz * yz);
+    }
     if (inertia_.on) {
       const Inertia& in = inertia_;
       const Vec3 y = in.y(s.theta[i], in.w0[i], in.wd0[i]);
@@ -287,6 +297,16 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
       gradient.segment<3>(o) -= h * homotopy_.f0[i];
       gradient[o + 3] -= h * s.ex[i].dot(homotopy_.t0[i]);
       gradient[o + 4] -= h * s.ey[i].dot(homotopy_.t0[i]);
+    }
+    if (inertia_.on && problem_.stack && inertia_.x0[i].z() < 0) {
+      // Paper landing on paper does not bounce: a critically damped dashpot
+      // c_k = 2√(k_c m) acts with the contact penalty in Newmark (without it the
+      // page chattered on the stack and never came to rest).
+      const double yz = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
+      const double pz = in.p(in.v0[i], in.a0[i]).z();
+      gradient[o + 2] += contact_damping_ * (pz + in.gamma / (in.beta * in.dt) * yz);
+      if (matrix && dof_[o + 2] >= 0)
+        K_.valuePtr()[diag_[dof_[o + 2]]] += contact_damping_ * in.gamma / (in.beta * in.dt);
     }
     if (inertia_.on) {
       const double I = rotary_[i];
@@ -510,9 +530,13 @@ SolveReport ShellSolver::solve_static(const SolveSettings& st) {
     if (report.message.empty()) report.message = why;
     return report;
   };
+  // The direct attempt only pays when the corner moves little (a large corner
+  // move always needed the stiffness continuation in the 20-pose turns measured).
+  const bool small_move =
+      prescribed_ < 0 || (goal_ - state_.x[prescribed_]).norm() <= 0.5 * st.max_substep;
   SolveSettings direct = st;
   direct.max_iterations = std::min(st.max_iterations, kDirectBudget);
-  bool ok = continuation(direct, report);
+  bool ok = small_move && continuation(direct, report);
   if (!ok) {
     state_ = backup;
     for (double s : kStiffnessSchedule) {
@@ -547,12 +571,15 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
     if (report.message.empty()) report.message = why;
     return report;
   };
-  const double dt = st.time_step;
+  // The survey's step Δh, halved for a step whose Newton iterations fail (the
+  // step is retried from its start) and grown back ×2 after each success.
+  double dt = st.time_step;
   const int n = mesh_.node_count();
   int steps = 0;
   Eigen::VectorXd gradient;
   SolveReport inner;
   while (steps < st.max_iterations) {
+    const State step_start = state_;
     inertia_.on = true;
     inertia_.dt = dt;
     inertia_.c = st.damping;
@@ -569,10 +596,14 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
     if (has_goal) {
       // The corner moves toward its goal at most max_substep per time step.
       const Vec3 gap = goal_ - state_.x[prescribed_];
-      goal = state_.x[prescribed_] + (gap.norm() > st.max_substep ? st.max_substep / gap.norm() : 1.0) * gap;
+      const double reach = st.max_substep * dt / st.time_step;
+      goal = state_.x[prescribed_] + (gap.norm() > reach ? reach / gap.norm() : 1.0) * gap;
     }
     inner.message.clear();
     if (!newton(has_goal ? &goal : nullptr, st, inner, 40)) {
+      state_ = step_start;
+      dt *= 0.5;
+      if (dt >= st.time_step / 64) continue;
       report.iterations = steps;
       report.factorizations += inner.factorizations;
       report.message = "Newmark step: " + inner.message;
@@ -594,6 +625,7 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
       speed = std::max(speed, velocity_[i].norm());
     }
     ++steps;
+    dt = std::min(st.time_step, 2 * dt);
     if (!finite_state(state_) || max_membrane_strain() > kStrainBound)
       return fail("Newmark diverged");
     // At rest: the static residual (no inertia) is within tolerance, the corner has

@@ -102,7 +102,10 @@ class ShellSolver {
 
   /// Static equilibrium from the current state (warm start).
   SolveReport solve_static(const SolveSettings& settings);
-  /// Newmark integration (eq. 33–34) from the current state until at rest.
+  /// Newmark integration (eq. 33–34) from the current state until at rest: the
+  /// grabbed corner moves toward its goal by at most max_substep per step of
+  /// time_step; a step whose Newton iterations fail is retried at half the step
+  /// (down to 1/64), and the step grows back after each success.
   SolveReport solve_dynamic(const SolveSettings& settings);
 
   /// Total potential Π at the current state.
@@ -170,7 +173,7 @@ class ShellSolver {
   std::vector<double> gravity_load_;                         // ρ_A g ∫ w_i dA (downward)
   std::vector<double> rotary_;                               // lumped ρ_A t²/12 · area share
   std::vector<Eigen::Vector3d> point_force_;
-  double node_weight_ = 0, contact_k_ = 0, element_size_ = 0;
+  double node_weight_ = 0, contact_k_ = 0, contact_damping_ = 0, element_size_ = 0;
 
   std::vector<int> dof_;  // node·5 + k → free index, −1 fixed, −2 prescribed
   int free_ = 0;
