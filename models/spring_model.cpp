@@ -249,13 +249,14 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   if (g0 >= 1.0 && move <= kStaticSubstep * sheet().width) {
     sys.set_gravity_scale(g0);
     sys.set_membrane_scale(1.0);
-    ok = continuation(tol_, 12);
+    ok = continuation(tol_, 25);
   }
   if (!ok) {
+    const bool warm = g0 >= 1.0;
     x_ = start;
     sys.set_gravity_scale(g0);
     ok = true;
-    for (double m = 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
+    for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
       sys.set_membrane_scale(std::min(m, 1.0));
       ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
     }
