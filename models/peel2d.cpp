@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <memory>
+#include <vector>
 
 #include "models/crease.hpp"
 
@@ -17,12 +19,24 @@ struct Poly {
   void add(Vec2 q) { p[static_cast<std::size_t>(n++)] = q; }
 };
 
-/// Output slot @p k of @p out set to @p side with @p n points; the buffers are
-/// only resized when the count changes (no allocation once warm).
+/// v.size() == n without the division by the element size.
+template <class T>
+inline bool has_size(const std::vector<T>& v, std::size_t n) {
+  return std::to_address(v.end()) == v.data() + n;
+}
+
+/// @p v resized to @p n elements unless it has them already (no allocation once
+/// warm: a vector's capacity never shrinks).
+template <class T>
+inline void fit(std::vector<T>& v, std::size_t n) {
+  if (!has_size(v, n)) v.resize(n);
+}
+
+/// Output slot @p k of @p out set to @p side with @p n points.
 inline Polygon& slot(Pose& out, std::size_t k, Side side, std::size_t n) {
   Polygon& dst = out.polygons[k];
   dst.side = side;
-  if (dst.points.size() != n) {
+  if (!has_size(dst.points, n)) {
     dst.points.resize(n);
     dst.uv.resize(n);
   }
@@ -50,123 +64,30 @@ inline void set_crease(Crease& c, Vec2 a, Vec2 b) {
   c.to = swap ? a : b;
 }
 
-}  // namespace
-
-Target Peel2d::make_target(const Pointer& pointer) const {
-  return planar_target_for(sheet(), pointer);
+/// At rest: the whole page, front side up, no crease.
+[[gnu::noinline]] void pose_rest(double w, double h, Pose& out) {
+  const double u1 = w * (1.0 / w), v1 = h * (1.0 / h);
+  fit(out.polygons, 1);
+  Polygon& front = slot(out, 0, Side::front, 4);
+  front.points[0] = {0, 0, 0};
+  front.points[1] = {w, 0, 0};
+  front.points[2] = {w, h, 0};
+  front.points[3] = {0, h, 0};
+  front.uv[0] = {0, 0};
+  front.uv[1] = {u1, 0};
+  front.uv[2] = {u1, v1};
+  front.uv[3] = {0, v1};
 }
 
-void Peel2d::pose_bottom(const Target& target, Pose& out) {
-  const double w = sheet().width, h = sheet().height;
-  out.kind = PoseKind::polygons;
-  out.vertices.clear();
-
-  const CreaseFrame f = frame_for(w, target.planar);
-  const double iw = 1.0 / w, ih = 1.0 / h;
-  const double eps = 1e-12 * (w + h);
-  // A fold shorter than this (a nanometre on a book page) is no fold.
-  if (f.length <= 1e-9 * w) {
-    if (out.polygons.size() != 1) out.polygons.resize(1);
-    Polygon& front = slot(out, 0, Side::front, 4);
-    const double u1 = w * iw, v1 = h * ih;
-    front.points[0] = {0, 0, 0};
-    front.points[1] = {w, 0, 0};
-    front.points[2] = {w, h, 0};
-    front.points[3] = {0, h, 0};
-    front.uv[0] = {0, 0};
-    front.uv[1] = {u1, 0};
-    front.uv[2] = {u1, v1};
-    front.uv[3] = {0, v1};
-    return;
-  }
-
-  // Signed distances of the corners D C B A from the crease (> 0: folded).
-  const double s0 = f.side({0, 0}), s1 = f.side({w, 0}), s2 = f.side({w, h}),
-               s3 = f.side({0, h});
-  const bool has_front = std::min({s0, s1, s2, s3}) < -eps;
-  const bool has_flap = s1 > eps;
-
-  if (s0 < 0 && s1 > 0 && s3 < 0 && s2 != 0) {
-    // The cases of Fig. 2 (every pose the tearing constraint allows but the two
-    // limits where the crease runs through a corner): the crease enters through
-    // the bottom edge DC at Q and leaves through the right edge CB (B kept: the
-    // flap is the triangle Q C R) or through the top edge BA (B folded: the
-    // quadrilateral Q C B R). These are the polygons the general clipping pass
-    // below gives, in its order, with its arithmetic, written out.
-    const bool triangle = s2 < 0;
-    const std::size_t count = static_cast<std::size_t>(has_front) + (has_flap ? 2 : 0);
-    if (out.polygons.size() != count) out.polygons.resize(count);
-    const double u1 = w * iw, v1 = h * ih;
-    const Vec2 q{(s0 / (s0 - s1)) * w, 0.0};
-    // The crease's other end: on CB (w, t h) or on BA (w − t w, h).
-    const Vec2 r = triangle ? Vec2{w, (s1 / (s1 - s2)) * h} : Vec2{w - (s2 / (s2 - s3)) * w, h};
-    const Vec2 ruv{r.x * iw, r.y * ih};
-    const double qu = q.x * iw;
-    set_crease(out.crease, q, r);
-    std::size_t k = 0;
-    if (has_front) {
-      Polygon& front = slot(out, k++, Side::front, triangle ? 5 : 4);
-      Vec3* p = front.points.data();
-      Vec2* t = front.uv.data();
-      p[0] = {0, 0, 0};
-      t[0] = {0, 0};
-      p[1] = {q.x, 0, 0};
-      t[1] = {qu, 0};
-      p[2] = {r.x, r.y, 0};
-      t[2] = ruv;
-      if (triangle) {
-        p[3] = {w, h, 0};
-        t[3] = {u1, v1};
-        p[4] = {0, h, 0};
-        t[4] = {0, v1};
-      } else {
-        p[3] = {0, h, 0};
-        t[3] = {0, v1};
-      }
-    }
-    if (has_flap) {
-      // The flap, reflected across the crease, walked backwards so that it stays
-      // counter-clockwise; beneath it the same region of the next page.
-      const std::size_t n = triangle ? 3 : 4;
-      Polygon& back = slot(out, k++, Side::back, n);
-      Polygon& below = slot(out, k, Side::beneath, n);
-      const Vec2 nn = f.normal;
-      auto reflect = [&](Vec2 a) -> Vec3 {
-        const double s2x = 2.0 * f.side(a);
-        return {a.x - s2x * nn.x, a.y - s2x * nn.y, 0.0};
-      };
-      Vec3* bp = back.points.data();
-      Vec2* bt = back.uv.data();
-      Vec3* p = below.points.data();
-      Vec2* t = below.uv.data();
-      p[0] = {q.x, 0, 0};
-      t[0] = {qu, 0};
-      p[1] = {w, 0, 0};
-      t[1] = {u1, 0};
-      bp[n - 1] = reflect(q);
-      bt[n - 1] = {qu, 0};
-      bp[n - 2] = reflect({w, 0});
-      bt[n - 2] = {u1, 0};
-      if (!triangle) {
-        p[2] = {w, h, 0};
-        t[2] = {u1, v1};
-        bp[1] = reflect({w, h});
-        bt[1] = {u1, v1};
-      }
-      p[n - 1] = {r.x, r.y, 0};
-      t[n - 1] = ruv;
-      bp[0] = reflect(r);
-      bt[0] = ruv;
-    }
-    return;
-  }
-
-  // The general case (the crease through a corner, or a pointer a rounding error
-  // outside the lens): one Sutherland–Hodgman pass splits the page along the
-  // crease: side ≤ 0 stays (front), side ≥ 0 is turned over; the cut points are
-  // the crease's ends.
+/// The general case (the crease through a corner, or a pointer a rounding error
+/// outside the lens): one Sutherland–Hodgman pass splits the page along the
+/// crease: side ≤ 0 stays (front), side ≥ 0 is turned over; the cut points are
+/// the crease's ends. @p p is the corner's target (not at rest).
+[[gnu::noinline]] void pose_general(double w, double h, Vec2 p, Pose& out) {
+  const CreaseFrame f = frame_for(w, p);
   const std::array<Vec2, 4> page{{{0, 0}, {w, 0}, {w, h}, {0, h}}};  // D C B A
-  const std::array<double, 4> sd{s0, s1, s2, s3};
+  std::array<double, 4> sd;
+  for (std::size_t k = 0; k < 4; ++k) sd[k] = f.side(page[k]);
   Poly kept, folded;
   Vec2 cut[2];
   int cuts = 0;
@@ -188,10 +109,12 @@ void Peel2d::pose_bottom(const Target& target, Pose& out) {
 
   // A polygon is degenerate (left out) when the crease only touches it: at the
   // end of the turn nothing stays.
-  const bool front = has_front && kept.n >= 3;
-  const bool flap = has_flap && folded.n >= 3;
+  const double eps = 1e-12 * (w + h);
+  const bool front = kept.n >= 3 && std::min({sd[0], sd[1], sd[2], sd[3]}) < -eps;
+  const bool flap = folded.n >= 3 && sd[1] > eps;
   const std::size_t count = static_cast<std::size_t>(front) + (flap ? 2 : 0);
-  if (out.polygons.size() != count) out.polygons.resize(count);
+  fit(out.polygons, count);
+  const double iw = 1.0 / w, ih = 1.0 / h;
   std::size_t next = 0;
   auto emit = [&](Side side, const Poly& poly, bool reflect) {
     const auto n = static_cast<std::size_t>(poly.n);
@@ -200,8 +123,8 @@ void Peel2d::pose_bottom(const Target& target, Pose& out) {
       // Reflection across the crease reverses the winding: walk backwards so
       // that every polygon stays counter-clockwise seen from +z.
       const Vec2 q = reflect ? poly.p[n - 1 - k] : poly.p[k];
-      const Vec2 p = reflect ? q - (2.0 * f.side(q)) * f.normal : q;
-      dst.points[k] = {p.x, p.y, 0.0};
+      const Vec2 m = reflect ? q - (2.0 * f.side(q)) * f.normal : q;
+      dst.points[k] = {m.x, m.y, 0.0};
       dst.uv[k] = {q.x * iw, q.y * ih};
     }
   };
@@ -210,6 +133,102 @@ void Peel2d::pose_bottom(const Target& target, Pose& out) {
     emit(Side::back, folded, true);
     emit(Side::beneath, folded, false);
   }
+}
+
+}  // namespace
+
+Target Peel2d::make_target(const Pointer& pointer) const {
+  return planar_target_for(sheet(), pointer);
+}
+
+void Peel2d::pose_bottom(const Target& target, Pose& out) {
+  const double w = sheet().width, h = sheet().height;
+  out.kind = PoseKind::polygons;
+  out.vertices.clear();
+
+  const CreaseFrame f = frame_for(w, target.planar);
+  // A fold shorter than this (a nanometre on a book page) is no fold.
+  if (f.length <= 1e-9 * w) return pose_rest(w, h, out);
+
+  // Signed distances of the corners D C B A from the crease (> 0: folded). A
+  // polygon is left out when the crease only touches it.
+  const double s0 = f.side({0, 0}), s1 = f.side({w, 0}), s2 = f.side({w, h}),
+               s3 = f.side({0, h});
+  if (!(s0 < 0 && s1 > 0 && s3 < 0 && s2 != 0)) return pose_general(w, h, target.planar, out);
+  const double eps = 1e-12 * (w + h);
+  const bool has_front = std::min({s0, s2, s3}) < -eps;  // s1 > 0
+  const bool has_flap = s1 > eps;
+
+  // The cases of Fig. 2 (every pose the tearing constraint allows but the limits
+  // where the crease runs through a corner): the crease enters through the
+  // bottom edge DC at Q and leaves through the right edge CB at R (B kept: the
+  // flap is the triangle Q C R) or through the top edge BA (B folded: the
+  // quadrilateral Q C B R). These are the polygons pose_general gives, in its
+  // order and with its arithmetic, written out.
+  const bool triangle = s2 < 0;
+  const std::size_t count = static_cast<std::size_t>(has_front) + (has_flap ? 2 : 0);
+  fit(out.polygons, count);
+  const double iw = 1.0 / w, ih = 1.0 / h;
+  const double u1 = w * iw, v1 = h * ih;
+  const Vec2 q{(s0 / (s0 - s1)) * w, 0.0};
+  // R = (w, t h) on CB or (w − t w, h) on BA.
+  const Vec2 r = triangle ? Vec2{w, (s1 / (s1 - s2)) * h} : Vec2{w - (s2 / (s2 - s3)) * w, h};
+  const Vec2 ruv{r.x * iw, r.y * ih};
+  const double qu = q.x * iw;
+  set_crease(out.crease, q, r);
+  std::size_t k = 0;
+  if (has_front) {
+    Polygon& front = slot(out, k++, Side::front, triangle ? 5 : 4);
+    Vec3* p = front.points.data();
+    Vec2* t = front.uv.data();
+    p[0] = {0, 0, 0};
+    t[0] = {0, 0};
+    p[1] = {q.x, 0, 0};
+    t[1] = {qu, 0};
+    p[2] = {r.x, r.y, 0};
+    t[2] = ruv;
+    if (triangle) {
+      p[3] = {w, h, 0};
+      t[3] = {u1, v1};
+      p[4] = {0, h, 0};
+      t[4] = {0, v1};
+    } else {
+      p[3] = {0, h, 0};
+      t[3] = {0, v1};
+    }
+  }
+  if (!has_flap) return;
+  // The flap reflected across the crease, walked backwards so that it stays
+  // counter-clockwise; beneath it the same region of the next page.
+  const std::size_t n = triangle ? 3 : 4;
+  Polygon& back = slot(out, k++, Side::back, n);
+  Polygon& below = slot(out, k, Side::beneath, n);
+  auto reflect = [&f](Vec2 a, double side) -> Vec3 {
+    const double s2x = 2.0 * side;
+    return {a.x - s2x * f.normal.x, a.y - s2x * f.normal.y, 0.0};
+  };
+  Vec3* bp = back.points.data();
+  Vec2* bt = back.uv.data();
+  Vec3* p = below.points.data();
+  Vec2* t = below.uv.data();
+  p[0] = {q.x, 0, 0};
+  t[0] = {qu, 0};
+  p[1] = {w, 0, 0};
+  t[1] = {u1, 0};
+  bp[n - 1] = reflect(q, f.side(q));
+  bt[n - 1] = {qu, 0};
+  bp[n - 2] = reflect({w, 0}, s1);
+  bt[n - 2] = {u1, 0};
+  if (!triangle) {
+    p[2] = {w, h, 0};
+    t[2] = {u1, v1};
+    bp[1] = reflect({w, h}, s2);
+    bt[1] = {u1, v1};
+  }
+  p[n - 1] = {r.x, r.y, 0};
+  t[n - 1] = ruv;
+  bp[0] = reflect(r, f.side(r));
+  bt[0] = ruv;
 }
 
 }  // namespace pageturn
