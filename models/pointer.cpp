@@ -26,6 +26,41 @@ bool in_disc(Vec2 p, Vec2 c, double r) {
   return d.x * d.x + d.y * d.y <= r * r * (1.0 + 4e-12);
 }
 
+/// The points outside the lens: onto the arc of the first circle, of the second,
+/// or onto their intersections.
+[[gnu::noinline]] Vec2 onto_lens(const Sheet& sheet, Vec2 p, double diag) {
+  const double w = sheet.width;
+  const Vec2 d{0, 0};
+  const Vec2 a{0, sheet.height};
+  const Vec2 p1 = onto_disc(p, d, w);
+  const Vec2 p2 = onto_disc(p, a, diag);
+  if (in_disc(p1, a, diag)) return p1;
+  if (in_disc(p2, d, w)) return p2;
+  // Both circles bind: they meet at (W, 0) and (−W, 0) (x² + y² = W² and
+  // x² + (y − H)² = W² + H² give y = 0), so the nearest of those two.
+  // |p − (W,0)|² − |p − (−W,0)|² = −4W·p.x: the sign of x decides, exactly
+  // even where both distances round to the same huge number.
+  return p.x >= 0 ? Vec2{w, 0} : Vec2{-w, 0};
+}
+
+/// constrain_corner for a finite @p p; the common case (inside the lens) inline.
+inline Vec2 constrain(const Sheet& sheet, Vec2 p, bool& mapped) {
+  const double w = sheet.width;
+  const double diag = std::sqrt(sheet.width * sheet.width + sheet.height * sheet.height);
+  if (in_disc(p, {0, 0}, w) && in_disc(p, {0, sheet.height}, diag)) {
+    mapped = false;
+    return p;
+  }
+  const Vec2 out = onto_lens(sheet, p, diag);
+  mapped = (out.x != p.x || out.y != p.y);
+  return out;
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void fail_pointer(Vec2 p) {
+  fail_input("pointer must be finite, got (" + std::to_string(p.x) + ", " +
+             std::to_string(p.y) + ")");
+}
+
 }  // namespace
 
 Vec3 Target::book(const Sheet& sheet) const {
@@ -35,27 +70,9 @@ Vec3 Target::book(const Sheet& sheet) const {
 
 Vec2 constrain_corner(const Sheet& sheet, Vec2 p, bool* mapped) {
   if (!finite(p)) fail_input("pointer must be finite");
-  const double w = sheet.width;
-  const double diag = std::sqrt(sheet.width * sheet.width + sheet.height * sheet.height);
-  const Vec2 d{0, 0};
-  const Vec2 a{0, sheet.height};
-  Vec2 out = p;
-  if (!(in_disc(p, d, w) && in_disc(p, a, diag))) {
-    const Vec2 p1 = onto_disc(p, d, w);
-    const Vec2 p2 = onto_disc(p, a, diag);
-    if (in_disc(p1, a, diag)) {
-      out = p1;
-    } else if (in_disc(p2, d, w)) {
-      out = p2;
-    } else {
-      // Both circles bind: they meet at (W, 0) and (−W, 0) (x² + y² = W² and
-      // x² + (y − H)² = W² + H² give y = 0), so the nearest of those two.
-      // |p − (W,0)|² − |p − (−W,0)|² = −4W·p.x: the sign of x decides, exactly
-      // even where both distances round to the same huge number.
-      out = p.x >= 0 ? Vec2{w, 0} : Vec2{-w, 0};
-    }
-  }
-  if (mapped) *mapped = (out.x != p.x || out.y != p.y);
+  bool moved = false;
+  const Vec2 out = constrain(sheet, p, moved);
+  if (mapped) *mapped = moved;
   return out;
 }
 
@@ -89,12 +106,11 @@ double corner_height(double width, double rho) {
 
 Target planar_target_for(const Sheet& sheet, const Pointer& pointer) {
   Vec2 p{pointer.x, pointer.y};
-  if (!finite(p)) fail_input("pointer must be finite, got (" + std::to_string(p.x) + ", " +
-                             std::to_string(p.y) + ")");
+  if (!finite(p)) fail_pointer(p);
   if (pointer.corner == Corner::top) p.y = sheet.height - p.y;
   Target t;
   t.corner = pointer.corner;
-  t.planar = constrain_corner(sheet, p, &t.mapped);
+  t.planar = constrain(sheet, p, t.mapped);  // finite: h − y of a finite y is finite
   t.position = {t.planar.x, t.planar.y, 0.0};
   return t;
 }
