@@ -4,7 +4,8 @@
 /// per second and <= 1.5x its p99 latency; 10,000 idle connections in <= 500 MB).
 ///
 ///   pageturn_load [--sessions 1000] [--rate 60] [--seconds 5] [--warmup 1]
-///                 [--idle 10000] [--server-threads 1] [--no-pin] [--model NAME]
+///                 [--idle 10000] [--server-threads 1] [--no-pin] [--model cone]
+///                 [--heavy N]   (N more readers of 100x100 grids, reported apart) [--model NAME]
 ///                 [--cache-dir DIR]   (a cache-served model: the server maps DIR)
 ///   pageturn_load echo [--port 0] [--threads 1]      (the echo server alone)
 ///
@@ -384,8 +385,11 @@ double percentile(std::vector<double>& v, double q) {
 /// Opens @p sessions readers against 127.0.0.1:port; with drag they grab at @p
 /// rate for warmup + seconds and the last @p seconds are measured.
 Result run_load(const Child& server, int sessions, double rate, double warmup, double seconds,
-                bool drag, bool scrape_stale, const std::string& model) {
+                bool drag, bool scrape_stale, const std::string& model, int heavy = 0,
+                Result* heavy_result = nullptr) {
   const std::string hello = R"({"type":"hello","model":")" + model + R"(","grid":[16,24],"encoding":"q16"})";
+  const std::string heavy_hello = R"({"type":"hello","model":")" + model + R"(","grid":[100,100],"encoding":"q16"})";
+  Stats heavy_stats;
   const std::string pose_sum = "pageturn_pose_seconds_sum{model=\"" + model + "\"}";
   const std::string pose_count = "pageturn_pose_seconds_count{model=\"" + model + "\"}";
 
@@ -407,6 +411,13 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
   }
   while (stats.ready + stats.failed < static_cast<std::uint64_t>(sessions) && Clock::now() < connect_deadline)
     ioc.run_one_for(std::chrono::milliseconds(10));
+  // Readers of 100x100 grids among them, measured apart: they must not stall the others.
+  for (int k = 0; k < heavy; ++k) {
+    readers.push_back(std::make_shared<Reader>(ioc, heavy_stats, rate, drag, sessions + k, heavy_hello));
+    readers.back()->start(ep);
+  }
+  while (heavy_stats.ready + heavy_stats.failed < static_cast<std::uint64_t>(heavy) && Clock::now() < connect_deadline)
+    ioc.run_one_for(std::chrono::milliseconds(10));
 
   Result r;
   auto run_for = [&](double s) {
@@ -418,10 +429,10 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
     const double stale0 = scrape_stale ? scrape(server.port, "pageturn_grabs_stale_total") : -1;
     const double sum0 = scrape_stale ? scrape(server.port, pose_sum) : -1;
     const double count0 = scrape_stale ? scrape(server.port, pose_count) : -1;
-    stats.measuring = true;
+    stats.measuring = heavy_stats.measuring = true;
     const auto t0 = Clock::now();
     run_for(seconds);
-    stats.measuring = false;
+    stats.measuring = heavy_stats.measuring = false;
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
     const double stale1 = scrape_stale ? scrape(server.port, "pageturn_grabs_stale_total") : -1;
     const double sum1 = scrape_stale ? scrape(server.port, pose_sum) : -1;
@@ -433,6 +444,17 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
     r.p99 = percentile(stats.latency_ms, 0.99);
     r.max = stats.latency_ms.empty() ? 0 : *std::max_element(stats.latency_ms.begin(), stats.latency_ms.end());
     if (scrape_stale) r.stale = static_cast<long>(stale1 - stale0);
+    if (heavy_result && heavy > 0) {
+      Result& h = *heavy_result;
+      h.msgs_per_s = static_cast<double>(heavy_stats.frames) / dt;
+      h.grabs_per_s = static_cast<double>(heavy_stats.grabs) / dt;
+      h.p50 = percentile(heavy_stats.latency_ms, 0.50);
+      h.p99 = percentile(heavy_stats.latency_ms, 0.99);
+      h.max = heavy_stats.latency_ms.empty()
+                  ? 0 : *std::max_element(heavy_stats.latency_ms.begin(), heavy_stats.latency_ms.end());
+      h.ready = heavy_stats.ready;
+      h.failed = heavy_stats.failed;
+    }
   } else {
     run_for(1.0);  // let the server settle
   }
@@ -463,6 +485,7 @@ int run_bench(int argc, char** argv) {
   std::string web_root = PAGETURN_SOURCE_DIR "/web";
   std::string model = "cone";
   std::string cache_dir;  // with a cache-served --model: the server's --cache-dir
+  int heavy = 0;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto value = [&]() -> std::string {
@@ -490,6 +513,7 @@ int run_bench(int argc, char** argv) {
     else if (a == "--server-threads") server_threads = static_cast<int>(number(1, 16));
     else if (a == "--no-pin") pin = false;
     else if (a == "--model") model = value();
+    else if (a == "--heavy") heavy = static_cast<int>(number(0, 100));
     else if (a == "--pageturn") pageturn = value();
     else if (a == "--web-root") web_root = value();
     else if (a == "--cache-dir") cache_dir = value();
@@ -525,7 +549,8 @@ int run_bench(int argc, char** argv) {
                                      web_root, "--log-level", "warn"};
   if (!cache_dir.empty()) serve_argv.insert(serve_argv.end(), {"--cache-dir", cache_dir});
   Child srv = Child::start(serve_argv, server_cpu);
-  const Result s = run_load(srv, sessions, rate, warmup, seconds, true, true, model);
+  Result h;
+  const Result s = run_load(srv, sessions, rate, warmup, seconds, true, true, model, heavy, &h);
   srv.stop();
 
   std::printf("\n%-16s %8s %9s %9s %8s %8s %8s %8s %8s %6s\n", "", "ready", "grabs/s", "msgs/s",
@@ -538,6 +563,7 @@ int run_bench(int argc, char** argv) {
   };
   row("bare echo", e);
   row("pageturn serve", s);
+  if (heavy > 0) row("  + 100x100", h);
   const double msg_ratio = e.msgs_per_s > 0 ? s.msgs_per_s / e.msgs_per_s : 0;
   const double p99_ratio = e.p99 > 0 ? s.p99 / e.p99 : 0;
   std::printf("\nratio messages/s  %.3f   (DESIGN.md target >= 0.8)  %s\n", msg_ratio,

@@ -7,6 +7,9 @@ pageturn_add_test(test_server_static_files
 pageturn_add_test(test_server_metrics
   SOURCES test_metrics.cpp
   LIBS pageturn::server)
+pageturn_add_test(test_server_serve_args
+  SOURCES test_serve_args.cpp
+  LIBS pageturn::server)
 
 add_library(pageturn_test_client STATIC client.cpp)
 target_link_libraries(pageturn_test_client PUBLIC pageturn::server PRIVATE pageturn::warnings)
