@@ -30,3 +30,8 @@ target_include_directories(pageturn_models PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pageturn_models
   PUBLIC Eigen3::Eigen
   PRIVATE pageturn::warnings)
+# The cone's vertex loop vectorises only when sqrt need not set errno (nothing in
+# models/ reads errno; results are the same).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(cone.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+endif()

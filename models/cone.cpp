@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 namespace pageturn {
@@ -9,6 +10,51 @@ namespace pageturn {
 namespace {
 
 constexpr double kHalfPi = 0.5 * std::numbers::pi;
+
+// Polynomial kernels for the vertex loop: branch-free, no library calls, so that
+// a grid row costs a few dozen flops per vertex. Coefficients are near-minimax
+// (Chebyshev fits in 40-digit arithmetic, mpmath.chebyfit) of the functions
+// named; each kernel is within 1e-17 of its function before rounding and a few
+// ulps of it after.
+
+/// atan z = z + z³ P(z²) for |z| ≤ tan(π/8).
+constexpr double kAtan[] = {
+    -3.333333333333333e-1,  1.9999999999995521e-1, -1.4285714284666543e-1,
+    1.1111111015256362e-1,  -9.0909045781239019e-2, 7.6921831908260866e-2,
+    -6.664511447381948e-2,  5.8581489128022099e-2,  -5.0854497379402599e-2,
+    3.9231658295587191e-2,  -1.9176887119062259e-2};
+/// sin x = x + x³ P(x²) for |x| ≤ π/2.
+constexpr double kSin[] = {-1.6666666666666667e-1, 8.3333333333333159e-3,
+                           -1.9841269841254974e-4, 2.7557319219163233e-6,
+                           -2.5052107616996183e-8, 1.6058977312464088e-10,
+                           -7.6439702967985721e-13, 2.7314447669863993e-15};
+/// cos x = 1 − x²/2 + x⁴ P(x²) for |x| ≤ π/2.
+constexpr double kCos[] = {4.1666666666666667e-2,  -1.388888888888888e-3,
+                           2.4801587301579852e-5,  -2.7557319221569562e-7,
+                           2.0876756602875464e-9,  -1.1470712272749466e-11,
+                           4.7778779252458455e-14, -1.5218638369243575e-16};
+
+template <std::size_t N>
+inline double horner(const double (&c)[N], double s) {
+  double p = c[N - 1];
+  for (std::size_t k = N - 1; k-- > 0;) p = p * s + c[k];
+  return p;
+}
+
+/// atan t for t ∈ [0, 1]: the half angle, tan(φ/2) = tan φ/(1 + √(1 + tan² φ)),
+/// brings the argument into the kernel's range without a branch.
+inline double atan_unit(double t) {
+  const double z = t / (1.0 + std::sqrt(1.0 + t * t));
+  const double s = z * z;
+  return 2.0 * (z + z * s * horner(kAtan, s));
+}
+
+/// sin x and cos x for x ∈ [0, π/2].
+inline void sincos_quarter(double x, double& sn, double& cs) {
+  const double s = x * x;
+  sn = x + x * s * horner(kSin, s);
+  cs = 1.0 - 0.5 * s + (s * s) * horner(kCos, s);
+}
 
 /// The cone of (b, u) for a page of width w, ready to map points.
 struct Wrap {
@@ -54,26 +100,39 @@ struct Wrap {
   }
 
   /// Row y of the grid, vertices i = 1 … nx−1 at x = i·dx, turned by (cr, sr) about
-  /// the spine: the same map as operator() with the per-row terms hoisted.
+  /// the spine: the map of operator() with the per-row terms hoisted and with no
+  /// library call. With R = |(x, y + a)| and t = tan(φ/2) = x/(R + y + a):
+  ///   β/2 = φ/(2 sin θ) = atan(t)/sin θ,   −a + R = x t + y
+  /// (R − (y + a) = x²/(R + y + a) = x t), both without cancellation.
   void row(double y, double dx, int nx, double cr, double sr, Vec3* out) const {
-    if (flat || cylinder) {
+    if (flat) {
       for (int i = 1; i < nx; ++i) {
-        const Vec3 p = (*this)(dx * i, y);
-        out[i - 1] = {p.x * cr - p.z * sr, p.y, p.x * sr + p.z * cr};
+        const double x = dx * i;
+        out[i - 1] = {x * cr, y, x * sr};
       }
       return;
     }
-    const double dy = y + a, dy2 = dy * dy, inv_dy = 1.0 / dy, k = 0.5 / s;
-    const double yy = y * y + 2.0 * y * a;
+    if (cylinder) {
+      // x' = 2r sin h cos h, z' = 2r sin² h, h = x/2r ∈ [0, π/2].
+      const double k = 0.5 / r_cyl, d = 2.0 * r_cyl;
+      for (int i = 1; i < nx; ++i) {
+        double sh, ch;
+        sincos_quarter(k * (dx * i), sh, ch);
+        const double px = d * sh * ch, pz = d * sh * sh;
+        out[i - 1] = {px * cr - pz * sr, y, px * sr + pz * cr};
+      }
+      return;
+    }
+    const double dy = y + a, dy2 = dy * dy, inv_s = 1.0 / s, ss = s * s, sc = s * c;
     for (int i = 1; i < nx; ++i) {
       const double x = dx * i;
       const double rr = std::sqrt(x * x + dy2);
-      const double half_beta = k * std::atan(x * inv_dy);
-      const double sh = std::sin(half_beta), ch = std::cos(half_beta);
-      const double r = rr * s;
-      const double vers = 2.0 * sh * sh;
-      const double px = 2.0 * r * sh * ch, pz = r * c * vers;
-      out[i - 1] = {px * cr - pz * sr, (x * x + yy) / (rr + a) - r * s * vers, px * sr + pz * cr};
+      const double t = x / (rr + dy);
+      double sh, ch;
+      sincos_quarter(atan_unit(t) * inv_s, sh, ch);
+      const double vers = 2.0 * sh * sh;  // 1 − cos β
+      const double px = 2.0 * (rr * s) * sh * ch, pz = rr * sc * vers;
+      out[i - 1] = {px * cr - pz * sr, x * t + y - rr * ss * vers, px * sr + pz * cr};
     }
   }
 };
