@@ -7,6 +7,7 @@ endfunction()
 
 pageturn_add_bench(bench_geometric SOURCES bench_geometric.cpp LIBS pageturn::models)
 pageturn_add_bench(bench_fem SOURCES bench_fem.cpp LIBS pageturn::models)
+pageturn_add_bench(bench_springs SOURCES bench_springs.cpp LIBS pageturn::models)
 
 # The server's load generator with its bare Beast echo baseline (not Google Benchmark).
 add_executable(pageturn_load load.cpp)

@@ -76,7 +76,7 @@ void SpringModel::init(SpringParts parts, double default_survey_dt) {
   for (std::size_t k = 0; k < ghosts.size(); ++k) rest_.segment<3>(3 * (nx * ny + k)) = ghosts[k];
 
   survey_ = o.solver == "survey";
-  tol_ = o.tolerance > 0 ? o.tolerance : (survey_ ? 1e-3 : 1e-6);
+  tol_ = o.tolerance > 0 ? o.tolerance : (survey_ ? 1e-3 : 1e-2);
   if (o.time_step > 0) {
     dt_ = o.time_step;
   } else if (integrator_ == Integrator::explicit_euler) {

@@ -36,7 +36,7 @@
 /// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
 ///   Newmark), run until at rest.
 /// At rest: every free vertex's residual force ≤ tol × its weight (and for the
-/// integrators, every speed ≤ tol × 1 m/s). Defaults: tol = 1e-6 (fast), 1e-3
+/// integrators, every speed ≤ tol × 1 m/s). Defaults: tol = 1e-2 (fast), 1e-3
 /// (survey).
 ///
 /// Divergence (non-finite value, strain of a stretch spring or triangle area
