@@ -159,6 +159,9 @@ Vec2 corner_xy(double w, double b, double t) {
   return {c.x, c.y};
 }
 
+/// The squared distance, in W², at which fit() has put the corner on the pointer.
+constexpr double kReached = 1e-26;
+
 /// Levenberg–Marquardt on |corner(b, t) − want|² within the parameter box, from
 /// (b, t); returns the squared distance reached.
 double fit(double w, Vec2 want, double& b, double& t) {
@@ -169,7 +172,7 @@ double fit(double w, Vec2 want, double& b, double& t) {
   clampbt(b, t);
   Vec2 r = corner_xy(w, b, t) - want;
   double cost = dot(r, r), lambda = 1e-8;
-  const double tol = 1e-26 * w * w;
+  const double tol = kReached * w * w;
   for (int it = 0; it < 80 && cost > tol; ++it) {
     const double h = 1e-7;
     const double bp = std::min(b + h, kHalfPi), bm = std::max(b - h, 0.0);
@@ -257,23 +260,25 @@ Cone::Shape Cone::shape_for(Vec2 planar) const {
   const Vec2 want{std::abs(planar.x), std::max(planar.y, 0.0)};
   Shape sh;
   // Exact solve from the cylinder through the pointer's x (b = 0,
-  // sin 2u / 2u = |x|/W), and from the nearest boundary point; a pointer the cone
-  // cannot reach gets that boundary point, its nearest reachable corner.
-  double bb = 0;
-  const double boundary = nearest_on_boundary(w, want, bb);
-  double b0 = 0.0, t0 = 0.5 * wrap_angle(w, want.x) / kHalfPi;
-  const double c0 = fit(w, want, b0, t0);
-  double b1 = bb, t1 = 1.0;
-  const double c1 = fit(w, want, b1, t1);
-  double b = b0, t = t0, cost = c0;
-  if (c1 < c0) {
-    b = b1;
-    t = t1;
-    cost = c1;
-  }
-  if (cost > boundary) {
-    b = bb;
-    t = 1.0;
+  // sin 2u / 2u = |x|/W). When that misses, from the nearest point of the
+  // reachable region's boundary too; a pointer the cone cannot reach gets that
+  // boundary point, its nearest reachable corner.
+  double b = 0.0, t = 0.5 * wrap_angle(w, want.x) / kHalfPi;
+  const double cost = fit(w, want, b, t);
+  if (cost > kReached * w * w) {
+    double bb = 0;
+    const double boundary = nearest_on_boundary(w, want, bb);
+    double b1 = bb, t1 = 1.0;
+    const double c1 = fit(w, want, b1, t1);
+    const bool second = c1 < cost;
+    if (second) {
+      b = b1;
+      t = t1;
+    }
+    if ((second ? c1 : cost) > boundary) {
+      b = bb;
+      t = 1.0;
+    }
   }
   sh.b = b;
   sh.u = u_of(b, t);
