@@ -77,7 +77,7 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
     const auto live = make_model(model, options);
     for (int k = 0; k <= 2 * (A - 1); ++k) {
       const double phi = std::numbers::pi * k / (2.0 * (A - 1));
-      const Vec2 p = cache::lens_point(options.sheet, phi, v);
+      const Vec2 p = cache::lens_point(options.sheet, lattice, phi, v);
       const Pointer pointer{p.x, p.y, Corner::bottom};
       live->pose(pointer, direct);
       if (k % 2 == 0) continue;  // lattice φ: only the cell centres are measured

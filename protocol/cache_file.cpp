@@ -102,17 +102,24 @@ void validate(const Lattice& l) {
                std::to_string(l.along) + "x" + std::to_string(l.across));
 }
 
-Vec2 lens_point(const Sheet& sheet, double phi, double v) {
+int edge_line(const Lattice& l) {
+  return std::clamp(static_cast<int>(std::lround(0.25 * (l.across - 1))), 1, l.across - 2);
+}
+
+Vec2 lens_point(const Sheet& sheet, const Lattice& l, double phi, double v) {
   double lo, hi;
   lens_bounds(sheet, phi, lo, hi);
-  return {sheet.width * std::cos(phi), lo + v * (hi - lo)};
+  const double v0 = static_cast<double>(edge_line(l)) / (l.across - 1);
+  const double y = v <= v0 ? lo * (1.0 - v / v0) : hi * (v - v0) / (1.0 - v0);
+  return {sheet.width * std::cos(phi), y};
 }
 
 Vec2 lattice_point(const Sheet& sheet, const Lattice& l, int a, int b) {
   // The end points are set exactly so that φ = 0 is the corner at rest.
   const double phi = a == l.along - 1 ? kPi : kPi * a / (l.along - 1);
   const double v = static_cast<double>(b) / (l.across - 1);
-  Vec2 p = lens_point(sheet, phi, v);
+  Vec2 p = lens_point(sheet, l, phi, v);
+  if (b == edge_line(l)) p.y = 0.0;
   if (a == 0) p = {sheet.width, 0.0};
   if (a == l.along - 1) p = {-sheet.width, 0.0};
   return p;
@@ -122,8 +129,10 @@ Vec2 lattice_coords(const Sheet& sheet, const Lattice& l, Vec2 p) {
   const double phi = std::acos(std::clamp(p.x / sheet.width, -1.0, 1.0));
   double lo, hi;
   lens_bounds(sheet, phi, lo, hi);
-  const double span = hi - lo;
-  const double v = span > 1e-15 ? std::clamp((p.y - lo) / span, 0.0, 1.0) : 0.0;
+  const double v0 = static_cast<double>(edge_line(l)) / (l.across - 1);
+  double v = v0;
+  if (p.y < 0 && lo < -1e-15) v = v0 * (1.0 - std::min(p.y / lo, 1.0));
+  if (p.y > 0 && hi > 1e-15) v = v0 + (1.0 - v0) * std::min(p.y / hi, 1.0);
   return {phi / kPi * (l.along - 1), v * (l.across - 1)};
 }
 

@@ -36,7 +36,7 @@ inline constexpr std::size_t kFixedHeaderBytes = 144;
 inline constexpr std::size_t kMaxKeyString = 64;
 /// Lattice bounds: A (along the turn) and B (across it).
 inline constexpr int kMinLatticeAlong = 2, kMaxLatticeAlong = 1024;
-inline constexpr int kMinLatticeAcross = 2, kMaxLatticeAcross = 256;
+inline constexpr int kMinLatticeAcross = 3, kMaxLatticeAcross = 256;
 /// File name extension of cache files.
 inline constexpr std::string_view kFileExtension = ".ptcache";
 
@@ -58,15 +58,21 @@ void validate(const Lattice& lattice);
 ///   |P| ≤ W  and  |P − (0, H)| ≤ √(W² + H²),
 /// bounded above by the arc y = √(W² − x²) and below by the arc
 /// y = H − √(W² + H² − x²); both meet at (±W, 0). The point with lens
-/// coordinates (φ, v), φ ∈ [0, π], v ∈ [0, 1], is
-///   x = W cos φ,  y = y_lo(φ) + v (y_hi(φ) − y_lo(φ)),
-///   y_hi = W sin φ,  y_lo = H − √(H² + W² sin² φ),
+/// coordinates (φ, v), φ ∈ [0, π], v ∈ [0, 1], is x = W cos φ and
+///   y = y_lo(φ) (1 − v/v₀)              for v ≤ v₀ (below the bottom edge),
+///   y = y_hi(φ) (v − v₀)/(1 − v₀)       for v ≥ v₀ (above it),
+///   y_hi = W sin φ,  y_lo = H − √(H² + W² sin² φ),  v₀ = b₀/(B − 1),
 /// so φ = 0 is the corner at rest (W, 0), φ = π the turned corner (−W, 0), v = 1
-/// the upper arc (the survey's "mapped position of the mouse") and v = 0 the lower
-/// one. Lattice point (a, b) has φ = π a/(A−1), v = b/(B−1). The map covers the
-/// whole lens, is smooth inside it, and spaces the points evenly in angle around
-/// the spine's foot along the upper arc.
-Vec2 lens_point(const Sheet& sheet, double phi, double v);
+/// the upper arc (the survey's "mapped position of the mouse"), v = 0 the lower
+/// one, and lattice line b₀ = edge_line() is the book's bottom edge y = 0: the
+/// most dragged path (along the bottom edge) interpolates between exact poses
+/// only along φ, and no cell straddles the edge, where a model may change
+/// abruptly (peel's crease does). Lattice point (a, b) has φ = π a/(A−1),
+/// v = b/(B−1). The map covers the whole lens and spaces the points evenly in
+/// angle around the spine's foot.
+Vec2 lens_point(const Sheet& sheet, const Lattice& lattice, double phi, double v);
+/// b₀ = round((B − 1)/4) clamped to [1, B − 2]: the lattice line on y = 0.
+int edge_line(const Lattice& lattice);
 /// Lattice point (a, b), bottom-corner frame.
 Vec2 lattice_point(const Sheet& sheet, const Lattice& lattice, int a, int b);
 /// Continuous lattice coordinates (a, b) ∈ [0, A−1] × [0, B−1] of a point of the

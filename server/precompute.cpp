@@ -270,7 +270,7 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
   Pose pose;
   const double v = static_cast<double>(b) / (key.lattice.across - 1);
   auto pose_at = [&](double phi) {
-    const Vec2 p = cache::lens_point(key.sheet, phi, v);
+    const Vec2 p = cache::lens_point(key.sheet, key.lattice, phi, v);
     model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
   };
   for (int a = 0; a < key.lattice.along; ++a) {

@@ -16,7 +16,7 @@
 namespace pageturn::cache {
 namespace {
 
-CacheKey small_key(Grid grid = {3, 4}, Lattice lattice = {5, 3}) {
+CacheKey small_key(Grid grid = {3, 4}, Lattice lattice = {5, 3}) {  // B >= 3
   ModelOptions o;
   o.grid = grid;
   return make_key("spring-basic", o, lattice, "fast", 1e-6, "0.1.0");
@@ -87,6 +87,19 @@ TEST(CacheLattice, PointsLieInTheLensAndOnItsArcs) {
         EXPECT_NEAR(norm(p - Vec2{0, sheet.height}), diag, 1e-12) << a;  // lower arc
       }
     }
+  // Line b0 is the bottom edge y = 0, lines below it below the edge.
+  const int b0 = edge_line(l);
+  EXPECT_EQ(b0, 1);  // round(5/4)
+  for (int a = 0; a < l.along; ++a) {
+    EXPECT_EQ(lattice_point(sheet, l, a, b0).y, 0.0);
+    if (a > 0 && a + 1 < l.along) {
+      EXPECT_LT(lattice_point(sheet, l, a, b0 - 1).y, 0.0);
+      EXPECT_GT(lattice_point(sheet, l, a, b0 + 1).y, 0.0);
+    }
+  }
+  EXPECT_EQ(edge_line({8, 3}), 1);
+  EXPECT_EQ(edge_line({8, 9}), 2);
+  EXPECT_EQ(edge_line({8, 256}), 64);
   EXPECT_EQ(lattice_point(sheet, l, 0, 3).x, w);
   EXPECT_EQ(lattice_point(sheet, l, 0, 3).y, 0.0);
   EXPECT_EQ(lattice_point(sheet, l, l.along - 1, 2).x, -w);
@@ -106,7 +119,7 @@ TEST(CacheLattice, CoordsInvertPoints) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int k = 0; k < 1000; ++k) {
     const double phi = 0.01 + 3.1 * u(rng), v = u(rng);
-    const Vec2 c = lattice_coords(sheet, l, lens_point(sheet, phi, v));
+    const Vec2 c = lattice_coords(sheet, l, lens_point(sheet, l, phi, v));
     EXPECT_NEAR(c.x, phi / std::numbers::pi * (l.along - 1), 1e-8);
     EXPECT_NEAR(c.y, v * (l.across - 1), 1e-7);
   }
@@ -167,7 +180,7 @@ TEST(CacheFile, KeyOfEveryFieldSurvivesTheRoundTrip) {
   o.time_step = 1e-3;
   o.stiffness_scale = 2;
   o.max_iterations = 500;
-  const CacheKey k = make_key("fem-shell", o, {4, 2}, "newmark", 2e-5, "9.8.7");
+  const CacheKey k = make_key("fem-shell", o, {4, 3}, "newmark", 2e-5, "9.8.7");
   const auto bytes = file_for(k);
   const CacheFile file(bytes);
   EXPECT_EQ(file.key(), k);
@@ -175,7 +188,7 @@ TEST(CacheFile, KeyOfEveryFieldSurvivesTheRoundTrip) {
   EXPECT_EQ(back.paper, "survey");
   EXPECT_EQ(back.spine, Spine::clamped);
   EXPECT_EQ(back.max_iterations, 500);
-  EXPECT_EQ(file_name(k), "fem-shell_0.21x0.297_10x12_survey_clamped-none_4x2.ptcache");
+  EXPECT_EQ(file_name(k), "fem-shell_0.21x0.297_10x12_survey_clamped-none_4x3.ptcache");
 }
 
 TEST(CacheFileDamage, ZeroLength) { EXPECT_EQ(damage_of({}), Damage::empty); }
@@ -206,7 +219,7 @@ TEST(CacheFileDamage, TruncatedAtEverySection) {
 }
 
 TEST(CacheFileDamage, EveryFlippedBitIsRefused) {
-  const CacheKey k = small_key({2, 2}, {2, 2});
+  const CacheKey k = small_key({2, 2}, {2, 3});
   const auto full = file_for(k);
   const FileLayout f = layout(k);
   ASSERT_NO_THROW(CacheFile{full});

@@ -37,7 +37,7 @@ using test::WsClient;
 /// the solver cannot reach holds its neighbour's pose (--keep-going).
 constexpr const char* kModel = "fem-shell";
 constexpr Grid kGrid{4, 6};
-constexpr cache::Lattice kLattice{4, 2};
+constexpr cache::Lattice kLattice{4, 3};
 
 std::optional<test::Message> read_one(WsClient& c) { return c.read(std::chrono::seconds(20)); }
 
