@@ -65,7 +65,7 @@ inline void set_crease(Crease& c, Vec2 a, Vec2 b) {
 }
 
 /// At rest: the whole page, front side up, no crease.
-[[gnu::noinline]] void pose_rest(double w, double h, Pose& out) {
+[[gnu::noinline, gnu::cold]] void pose_rest(double w, double h, Pose& out) {
   const double u1 = w * (1.0 / w), v1 = h * (1.0 / h);
   fit(out.polygons, 1);
   Polygon& front = slot(out, 0, Side::front, 4);
@@ -83,7 +83,7 @@ inline void set_crease(Crease& c, Vec2 a, Vec2 b) {
 /// outside the lens): one Sutherland–Hodgman pass splits the page along the
 /// crease: side ≤ 0 stays (front), side ≥ 0 is turned over; the cut points are
 /// the crease's ends. @p p is the corner's target (not at rest).
-[[gnu::noinline]] void pose_general(double w, double h, Vec2 p, Pose& out) {
+[[gnu::noinline, gnu::cold]] void pose_general(double w, double h, Vec2 p, Pose& out) {
   const CreaseFrame f = frame_for(w, p);
   const std::array<Vec2, 4> page{{{0, 0}, {w, 0}, {w, h}, {0, h}}};  // D C B A
   std::array<double, 4> sd;
@@ -146,9 +146,15 @@ void Peel2d::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::polygons;
   out.vertices.clear();
 
-  const CreaseFrame f = frame_for(w, target.planar);
+  // The frame of crease_frame(), with its arithmetic: M = (C + P)/2, n = (C − P)/|C − P|.
+  const Vec2 c{w, 0.0}, d = c - target.planar;
+  const double length = norm(d);
   // A fold shorter than this (a nanometre on a book page) is no fold.
-  if (f.length <= 1e-9 * w) return pose_rest(w, h, out);
+  if (length <= 1e-9 * w) return pose_rest(w, h, out);
+  CreaseFrame f;
+  f.length = length;
+  f.mid = 0.5 * (c + target.planar);
+  f.normal = (1.0 / length) * d;
 
   // Signed distances of the corners D C B A from the crease (> 0: folded). A
   // polygon is left out when the crease only touches it.
