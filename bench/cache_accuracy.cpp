@@ -44,6 +44,7 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 struct Row {
   double max_mm = 0, rms_mm = 0, precompute_s = 0, interp_us = 0;
+  int skipped = 0;  ///< test points the direct solve did not converge on
   Vec2 worst_at;  ///< pointer of the largest error
   std::size_t bytes = 0;
   int poses = 0;
@@ -54,7 +55,9 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
   Row row;
   const cache::CacheKey key = precompute_key(model, options, lattice);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto bytes = compute_cache_file(key, threads);
+  // A lattice point the model cannot reach holds its neighbour's pose (as with
+  // precompute --keep-going); the direct solve skips the test points it fails on.
+  const auto bytes = compute_cache_file(key, threads, true);
   row.precompute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   row.bytes = bytes.size();
   row.poses = lattice.point_count();
@@ -79,7 +82,12 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
       const double phi = std::numbers::pi * k / (2.0 * (A - 1));
       const Vec2 p = cache::lens_point(options.sheet, lattice, phi, v);
       const Pointer pointer{p.x, p.y, Corner::bottom};
-      live->pose(pointer, direct);
+      try {
+        live->pose(pointer, direct);
+      } catch (const SolveError&) {
+        if (k % 2 == 1) ++row.skipped;
+        continue;
+      }
       if (k % 2 == 0) continue;  // lattice φ: only the cell centres are measured
       const auto s0 = std::chrono::steady_clock::now();
       cached.pose(pointer, served);
@@ -132,14 +140,15 @@ int main(int argc, char** argv) {
     std::printf("page %gx%g m, grid %dx%d, paper %s; q16 poses; interpolation bilinear in (phi, v)\n\n",
                 options.sheet.width, options.sheet.height, options.grid.nx, options.grid.ny,
                 options.paper.c_str());
-    std::printf("| model | lattice | poses | file KiB | max error mm | RMS error mm | precompute s | serve us/pose | worst at (x, y) |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| model | lattice | poses | file KiB | max error mm | RMS error mm | precompute s | serve us/pose | worst at (x, y) | unsolved |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& model : models) {
       for (const auto& lattice : lattices) {
         const Row r = measure(model, options, lattice, threads, dir);
-        std::printf("| %s | %dx%d | %d | %.0f | %.3f | %.3f | %.2f | %.2f | (%.3f, %.3f) |\n",
+        std::printf("| %s | %dx%d | %d | %.0f | %.3f | %.3f | %.2f | %.2f | (%.3f, %.3f) | %d |\n",
                     model.c_str(), lattice.along, lattice.across, r.poses, r.bytes / 1024.0,
-                    r.max_mm, r.rms_mm, r.precompute_s, r.interp_us, r.worst_at.x, r.worst_at.y);
+                    r.max_mm, r.rms_mm, r.precompute_s, r.interp_us, r.worst_at.x, r.worst_at.y,
+                    r.skipped);
         std::fflush(stdout);
       }
     }
