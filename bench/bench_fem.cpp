@@ -74,10 +74,9 @@ void pose_benchmark(benchmark::State& state, const std::string& solver, Grid gri
   const double per_pose_iterations = iterations / std::max(1.0, poses - failures);
   state.counters["iterations_per_pose"] = per_pose_iterations;
   state.counters["failed_poses"] = failures;
-  // Per-iteration time: the per-pose time divided by iterations (a rate counter
-  // inverted: seconds per pose × poses / iterations).
-  state.counters["s_per_iteration"] = benchmark::Counter(
-      iterations > 0 ? poses / iterations : 0, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  // Per-iteration time: elapsed time / all solver iterations (an inverted rate).
+  state.counters["s_per_iteration"] =
+      benchmark::Counter(iterations, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   const bool survey_grid = grid.nx == 10 && grid.ny == 10;
   const double survey_pose = kSurveyPerIteration10 * kSurveyIterations10;
   const double target = grid.nx * grid.ny >= 100 * 100 ? 10.0 : 0.050;

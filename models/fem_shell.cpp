@@ -12,7 +12,7 @@ namespace {
 
 constexpr double kGravity = 9.81;
 /// Defaults (ModelOptions value 0): residual ≤ tolerance × node weight.
-constexpr double kFastTolerance = 1e-6;
+constexpr double kFastTolerance = 1e-4;  // 1e-6 hit the round-off floor at 20 × 30
 constexpr double kSurveyTolerance = 1e-3;
 constexpr double kSurveyTimeStep = 0.02;  // the survey's Δh = 20 ms (Section 6.1)
 constexpr int kFastBudget = 400;
@@ -102,11 +102,35 @@ void FemShell::write(Pose& out, int iterations) const {
   out.polygons.clear();
 }
 
+/// The corner is driven to the target; a move the solver cannot make at once is
+/// split (halves, quarters … down to 1/8 of the move, each from the last
+/// equilibrium reached), as the turn cache's sweep does for a lattice step. Only
+/// if that fails too is the model reset to the previous pose and SolveError thrown.
 void FemShell::pose_bottom(const Target& target, Pose& out) {
   const Vec3 t = target.position;
-  shell_->set_prescribed(corner_, Eigen::Vector3d(t.x, t.y, t.z));
-  const fem::SolveReport r = solve();
-  write(out, r.iterations);
+  const Eigen::Vector3d goal(t.x, t.y, t.z);
+  const auto before = shell_->snapshot();
+  const Eigen::Vector3d start = shell_->positions()[corner_];
+  double done = 0, step = 1;
+  int iterations = 0;
+  fem::SolveReport r;
+  while (done < 1) {
+    const double next = std::min(1.0, done + step);
+    shell_->set_prescribed(corner_, start + next * (goal - start));
+    r = survey_ ? shell_->solve_dynamic(settings_) : shell_->solve_static(settings_);
+    iterations += r.iterations;
+    if (r.converged) {
+      done = next;
+      continue;
+    }
+    step *= 0.5;
+    if (step < 0.125) {
+      shell_->restore(before);
+      throw SolveError("fem-shell (" + solver() + "): " + r.message + " after " +
+                       std::to_string(iterations) + " iterations; the page keeps its last pose");
+    }
+  }
+  write(out, iterations);
 }
 
 void FemShell::pose_free(Pose& out) {

@@ -22,9 +22,11 @@ constexpr int kDirectBudget = 12;
 /// Newton iterations per continuation stage before the stage is halved.
 constexpr int kStageBudget = 8;
 /// Membrane/shear stiffness factors of the stiffness continuation (solve_static).
-/// Measured on a 20-pose turn at 10 × 10: this schedule took 871 Newton iterations,
-/// five stages (1e-4 … 1) 982, two (1e-3, 1) 778 but failed one pose, 1e-6 failed.
-constexpr std::array<double, 3> kStiffnessSchedule{1e-4, 1e-2, 1.0};
+/// Measured on a 20-pose turn: at 10 × 10 (1e-4, 1e-2, 1) took 871 Newton
+/// iterations and these five stages 982, (1e-3, 1) 778 but failed one pose, 1e-6
+/// failed; at 20 × 30 (1e-4, 1e-2, 1) failed 15 of 21 poses (the last stage's
+/// ×100 jump), hence the five.
+constexpr std::array<double, 5> kStiffnessSchedule{1e-4, 1e-3, 1e-2, 1e-1, 1.0};
 /// Full Newton steps (rotation-capped) rather than an energy line search: with a
 /// membrane stiffness 10⁶ times the bending stiffness, the linear predictor's
 /// stretch ½θ² makes Armijo accept only tiny steps (measured: 250+ iterations for
@@ -84,6 +86,21 @@ void ShellSolver::reset() {
   acceleration_.assign(n, Vec3::Zero());
   omega_.assign(n, Vec3::Zero());
   omega_dot_.assign(n, Vec3::Zero());
+}
+
+ShellSolver::Snapshot ShellSolver::snapshot() const {
+  return {state_.x, state_.d, velocity_, acceleration_, omega_, omega_dot_};
+}
+
+void ShellSolver::restore(const Snapshot& s) {
+  state_.x = s.x;
+  state_.d = s.d;
+  for (int i = 0; i < mesh_.node_count(); ++i) node_axes(state_.d[i], state_.ex[i], state_.ey[i]);
+  std::fill(state_.theta.begin(), state_.theta.end(), Vec3::Zero());
+  velocity_ = s.v;
+  acceleration_ = s.a;
+  omega_ = s.w;
+  omega_dot_ = s.wd;
 }
 
 void ShellSolver::set_point_force(int node, const Vec3& force) { point_force_.at(node) = force; }
@@ -164,6 +181,7 @@ void ShellSolver::build_pattern() {
   diag_.resize(free_);
   for (int k = 0; k < free_; ++k) diag_[k] = index_of(k, k);
   analyzed_ = false;
+  factor_valid_ = false;
 }
 
 double ShellSolver::element_energy_at(const State& s, int e) const {
@@ -389,11 +407,17 @@ bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport&
                          int budget) {
   Eigen::VectorXd gradient, coupling, rhs(free_), step;
   const double length = problem_.length;
+  double last_residual = -1;
+  bool fast_converging = false;
   for (int it = 0; it < budget; ++it) {
     Vec3 gap = Vec3::Zero();
     if (goal && prescribed_ >= 0) gap = *goal - state_.x[prescribed_];
     const bool moving = gap.norm() > 1e-12 * length;
-    double energy0 = assemble(state_, gradient, true, gap, moving ? &coupling : nullptr);
+    // Lazy tangent: while the residual falls ×10 per iteration, the last factor is
+    // kept (one solve instead of an assembly and a factorisation, 2/3 of an
+    // iteration's time at 10 × 10); a slower step brings the fresh tangent back.
+    const bool reuse = factor_valid_ && fast_converging && !moving;
+    double energy0 = assemble(state_, gradient, !reuse, gap, moving ? &coupling : nullptr);
     if (inertia_.on) energy0 = energy_of(state_);  // assemble() leaves out Φ's inertia terms
     bool ok = false;
     report.residual = residual_norm(gradient, ok, st.force_tolerance);
@@ -402,13 +426,23 @@ bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport&
       return false;
     }
     if (ok && !moving) return true;
+    fast_converging = last_residual > 0 && report.residual < 0.1 * last_residual;
+    if (reuse && !fast_converging) {  // the old factor stopped paying: start afresh
+      assemble(state_, gradient, true, gap, nullptr);
+    }
+    const bool refactor = !(reuse && fast_converging);
+    last_residual = report.residual;
     for (int i = 0; i < mesh_.node_count(); ++i)
       for (int k = 0; k < kDofsPerNode; ++k) {
         const int d = dof_[i * kDofsPerNode + k];
         if (d >= 0) rhs[d] = -gradient[i * kDofsPerNode + k];
       }
     if (moving) rhs -= coupling;
-    if (!factorize(report)) return false;
+    if (refactor) {
+      factor_valid_ = false;
+      if (!factorize(report)) return false;
+      factor_valid_ = true;
+    }
     const Eigen::VectorXd df = ldlt_.solve(rhs);
     ++report.iterations;
     step.setZero(gradient.size());

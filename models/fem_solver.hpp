@@ -100,6 +100,13 @@ class ShellSolver {
   void set_prescribed(int node, const Eigen::Vector3d& goal);
   void clear_prescribed();
 
+  /// A copy of the state (positions, directors, rates) to go back to.
+  struct Snapshot {
+    std::vector<Eigen::Vector3d> x, d, v, a, w, wd;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
+
   /// Static equilibrium from the current state (warm start).
   SolveReport solve_static(const SolveSettings& settings);
   /// Newmark integration (eq. 33–34) from the current state until at rest: the
@@ -185,6 +192,7 @@ class ShellSolver {
   std::vector<int> diag_;     // per free dof: value index of its diagonal
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
   bool analyzed_ = false;
+  bool factor_valid_ = false;  // ldlt_ holds a factor of the current pattern
   double shift_ = 0;
 
   State state_;
