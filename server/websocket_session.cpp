@@ -1,6 +1,8 @@
 #include "server/websocket_session.hpp"
 
 #include <algorithm>
+#include <time.h>
+
 #include <chrono>
 #include <exception>
 #include <type_traits>
@@ -183,8 +185,17 @@ void websocket_session::handle_grab(const protocol::Grab& grab) {
   pending_ = grab;  // computed by compute_when_idle once no newer grab is waiting
 }
 
+namespace {
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 void websocket_session::compute(Job& job) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_seconds();
   job.error.reset();
   try {
     job.source->pose(job.grab.pointer(), job.pose);
@@ -194,6 +205,7 @@ void websocket_session::compute(Job& job) {
     job.error = protocol::make_error(ErrorCode::internal, e.what(), job.grab.seq);
   }
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  job.cpu_seconds = thread_cpu_seconds() - cpu0;
   if (!job.error) {
     if (auto err = protocol::encode_frame(job.pose, job.grab.seq, job.encoding, job.frame)) {
       job.error = std::move(*err);
@@ -226,7 +238,7 @@ void websocket_session::maybe_compute() {
 
 void websocket_session::on_computed(std::unique_ptr<Job> job) {
   state_->metrics().pose_time(job->source->model(), job->seconds);
-  pose_mean_ = pose_mean_ == 0 ? job->seconds : 0.8 * pose_mean_ + 0.2 * job->seconds;
+  pose_mean_ = pose_mean_ == 0 ? job->cpu_seconds : 0.8 * pose_mean_ + 0.2 * job->cpu_seconds;
   const bool current = job->generation == generation_ && !close_;
   if (current) {
     if (job->error) {

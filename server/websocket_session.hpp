@@ -49,8 +49,9 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// Grabs coalesced (replaced unread-through) before a pose is computed anyway,
   /// so that a peer sending without pause still gets frames.
   static constexpr int kMaxCoalesced = 32;
-  /// Poses slower than this (running mean) go to the worker pool even for small
-  /// grids, so that one slow model does not hold the session's I/O thread.
+  /// Poses slower than this (running mean of their CPU time, which preemption on a
+  /// busy machine does not inflate) go to the worker pool even for small grids, so
+  /// that one slow model does not hold the session's I/O thread.
   static constexpr double kInlinePoseSeconds = 50e-6;
 
  private:
@@ -63,7 +64,8 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
     Pose pose;
     std::vector<std::uint8_t> frame;
     std::optional<protocol::ProtocolError> error;
-    double seconds = 0;
+    double seconds = 0;      ///< wall time of the pose (the histogram)
+    double cpu_seconds = 0;  ///< CPU time of the pose (where to run the next one)
   };
   static void compute(Job& job);
 
@@ -101,7 +103,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   int errors_in_a_row_ = 0;
   std::uint64_t reads_ = 0;   ///< messages read so far
   int coalesced_ = 0;         ///< grabs replaced since the last pose started
-  double pose_mean_ = 0;      ///< running mean of this session's pose time, seconds
+  double pose_mean_ = 0;      ///< running mean of this session's pose CPU time, seconds
 
   // The one writer.
   std::deque<std::string> texts_;
