@@ -446,7 +446,9 @@ TEST_F(InProcess, MessageBeyondTheReadLimitIsClosedTooBig) {
     written = false;
   }
   EXPECT_FALSE(c->read().has_value());
-  if (written) EXPECT_EQ(c->close_code(), 1009);  // too_big, by Beast's read_message_max
+  if (written) {
+    EXPECT_EQ(c->close_code(), 1009);  // too_big, by Beast's read_message_max
+  }
   other->send_text(grab(1, 0.1, 0.02));
   EXPECT_EQ(expect_frame(*other).seq, 1u);
 }
@@ -514,6 +516,9 @@ TEST_F(InProcess, StaticFilesWithContentTypes) {
 }
 
 TEST_F(InProcess, PathTraversalIsRefused) {
+  std::string absolute = "/";  // the secret's absolute path as a target
+  absolute += web.dir.string();
+  absolute += "/secret.txt";
   const std::vector<std::string> attacks{
       "/../secret.txt",          "/%2e%2e/secret.txt",      "/%2E%2E/secret.txt",
       "/.%2e/secret.txt",        "/%2e%2e%2fsecret.txt",    "/..%2fsecret.txt",
@@ -523,7 +528,7 @@ TEST_F(InProcess, PathTraversalIsRefused) {
       "//secret.txt",            "/%2fsecret.txt",          "/%2F..%2Fsecret.txt",
       "secret.txt",              "http://127.0.0.1/../secret.txt", "/%",
       "/%zz",                    "/./index.html",           "/sub/./../../secret.txt",
-      "/" + web.dir.string() + "/secret.txt"};
+      absolute};
   for (const auto& target : attacks) {
     SCOPED_TRACE(target);
     const auto r = test::http_get(port, target);
