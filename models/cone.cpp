@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <type_traits>
 
 namespace pageturn {
 
@@ -124,15 +125,29 @@ struct Wrap {
       return;
     }
     const double dy = y + a, dy2 = dy * dy, inv_s = 1.0 / s, ss = s * s, sc = s * c;
-    for (int i = 1; i < nx; ++i) {
-      const double x = dx * i;
-      const double rr = std::sqrt(x * x + dy2);
-      const double t = x / (rr + dy);
-      double sh, ch;
-      sincos_quarter(atan_unit(t) * inv_s, sh, ch);
-      const double vers = 2.0 * sh * sh;  // 1 − cos β
-      const double px = 2.0 * (rr * s) * sh * ch, pz = rr * sc * vers;
-      out[i - 1] = {px * cr - pz * sr, x * t + y - rr * ss * vers, px * sr + pz * cr};
+    // Two copies of the loop: in the first half of the turn there is no turn
+    // about the spine (cr = 1, sr = 0) and the products by cr and sr are dropped.
+    auto loop = [&](auto turned) {
+      for (int i = 1; i < nx; ++i) {
+        const double x = dx * i;
+        const double rr = std::sqrt(x * x + dy2);
+        const double t = x / (rr + dy);
+        double sh, ch;
+        sincos_quarter(atan_unit(t) * inv_s, sh, ch);
+        const double vers = 2.0 * sh * sh;  // 1 − cos β
+        const double px = 2.0 * (rr * s) * sh * ch, pz = rr * sc * vers;
+        const double py = x * t + y - rr * ss * vers;
+        if constexpr (decltype(turned)::value) {
+          out[i - 1] = {px * cr - pz * sr, py, px * sr + pz * cr};
+        } else {
+          out[i - 1] = {px, py, pz};
+        }
+      }
+    };
+    if (cr == 1.0 && sr == 0.0) {
+      loop(std::false_type{});
+    } else {
+      loop(std::true_type{});
     }
   }
 };
