@@ -32,7 +32,8 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid) {
   const double w = o.sheet.width;
   double x = 0.95 * w;
   try {
-    model->pose(Pointer{x, 0.02, Corner::bottom}, pose);  // cold start, not timed
+    model->pose_free(pose);  // at rest on the stack, not timed
+    model->pose(Pointer{x, 0.02, Corner::bottom}, pose);  // first lift, not timed
   } catch (const SolveError& e) {
     state.SkipWithError(e.what());
     return;

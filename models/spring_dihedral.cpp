@@ -36,15 +36,14 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
   // is unbounded below under large expansion, so it is clamped at 0 and the
   // lattice alone carries the membrane (C12 then 1.5% low).
   const double k_stretch = std::max(0.0, (3 * nu - 1) * c11 / 4);
-  // Bending (eq. 19): E = K_bend (l0 / r) θ². A sheet bent to curvature κ across
-  // an edge bends the hinge by θ = κ·(distance between the two triangles'
-  // centroids) = κ (t1 + t2)/3 = 2κr, so the hinge stores K_bend l0 4r κ²; on
-  // this mesh every hinge across a cylindrical bend of the grid's axes has
-  // t1 = t2 = h⊥ and one hinge per cell: 4 K_bend l0 (h⊥/3) κ² / (l0 h⊥) =
-  // (4/3)·K_bend κ² per area... exactly: with r = h⊥/3 and θ = κ h⊥,
-  //   K_bend l0 (3/h⊥) κ² h⊥² = 3 K_bend κ² (l0 h⊥) ⇒ density 3 K_bend κ²,
-  // equal to ½ D κ² for K_bend = D / 6, for any grid. (Diagonal hinges stay flat
-  // under those bends; they carry twist.)
+  // Bending (eq. 19): E = K_bend (l0 / r) θ², r = (t1 + t2)/6. Bend the sheet to
+  // a cylinder of curvature κ about the y axis: each cell stays planar, the
+  // diagonal and x-edge hinges stay flat, and a y-edge hinge (l0 = hy, heights
+  // t1 = t2 = hx, so r = hx/3) turns by the change of slope θ = κ hx. One such
+  // hinge per cell stores K_bend hy (3/hx) κ² hx² = 3 K_bend κ² (hx hy), i.e. an
+  // energy density 3 K_bend κ², which is the plate's ½ D κ² for
+  //   K_bend = D / 6,
+  // on any grid and for both axes (the x-edges under a bend about x alike).
   const double k_bend = p.bending_stiffness() / 6.0;
   const double w1 = fundamental_frequency(p, sheet());
 
@@ -134,7 +133,9 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
       parts.hinges.push_back({side.a, side.b, side.opposite, ghost, 0.0, 2.0 * k_bend * h.hy / r});
     }
   }
-  init(std::move(parts), 0.020);  // Δh = 20 ms, the survey's (§6.1)
+  // Δh = 5 ms: the survey used 20 ms (§6.1), at which average-acceleration
+  // Newmark diverged on office80 paper in the stability sweep (README table).
+  init(std::move(parts), 0.005);
 }
 
 }  // namespace pageturn
