@@ -19,10 +19,12 @@ struct Poly {
   void add(Vec2 q) { p[static_cast<std::size_t>(n++)] = q; }
 };
 
-/// v.size() == n without the division by the element size.
+/// v.size() == n, compared in bytes: without the division by the element size.
 template <class T>
 inline bool has_size(const std::vector<T>& v, std::size_t n) {
-  return std::to_address(v.end()) == v.data() + n;
+  const auto bytes = reinterpret_cast<const char*>(std::to_address(v.end())) -
+                     reinterpret_cast<const char*>(v.data());
+  return static_cast<std::size_t>(bytes) == n * sizeof(T);
 }
 
 /// @p v resized to @p n elements unless it has them already (no allocation once
