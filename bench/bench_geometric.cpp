@@ -7,10 +7,20 @@
 // Counters: `vs_survey` = survey time / our time (how many times faster);
 // `vs_target` = target time / our time (≥ 1 meets the target at 100×100; the
 // targets are for 100×100 and are shown on the other grids for scale only).
+//
+// On a shared machine wall and CPU times are noisy; instruction counts are not.
+// `--poses MODEL NX NY N` runs N poses over the same turn path and exits, for
+// callgrind: instructions per pose = (Ir(N) − Ir(0)) / N, e.g.
+//   valgrind --tool=callgrind build/release/bench/bench_geometric --poses cone 100 100 300
+//   valgrind --tool=callgrind build/release/bench/bench_geometric --poses cone 100 100 0
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "models/model.hpp"
@@ -83,8 +93,44 @@ int register_all() {
   return 0;
 }
 
+/// The --poses mode: N poses of MODEL on an NX×NY grid over turn_path.
+int run_poses(int argc, char** argv) {
+  if (argc != 6) {
+    std::fprintf(stderr, "usage: %s --poses MODEL NX NY N\n", argv[0]);
+    return 2;
+  }
+  ModelOptions o;
+  o.grid = Grid{std::atoi(argv[3]), std::atoi(argv[4])};
+  const long n = std::atol(argv[5]);
+  auto model = make_model(argv[2], o);
+  const auto path = turn_path(o.sheet);
+  Pose pose;
+  model->pose(path[0], pose);  // warm the buffers
+  double sum = 0;  // keeps the poses observable
+  for (long k = 0; k < n; ++k) {
+    model->pose(path[static_cast<std::size_t>(k) % path.size()], pose);
+    sum += pose.vertices.empty() ? pose.polygons.back().points[0].x : pose.vertices.back().z;
+  }
+  std::printf("%ld poses of %s, checksum %.17g\n", n, argv[2], sum);
+  return 0;
+}
+
 const int kRegistered = register_all();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string_view(argv[1]) == "--poses") {
+    try {
+      return run_poses(argc, argv);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
