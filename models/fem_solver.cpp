@@ -576,7 +576,9 @@ SolveReport ShellSolver::solve_static(const SolveSettings& st) {
     for (double s : kStiffnessSchedule) {
       problem_.material.stiff_scale = real_scale * s;
       SolveSettings stage = st;
-      if (s < 1.0) stage.force_tolerance = 1e3 * st.force_tolerance;
+      // Intermediate stages only need to be near their equilibrium: 1e4 × the
+      // tolerance took 23–25 % fewer iterations on the 20-pose turns than 1e3 ×.
+      if (s < 1.0) stage.force_tolerance = 1e4 * st.force_tolerance;
       ok = continuation(stage, report);
       if (!ok) break;
     }
