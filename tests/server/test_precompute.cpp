@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 
 fs::path binary() {
   const char* dir = std::getenv("PAGETURN_BINARY_DIR");
-  return fs::path(dir ? dir : ".") / "server" / "pageturn";
+  return fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "server" / "pageturn";
 }
 
 class TempDir {
