@@ -117,6 +117,23 @@ ModelOptions model_options(const Args& args) {
   if (auto v = args.get("paper")) o.paper = std::string(paper_stock(*v).name);
   if (auto v = args.get("spine")) o.spine = parse_spine(*v);
   if (auto v = args.get("support")) o.support = parse_support(*v);
+  // The physical models' solver settings (geometric models ignore them).
+  if (auto v = args.get("solver")) {
+    if (*v != "fast" && *v != "survey")
+      fail_input("--solver: expected fast or survey, got '" + *v + "'");
+    o.solver = *v;
+  }
+  if (auto v = args.get("dt")) {
+    o.time_step = parse_double("--dt", *v);
+    if (o.time_step <= 0 || o.time_step > 1)
+      fail_input("--dt: the time step must be in (0, 1] seconds, got " + *v);
+  }
+  if (auto v = args.get("tol")) {
+    o.tolerance = parse_double("--tol", *v);
+    if (o.tolerance <= 0 || o.tolerance > 1) fail_input("--tol: expected a number in (0, 1], got " + *v);
+  }
+  if (auto v = args.get("max-iterations"))
+    o.max_iterations = parse_int("--max-iterations", *v, 1, 100000000);
   return o;
 }
 

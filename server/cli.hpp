@@ -42,7 +42,8 @@ Spine parse_spine(std::string_view text);
 Support parse_support(std::string_view text);
 
 /// The model options common to solve and precompute (--page, --grid, --paper,
-/// --spine, --support), with DESIGN.md's defaults.
+/// --spine, --support, and for the physical models --solver fast|survey, --dt S,
+/// --tol T, --max-iterations N), with DESIGN.md's defaults.
 ModelOptions model_options(const Args& args);
 
 }  // namespace pageturn::cli

@@ -23,6 +23,8 @@ commands:
           (--pointer X,Y [--corner bottom|top] | --free)
           [--spine hinged|clamped] [--support stack|none]
           [--format json|obj] [--out FILE]
+          [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
+          exit status: 0 ok, 2 bad input, 3 the model did not converge
   precompute --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
           [--spine hinged|clamped] [--support stack|none] [--lattice AxB]
           [--threads N] [--keep-going] --cache-dir DIR

@@ -13,7 +13,7 @@ namespace pageturn {
 int run_solve(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"free"},
                        {"model", "page", "grid", "paper", "pointer", "corner", "spine", "support",
-                        "format", "out"});
+                        "format", "out", "solver", "dt", "tol", "max-iterations"});
   const auto model_name = args.get("model");
   if (!model_name) fail_input("solve needs --model NAME");
   const ModelOptions options = cli::model_options(args);
@@ -27,12 +27,18 @@ int run_solve(const std::vector<std::string>& argv) {
   auto model = make_model(*model_name, options);
   Pose pose;
   const auto t0 = std::chrono::steady_clock::now();
-  if (free) {
-    model->pose_free(pose);
-  } else {
-    Pointer p = cli::parse_pointer(*args.get("pointer"));
-    if (auto c = args.get("corner")) p.corner = cli::parse_corner(*c);
-    model->pose(p, pose);
+  try {
+    if (free) {
+      model->pose_free(pose);
+    } else {
+      Pointer p = cli::parse_pointer(*args.get("pointer"));
+      if (auto c = args.get("corner")) p.corner = cli::parse_corner(*c);
+      model->pose(p, pose);
+    }
+  } catch (const SolveError& e) {
+    // A physical model that diverged or did not come to rest: no pose to write.
+    std::cerr << "pageturn solve: " << model->name() << " did not converge: " << e.what() << '\n';
+    return 3;
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
