@@ -86,6 +86,8 @@ TEST(FemReferences, SmallDeflectionCantileverTipIsPL3Over3EI) {
     ASSERT_TRUE(r.converged) << r.message;
     const double exact = P * 1000.0 / (3 * 100.0);  // P L³ / 3EI
     EXPECT_NEAR(tip(s).second, exact, 2e-3 * exact) << ex << " elements";
+    std::printf("cantilever P L^3/3EI, %d x 1 elements: tip %.6g vs %.6g (%.3f %%)\n", ex,
+                tip(s).second, exact, 100 * (tip(s).second / exact - 1));
   }
 }
 
