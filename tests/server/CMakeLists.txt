@@ -45,3 +45,9 @@ add_dependencies(test_precompute pageturn)
 pageturn_add_test(test_serve_cache
   SOURCES test_serve_cache.cpp
   LIBS pageturn_test_client pageturn::server pageturn::cache)
+
+# `pageturn solve`, run as the real binary (tests/server/test_solve.cpp).
+pageturn_add_test(test_solve
+  SOURCES test_solve.cpp
+  LIBS pageturn::cli nlohmann_json::nlohmann_json)
+add_dependencies(test_solve pageturn)
