@@ -188,7 +188,9 @@ double fit(double w, Vec2 want, double& b, double& t) {
   Vec2 r = corner_xy(w, b, t) - want;
   double cost = dot(r, r), lambda = 1e-8;
   const double tol = kReached * w * w;
-  for (int it = 0; it < 80 && cost > tol; ++it) {
+  int stalled = 0;  // iterations in a row that gained almost nothing
+  for (int it = 0; it < 80 && cost > tol && stalled < 2; ++it) {
+    const double before = cost;
     const double h = 1e-7;
     const double bp = std::min(b + h, kHalfPi), bm = std::max(b - h, 0.0);
     const double tp = std::min(t + h, 1.0), tm = std::max(t - h, 0.0);
@@ -221,6 +223,10 @@ double fit(double w, Vec2 want, double& b, double& t) {
       }
     }
     if (!improved) break;
+    // Towards a reachable corner the cost falls to 0 superlinearly; towards an
+    // unreachable one it levels off at the squared miss, where the boundary
+    // search decides: stop once it has levelled off.
+    stalled = before - cost < 1e-4 * before ? stalled + 1 : 0;
   }
   return cost;
 }
@@ -257,9 +263,29 @@ double nearest_on_boundary(double w, Vec2 want, double& b_best) {
   } else if (s_hi <= 0 && best < kScan) {
     lo = hi;
   } else if (s_lo < 0 && s_hi > 0) {
-    for (int it = 0; it < 60; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (slope(mid) < 0 ? lo : hi) = mid;
+    // Illinois (regula falsi that halves the stale end's weight): superlinear,
+    // and it keeps the bracket.
+    double flo = s_lo, fhi = s_hi;
+    int side = 0;
+    for (int it = 0; it < 40 && hi - lo > 1e-15; ++it) {
+      const double m = (lo * fhi - hi * flo) / (fhi - flo);
+      const double fm = slope(m);
+      if (fm == 0) {
+        lo = hi = m;
+        break;
+      }
+      if (fm < 0) {
+        lo = m;
+        flo = fm;
+        if (side == -1) fhi *= 0.5;
+        side = -1;
+      } else {
+        hi = m;
+        fhi = fm;
+        if (side == 1) flo *= 0.5;
+        side = 1;
+      }
+      if (std::abs(fm) < 1e-300) break;
     }
   } else {
     lo = hi = kHalfPi * best / kScan;  // an end of the curve
