@@ -244,10 +244,17 @@ std::string key_difference(const CacheKey& f, const CacheKey& e) {
 bool CacheKey::operator==(const CacheKey& other) const { return key_difference(*this, other).empty(); }
 
 std::string file_name(const CacheKey& k) {
+  // Solver options other than the defaults are part of the name too.
+  std::string options;
+  if (k.solver_option != "fast") options += "_" + k.solver_option;
+  if (k.tolerance_option != 0) options += "_tol" + format_number(k.tolerance_option);
+  if (k.time_step != 0) options += "_dt" + format_number(k.time_step);
+  if (k.max_iterations != 0) options += "_it" + std::to_string(k.max_iterations);
+  if (k.stiffness_scale != 1) options += "_Ex" + format_number(k.stiffness_scale);
   return k.model + "_" + format_number(k.sheet.width) + "x" + format_number(k.sheet.height) + "_" +
          std::to_string(k.grid.nx) + "x" + std::to_string(k.grid.ny) + "_" + k.paper + "_" +
-         std::string(spine_name(k.spine)) + "-" + std::string(support_name(k.support)) + "_" +
-         std::to_string(k.lattice.along) + "x" + std::to_string(k.lattice.across) +
+         std::string(spine_name(k.spine)) + "-" + std::string(support_name(k.support)) + options +
+         "_" + std::to_string(k.lattice.along) + "x" + std::to_string(k.lattice.across) +
          std::string(kFileExtension);
 }
 

@@ -341,6 +341,10 @@ std::string precompute_command(std::string_view model, const ModelOptions& o,
                     "x" + std::to_string(o.grid.ny) + " --paper " + o.paper;
   if (o.spine != Spine::hinged) cmd += " --spine clamped";
   if (o.support != Support::stack) cmd += " --support none";
+  if (o.solver != ModelOptions{}.solver) cmd += " --solver " + o.solver;
+  if (o.time_step != 0) cmd += " --dt " + cache::format_number(o.time_step);
+  if (o.tolerance != 0) cmd += " --tol " + cache::format_number(o.tolerance);
+  if (o.max_iterations != 0) cmd += " --max-iterations " + std::to_string(o.max_iterations);
   cmd += " --lattice " + std::to_string(lattice.along) + "x" + std::to_string(lattice.across);
   cmd += " --cache-dir " + (cache_dir.empty() ? std::string("DIR") : cache_dir.string());
   return cmd;
@@ -460,7 +464,7 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
 int run_precompute(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"keep-going"},
                        {"model", "page", "grid", "paper", "spine", "support", "lattice", "threads",
-                        "cache-dir", "pose-delay-ms"});
+                        "cache-dir", "pose-delay-ms", "solver", "dt", "tol", "max-iterations"});
   PrecomputeRequest req;
   const auto model = args.get("model");
   if (!model) fail_input("precompute needs --model NAME");

@@ -188,7 +188,10 @@ TEST(CacheFile, KeyOfEveryFieldSurvivesTheRoundTrip) {
   EXPECT_EQ(back.paper, "survey");
   EXPECT_EQ(back.spine, Spine::clamped);
   EXPECT_EQ(back.max_iterations, 500);
-  EXPECT_EQ(file_name(k), "fem-shell_0.21x0.297_10x12_survey_clamped-none_4x3.ptcache");
+  EXPECT_EQ(file_name(k),
+            "fem-shell_0.21x0.297_10x12_survey_clamped-none_survey_tol1e-04_dt0.001_it500_Ex2_4x3"
+            ".ptcache");
+  EXPECT_EQ(file_name(small_key()), "spring-basic_0.15x0.22_3x4_office80_hinged-stack_5x3.ptcache");
 }
 
 TEST(CacheFileDamage, ZeroLength) { EXPECT_EQ(damage_of({}), Damage::empty); }
