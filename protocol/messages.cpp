@@ -1,5 +1,10 @@
 #include "protocol/messages.hpp"
 
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <optional>
+
 #include <array>
 #include <cmath>
 #include <limits>
@@ -296,7 +301,82 @@ Hello ModelSwitch::apply(const Hello& current) const {
   return next;
 }
 
+namespace {
+
+/// The grab as every client writes it, with no white space:
+///   {"type":"grab","seq":N,"x":X,"y":Y} or ...,"y":Y,"corner":"bottom"|"top"}
+/// parsed without building a JSON tree (the server reads one per pointer move).
+/// It accepts only what the full parser accepts the same way -- JSON numbers by the
+/// JSON grammar, seq a u32, |x|, |y| ≤ 10 m -- and says nullopt for anything else,
+/// which then takes the full path with its error messages.
+class GrabFastPath {
+ public:
+  explicit GrabFastPath(std::string_view t) : t_(t) {}
+
+  std::optional<Grab> parse() {
+    Grab g;
+    double seq = 0;
+    if (!lit(R"({"type":"grab","seq":)") || !number(seq, true) || !lit(R"(,"x":)") ||
+        !number(g.x, false) || !lit(R"(,"y":)") || !number(g.y, false))
+      return std::nullopt;
+    if (lit(R"(,"corner":"bottom")")) {
+      g.corner = Corner::bottom;
+    } else if (lit(R"(,"corner":"top")")) {
+      g.corner = Corner::top;
+    }
+    if (!lit("}") || p_ != t_.size()) return std::nullopt;
+    if (seq > static_cast<double>(std::numeric_limits<std::uint32_t>::max())) return std::nullopt;
+    if (!(std::abs(g.x) <= kMaxPointerCoordinate) || !(std::abs(g.y) <= kMaxPointerCoordinate))
+      return std::nullopt;
+    g.seq = static_cast<std::uint32_t>(seq);
+    return g;
+  }
+
+ private:
+  bool lit(std::string_view s) {
+    if (t_.substr(p_, s.size()) != s) return false;
+    p_ += s.size();
+    return true;
+  }
+  bool digit() const { return p_ < t_.size() && t_[p_] >= '0' && t_[p_] <= '9'; }
+  /// A JSON number (-?(0|[1-9]d*)(.d+)?([eE][+-]?d+)?), or for an integer only
+  /// the unsigned part, converted exactly as strtod would.
+  bool number(double& out, bool unsigned_integer) {
+    const std::size_t start = p_;
+    if (!unsigned_integer && p_ < t_.size() && t_[p_] == '-') ++p_;
+    if (!digit()) return false;
+    if (t_[p_] == '0') {
+      ++p_;
+    } else {
+      while (digit()) ++p_;
+    }
+    if (unsigned_integer) {
+      if (p_ - start > 10) return false;
+    } else {
+      if (p_ < t_.size() && t_[p_] == '.') {
+        ++p_;
+        if (!digit()) return false;
+        while (digit()) ++p_;
+      }
+      if (p_ < t_.size() && (t_[p_] == 'e' || t_[p_] == 'E')) {
+        ++p_;
+        if (p_ < t_.size() && (t_[p_] == '+' || t_[p_] == '-')) ++p_;
+        if (!digit()) return false;
+        while (digit()) ++p_;
+      }
+    }
+    const auto [end, ec] = std::from_chars(t_.data() + start, t_.data() + p_, out);
+    return ec == std::errc() && end == t_.data() + p_ && std::isfinite(out);
+  }
+
+  std::string_view t_;
+  std::size_t p_ = 0;
+};
+
+}  // namespace
+
 ClientMessage parse_client_message(std::string_view text) {
+  if (auto grab = GrabFastPath(text).parse()) return *grab;
   try {
     std::string type;
     const json object = parse_object(text, type);

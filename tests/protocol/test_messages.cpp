@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <random>
 #include <set>
 #include <string>
 #include <variant>
@@ -355,6 +357,62 @@ TEST(Messages, ServerMessageParserRefusesMalformedText) {
                            R"({"type":"ready","model":"cone","grid":[1,1]})", R"({"type":"x"})"}) {
     EXPECT_TRUE(std::holds_alternative<ProtocolError>(parse_server_message(text))) << text;
   }
+}
+
+// The server parses the canonical grab without building a JSON tree; that fast
+// path must agree with the full parser on everything (the same text with a space
+// added takes the full path).
+TEST(Messages, CanonicalGrabFastPathAgreesWithTheFullParser) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-12.0, 12.0);
+  int fast_ok = 0, refused = 0;
+  auto check = [&](const std::string& canonical) {
+    std::string spaced = canonical;
+    spaced.insert(1, " ");
+    const ClientMessage a = parse_client_message(canonical);
+    const ClientMessage b = parse_client_message(spaced);
+    ASSERT_EQ(a.index(), b.index()) << canonical;
+    if (const auto* ga = std::get_if<Grab>(&a)) {
+      const auto& gb = std::get<Grab>(b);
+      EXPECT_EQ(ga->seq, gb.seq) << canonical;
+      EXPECT_EQ(ga->x, gb.x) << canonical;
+      EXPECT_EQ(ga->y, gb.y) << canonical;
+      EXPECT_EQ(ga->corner, gb.corner) << canonical;
+      ++fast_ok;
+    } else {
+      const auto& ea = std::get<ProtocolError>(a);
+      const auto& eb = std::get<ProtocolError>(b);
+      EXPECT_EQ(ea.code, eb.code) << canonical;
+      ++refused;
+    }
+  };
+  char buf[160];
+  for (int k = 0; k < 2000; ++k) {
+    const double x = u(rng), y = u(rng);
+    const unsigned seq = static_cast<unsigned>(rng());
+    const char* corner = k % 3 == 0 ? "" : k % 3 == 1 ? R"(,"corner":"top")" : R"(,"corner":"bottom")";
+    std::snprintf(buf, sizeof buf, R"({"type":"grab","seq":%u,"x":%.*g,"y":%.6e%s})", seq,
+                  1 + k % 17, x, y, corner);
+    check(buf);
+  }
+  for (const char* odd : {R"({"type":"grab","seq":01,"x":0.1,"y":0})",
+                          R"({"type":"grab","seq":4294967296,"x":0.1,"y":0})",
+                          R"({"type":"grab","seq":4294967295,"x":0.1,"y":0})",
+                          R"({"type":"grab","seq":-1,"x":0.1,"y":0})",
+                          R"({"type":"grab","seq":1.0,"x":0.1,"y":0})",
+                          R"({"type":"grab","seq":1,"x":.1,"y":0})",
+                          R"({"type":"grab","seq":1,"x":1.,"y":0})",
+                          R"({"type":"grab","seq":1,"x":+1,"y":0})",
+                          R"({"type":"grab","seq":1,"x":1e999,"y":0})",
+                          R"({"type":"grab","seq":1,"x":-0,"y":1E-3})",
+                          R"({"type":"grab","seq":1,"x":0.1,"y":0,"corner":"left"})",
+                          R"({"type":"grab","seq":1,"x":0.1,"y":0,"y":1})",
+                          R"({"type":"grab","seq":1,"x":0.1,"y":0}x)",
+                          R"({"type":"grab","seq":1,"x":NaN,"y":0})"}) {
+    check(odd);
+  }
+  EXPECT_GT(fast_ok, 1000);
+  EXPECT_GT(refused, 100);
 }
 
 }  // namespace
