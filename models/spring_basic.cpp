@@ -11,11 +11,9 @@ SpringBasic::SpringBasic(const ModelOptions& options)
   const PaperStock& p = stock();
   const Grid& g = grid();
   const Spacing h = grid_spacing(sheet(), g);
-  const double nu = p.poisson_ratio;
   // Stretch and shear (spring_calibration.hpp): C11 = E t/(1 − ν²), C12 = ν C11,
   // so a strip pulled along x or y has stiffness E·t per unit width.
-  const double c11 = p.membrane_stiffness() / (1 - nu * nu);
-  const LatticeSprings mem = lattice_springs(c11, nu * c11, h.hx, h.hy);
+  const LatticeSprings mem = membrane_lattice(p, h);
   // Bend springs: the plate's D11 = D, D12 = νD on bonds of double length,
   // k̃ = lattice/4, stores ½ k̃ L² κ_n². A Hooke spring of length L on an arc of
   // curvature κ is shortened by δ = L − 2/κ sin(κL/2) ≈ L³κ²/24 and stores
@@ -23,8 +21,7 @@ SpringBasic::SpringBasic(const ModelOptions& options)
   //   k_b = 576 k̃ / (L⁴ κ_ref²).
   // (At κ < κ_ref the spring is softer than the plate, at κ > κ_ref stiffer:
   // Provot's sheet has no bending stiffness at the flat state, §4.2's point.)
-  const double d = p.bending_stiffness();
-  const LatticeSprings bend = lattice_springs(d, nu * d, h.hx, h.hy);
+  const LatticeSprings bend = bending_lattice(p, h);
   const double kref = reference_curvature();
   auto provot_k = [kref](double ktilde, double len) {
     return 576.0 * ktilde / (std::pow(len, 4) * kref * kref);

@@ -20,17 +20,14 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   const PaperStock& p = stock();
   const Grid& g = grid();
   const Spacing h = grid_spacing(sheet(), g);
-  const double nu = p.poisson_ratio;
   // Stretch/shear in tension as spring-basic: C11 = E t/(1 − ν²), C12 = ν C11.
-  const double c11 = p.membrane_stiffness() / (1 - nu * nu);
-  const LatticeSprings mem = lattice_springs(c11, nu * c11, h.hx, h.hy);
+  const LatticeSprings mem = membrane_lattice(p, h);
   // Bend springs: the arc law of spring_kernels.hpp stores ½ B θ²/L = ½ B κ_n² L
   // for a spring of length L on an arc of curvature κ_n; matching the plate's
   // ½ k̃ L² κ_n² (k̃ = lattice(D, νD)/4) gives B = k̃ L, and eq. 11's constant is
   // K = B / L² = k̃ / L (newtons). Grid independent: k̃ scales like D, L like h
   // and the count of springs per area like 1/h².
-  const double d = p.bending_stiffness();
-  const LatticeSprings bend = lattice_springs(d, nu * d, h.hx, h.hy);
+  const LatticeSprings bend = bending_lattice(p, h);
   const double w1 = fundamental_frequency(p, sheet());
 
   SpringParts parts;

@@ -67,4 +67,15 @@ std::vector<LatticeBond> provot_lattice(const Sheet& sheet, const Grid& grid) {
   return out;
 }
 
+LatticeSprings membrane_lattice(const PaperStock& stock, const Spacing& h) {
+  const double nu = stock.poisson_ratio;
+  const double c11 = stock.membrane_stiffness() / (1 - nu * nu);
+  return lattice_springs(c11, nu * c11, h.hx, h.hy);
+}
+
+LatticeSprings bending_lattice(const PaperStock& stock, const Spacing& h) {
+  const double d = stock.bending_stiffness();
+  return lattice_springs(d, stock.poisson_ratio * d, h.hx, h.hy);
+}
+
 }  // namespace pageturn

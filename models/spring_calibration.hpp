@@ -52,6 +52,12 @@ struct Spacing {
 };
 Spacing grid_spacing(const Sheet& sheet, const Grid& grid);
 
+/// The membrane lattice of the stock: C11 = E t/(1 − ν²), C12 = ν C11, so that a
+/// strip pulled along x or y has stiffness E·t per unit width.
+LatticeSprings membrane_lattice(const PaperStock& stock, const Spacing& h);
+/// The bending lattice of the stock: the plate's D11 = D, D12 = νD.
+LatticeSprings bending_lattice(const PaperStock& stock, const Spacing& h);
+
 /// Lumped mass of vertex (i, j): grammage × its share of the sheet (a quarter of
 /// each adjacent cell), so the masses sum to grammage·W·H.
 double vertex_mass(const PaperStock& stock, const Sheet& sheet, const Grid& grid, int i, int j);

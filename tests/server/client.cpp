@@ -1,5 +1,7 @@
 #include "tests/server/client.hpp"
 
+#include "protocol/messages.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -221,6 +223,15 @@ int ServeProcess::signal_and_wait(int signal, std::chrono::milliseconds limit,
     if (now - t0 > limit) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+}
+
+std::string grab(std::uint32_t seq, double x, double y, const char* corner) {
+  protocol::Grab g;
+  g.seq = seq;
+  g.x = x;
+  g.y = y;
+  g.corner = std::string_view(corner) == "top" ? Corner::top : Corner::bottom;
+  return protocol::to_json(g);
 }
 
 }  // namespace pageturn::test

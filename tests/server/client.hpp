@@ -90,4 +90,7 @@ std::string binary_dir();
 /// Runs a command and returns its standard output (throws when it fails).
 std::string run_command(const std::string& command);
 
+/// The text of a grab message, as a client sends it; corner "bottom" or "top".
+std::string grab(std::uint32_t seq, double x, double y, const char* corner = "bottom");
+
 }  // namespace pageturn::test

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/server/temp_dir.hpp"
+
 #include <unistd.h>
 
 #include <atomic>
@@ -20,20 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("pageturn-cache-store-" + std::to_string(::getpid()) + "-" + std::to_string(next_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int next_ = 0;
+/// A scratch directory for one test (tests/server/temp_dir.hpp).
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("pageturn-cache-store") {}
 };
 
 void write_bytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/server/temp_dir.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -31,20 +33,9 @@ fs::path binary() {
   return fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "server" / "pageturn";
 }
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("pageturn-precompute-" + std::to_string(::getpid()) + "-" + std::to_string(next_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int next_ = 0;
+/// A scratch directory for one test (tests/server/temp_dir.hpp).
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("pageturn-precompute") {}
 };
 
 /// Starts the binary with @p args, stderr and stdout into @p log; returns the pid.

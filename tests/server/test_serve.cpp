@@ -69,14 +69,7 @@ DecodedFrame expect_frame(WsClient& c) {
   return std::get<DecodedFrame>(decoded);
 }
 
-std::string grab(std::uint32_t seq, double x, double y, const char* corner = "bottom") {
-  protocol::Grab g;
-  g.seq = seq;
-  g.x = x;
-  g.y = y;
-  g.corner = std::string_view(corner) == "top" ? Corner::top : Corner::bottom;
-  return protocol::to_json(g);
-}
+using test::grab;
 
 /// `pageturn solve` for the same input, as JSON.
 json solve(const std::string& model, int nx, int ny, double x, double y, const std::string& corner) {

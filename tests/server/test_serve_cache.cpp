@@ -66,14 +66,7 @@ DecodedFrame expect_frame(WsClient& c) {
   return std::get<DecodedFrame>(decoded);
 }
 
-std::string grab(std::uint32_t seq, double x, double y, const char* corner = "bottom") {
-  protocol::Grab g;
-  g.seq = seq;
-  g.x = x;
-  g.y = y;
-  g.corner = std::string_view(corner) == "top" ? Corner::top : Corner::bottom;
-  return protocol::to_json(g);
-}
+using test::grab;
 
 ModelOptions options() {
   ModelOptions o;
