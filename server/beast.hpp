@@ -16,6 +16,19 @@ namespace websocket = boost::beast::websocket;
 namespace net = boost::asio;
 using tcp = boost::asio::ip::tcp;
 
+/// The server runs one io_context per I/O thread, each run by exactly one thread,
+/// and a connection lives on one context for its whole life: its handlers never
+/// run concurrently without a strand, and its I/O objects carry the concrete
+/// executor type instead of the polymorphic any_io_executor (whose copies cost
+/// allocations and atomic reference counts on every operation).
+using executor_type = net::io_context::executor_type;
+using socket_type = net::basic_stream_socket<tcp, executor_type>;
+/// HTTP before the upgrade: Beast's stream with timeouts.
+using http_stream = beast::basic_stream<tcp, executor_type>;
+/// The WebSocket after the upgrade: Beast's own timeouts (stream_base::timeout)
+/// on the bare socket.
+using ws_stream = websocket::stream<socket_type>;
+
 /// Logs a failed operation at debug level; quiet about the ordinary ends of a
 /// connection (operation_aborted, closed, eof). STYLE.md item 8.
 void fail(beast::error_code ec, const char* what);

@@ -12,7 +12,7 @@ struct ServerConfig {
   unsigned short port = 8080;  ///< 0 picks a free port (Server::port() tells which)
   std::filesystem::path web_root = "web";
   std::filesystem::path cache_dir;  ///< empty: no turn cache
-  int threads = 1;                  ///< I/O threads running the sessions' strands
+  int threads = 1;                  ///< I/O threads, one io_context each (listener.hpp)
   int workers = 1;                  ///< pose worker threads for expensive poses
   std::size_t max_sessions = 10000;
   int max_grid = 128;               ///< largest grid side served; larger requests are capped

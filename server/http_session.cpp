@@ -37,7 +37,7 @@ http::response<http::string_body> text_response(const http::request<http::string
 
 }  // namespace
 
-http_session::http_session(tcp::socket&& socket, std::shared_ptr<SharedState> state)
+http_session::http_session(socket_type&& socket, std::shared_ptr<SharedState> state)
     : stream_(std::move(socket)), state_(std::move(state)) {}
 
 void http_session::run() { do_read(); }

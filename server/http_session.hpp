@@ -13,7 +13,7 @@ namespace pageturn::server {
 
 class http_session : public std::enable_shared_from_this<http_session> {
  public:
-  http_session(tcp::socket&& socket, std::shared_ptr<SharedState> state);
+  http_session(socket_type&& socket, std::shared_ptr<SharedState> state);
   void run();
 
  private:
@@ -24,7 +24,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
   void send(http::response<Body>&& response);
   void handle(http::request<http::string_body>&& request);
 
-  beast::tcp_stream stream_;
+  http_stream stream_;
   beast::flat_buffer buffer_;
   std::shared_ptr<SharedState> state_;
   std::optional<http::request_parser<http::string_body>> parser_;

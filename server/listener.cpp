@@ -17,10 +17,12 @@ void fail(beast::error_code ec, const char* what) {
   spdlog::debug("{}: {}", what, ec.message());
 }
 
-listener::listener(net::io_context& ioc, const tcp::endpoint& endpoint,
+listener::listener(std::vector<net::io_context*> contexts, const tcp::endpoint& endpoint,
                    std::shared_ptr<SharedState> state)
-    : ioc_(ioc), strand_(net::make_strand(ioc)), acceptor_(strand_), state_(std::move(state)),
-      retry_(strand_) {
+    : contexts_(std::move(contexts)),
+      acceptor_(contexts_.at(0)->get_executor()),
+      state_(std::move(state)),
+      retry_(contexts_.at(0)->get_executor()) {
   beast::error_code ec;
   const auto check = [&](const char* what) {
     if (ec)
@@ -41,7 +43,7 @@ listener::listener(net::io_context& ioc, const tcp::endpoint& endpoint,
 void listener::run() { do_accept(); }
 
 void listener::stop() {
-  net::post(strand_, [self = shared_from_this()] {
+  net::post(acceptor_.get_executor(), [self = shared_from_this()] {
     beast::error_code ec;
     self->retry_.cancel();
     self->acceptor_.close(ec);
@@ -49,12 +51,13 @@ void listener::stop() {
 }
 
 void listener::do_accept() {
-  // Each connection gets its own strand: its handlers never run concurrently.
-  acceptor_.async_accept(net::make_strand(ioc_),
-                         beast::bind_front_handler(&listener::on_accept, shared_from_this()));
+  // The next context in turn owns the connection for its whole life.
+  net::io_context& owner = *contexts_[next_];
+  next_ = (next_ + 1) % contexts_.size();
+  acceptor_.async_accept(owner, beast::bind_front_handler(&listener::on_accept, shared_from_this()));
 }
 
-void listener::on_accept(beast::error_code ec, tcp::socket socket) {
+void listener::on_accept(beast::error_code ec, socket_type socket) {
   if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
   if (ec) {
     // Out of file descriptors (or a transient error): wait instead of spinning.

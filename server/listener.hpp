@@ -1,8 +1,12 @@
 #pragma once
 /// @file Accepts TCP connections on the server's one port and hands each to an
-/// http_session on its own strand (Beast's chat-multi `listener`).
+/// http_session (Beast's chat-multi `listener`). The connections are dealt round
+/// robin over the I/O contexts, one thread each, so a connection needs no strand.
 
+#include <chrono>
+#include <cstddef>
 #include <memory>
+#include <vector>
 
 #include "server/beast.hpp"
 #include "server/shared_state.hpp"
@@ -12,7 +16,9 @@ namespace pageturn::server {
 class listener : public std::enable_shared_from_this<listener> {
  public:
   /// Opens, binds and listens. @throws InvalidInput when the address cannot be bound.
-  listener(net::io_context& ioc, const tcp::endpoint& endpoint, std::shared_ptr<SharedState> state);
+  /// The acceptor runs on @p contexts[0]; connections go to each context in turn.
+  listener(std::vector<net::io_context*> contexts, const tcp::endpoint& endpoint,
+           std::shared_ptr<SharedState> state);
 
   void run();
   /// Stops accepting (thread-safe: posted to the acceptor's strand).
@@ -21,13 +27,15 @@ class listener : public std::enable_shared_from_this<listener> {
 
  private:
   void do_accept();
-  void on_accept(beast::error_code ec, tcp::socket socket);
+  void on_accept(beast::error_code ec, socket_type socket);
 
-  net::io_context& ioc_;
-  net::strand<net::io_context::executor_type> strand_;
-  tcp::acceptor acceptor_;
+  std::vector<net::io_context*> contexts_;
+  std::size_t next_ = 0;
+  net::basic_socket_acceptor<tcp, executor_type> acceptor_;
   std::shared_ptr<SharedState> state_;
-  net::steady_timer retry_;
+  net::basic_waitable_timer<std::chrono::steady_clock, net::wait_traits<std::chrono::steady_clock>,
+                            executor_type>
+      retry_;
   unsigned short port_ = 0;
 };
 

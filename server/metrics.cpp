@@ -56,18 +56,21 @@ std::uint64_t Metrics::errors(std::string_view code) const {
   return it == errors_.end() ? 0 : it->second;
 }
 
-void Metrics::pose_time(std::string_view model, double seconds) {
+int Metrics::model_index(std::string_view model) {
   const auto names = model_names();
-  for (std::size_t m = 0; m < names.size() && m < kModels; ++m) {
-    if (names[m] != model) continue;
-    Histogram& h = pose_[m];
-    for (std::size_t b = 0; b < kPoseBuckets.size(); ++b)
-      if (seconds <= kPoseBuckets[b]) h.buckets[b].fetch_add(1, std::memory_order_relaxed);
-    h.count.fetch_add(1, std::memory_order_relaxed);
-    if (std::isfinite(seconds) && seconds > 0)
-      h.sum_ns.fetch_add(static_cast<std::uint64_t>(seconds * 1e9), std::memory_order_relaxed);
-    return;
-  }
+  for (std::size_t m = 0; m < names.size() && m < kModels; ++m)
+    if (names[m] == model) return static_cast<int>(m);
+  return -1;
+}
+
+void Metrics::pose_time(int model, double seconds) {
+  if (model < 0 || model >= static_cast<int>(kModels)) return;
+  Histogram& h = pose_[static_cast<std::size_t>(model)];
+  std::size_t b = 0;  // the first bucket whose bound holds the time; the last is +Inf
+  while (b < kPoseBuckets.size() && !(seconds <= kPoseBuckets[b])) ++b;
+  h.buckets[b].fetch_add(1, std::memory_order_relaxed);
+  if (std::isfinite(seconds) && seconds > 0)
+    h.sum_ns.fetch_add(static_cast<std::uint64_t>(seconds * 1e9), std::memory_order_relaxed);
 }
 
 std::string Metrics::prometheus() const {
@@ -106,10 +109,13 @@ std::string Metrics::prometheus() const {
   for (std::size_t m = 0; m < names.size() && m < kModels; ++m) {
     const Histogram& h = pose_[m];
     const std::string label = "model=\"" + std::string(names[m]) + "\"";
-    for (std::size_t b = 0; b < kPoseBuckets.size(); ++b)
+    std::uint64_t count = 0;  // cumulative, as Prometheus wants it
+    for (std::size_t b = 0; b < kPoseBuckets.size(); ++b) {
+      count += h.buckets[b].load(std::memory_order_relaxed);
       out += "pageturn_pose_seconds_bucket{" + label + ",le=\"" + number(kPoseBuckets[b]) + "\"} " +
-             std::to_string(h.buckets[b].load()) + '\n';
-    const auto count = h.count.load();
+             std::to_string(count) + '\n';
+    }
+    count += h.buckets[kPoseBuckets.size()].load(std::memory_order_relaxed);
     out += "pageturn_pose_seconds_bucket{" + label + ",le=\"+Inf\"} " + std::to_string(count) + '\n';
     out += "pageturn_pose_seconds_sum{" + label + "} " + number(h.sum_ns.load() * 1e-9) + '\n';
     out += "pageturn_pose_seconds_count{" + label + "} " + std::to_string(count) + '\n';

@@ -41,8 +41,11 @@ class Metrics {
   void http_request() { http_.fetch_add(1, std::memory_order_relaxed); }
   /// An error reply with this code (protocol::to_string of the code).
   void error(std::string_view code);
-  /// One pose computed by @p model in @p seconds (unknown names are ignored).
-  void pose_time(std::string_view model, double seconds);
+  /// The histogram slot of a model name, -1 for a name not among them.
+  static int model_index(std::string_view model);
+  /// One pose computed by the model of slot @p model (model_index()) in
+  /// @p seconds; slot -1 is ignored. One relaxed increment per bucket touched.
+  void pose_time(int model, double seconds);
 
   std::int64_t sessions() const { return sessions_.load(std::memory_order_relaxed); }
   std::uint64_t frames_sent() const { return frames_.load(std::memory_order_relaxed); }
@@ -54,8 +57,9 @@ class Metrics {
 
  private:
   struct Histogram {
-    std::array<std::atomic<std::uint64_t>, kPoseBuckets.size()> buckets{};
-    std::atomic<std::uint64_t> count{0};
+    /// Counts per bucket, not cumulative (prometheus() sums them, so that the
+    /// +Inf bucket always equals the count): one increment a pose. The last is +Inf.
+    std::array<std::atomic<std::uint64_t>, kPoseBuckets.size() + 1> buckets{};
     std::atomic<std::uint64_t> sum_ns{0};
   };
 

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -15,16 +16,20 @@
 namespace pageturn::server {
 
 struct Server::Impl {
-  explicit Impl(ServerConfig config)
-      : ioc(config.threads),
-        pool(static_cast<std::size_t>(config.workers)),
-        work(net::make_work_guard(ioc)) {
+  explicit Impl(ServerConfig config) : pool(static_cast<std::size_t>(config.workers)) {
     beast::error_code ec;
     const auto address = net::ip::make_address(config.address, ec);
     if (ec) fail_input("--address: '" + config.address + "' is not an IP address");
     const tcp::endpoint endpoint{address, config.port};
+    // One context per I/O thread (concurrency hint 1: each is run by one thread).
+    std::vector<net::io_context*> raw;
+    for (int k = 0; k < config.threads; ++k) {
+      contexts.push_back(std::make_unique<net::io_context>(1));
+      work.push_back(net::make_work_guard(*contexts.back()));
+      raw.push_back(contexts.back().get());
+    }
     state = std::make_shared<SharedState>(std::move(config), pool);
-    accept = std::make_shared<listener>(ioc, endpoint, state);
+    accept = std::make_shared<listener>(std::move(raw), endpoint, state);
   }
 
   ~Impl() {
@@ -35,13 +40,12 @@ struct Server::Impl {
   void start() {
     if (started.exchange(true)) return;
     accept->run();
-    const int n = state->config().threads;
-    for (int k = 0; k < n; ++k) threads.emplace_back([this] { ioc.run(); });
+    for (auto& ioc : contexts) threads.emplace_back([ctx = ioc.get()] { ctx->run(); });
   }
 
   void stop(int grace_ms) {
     if (!started.load() || stopped.exchange(true)) {
-      if (!started.load()) ioc.stop();
+      if (!started.load()) stop_contexts();
       join();
       return;
     }
@@ -52,10 +56,14 @@ struct Server::Impl {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(grace_ms);
     while (state->session_count() > 0 && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    work.reset();
-    ioc.stop();
+    work.clear();
+    stop_contexts();
     join();
     pool.stop();
+  }
+
+  void stop_contexts() {
+    for (auto& ioc : contexts) ioc->stop();
   }
 
   void join() {
@@ -64,9 +72,9 @@ struct Server::Impl {
     threads.clear();
   }
 
-  net::io_context ioc;
+  std::vector<std::unique_ptr<net::io_context>> contexts;
   net::thread_pool pool;
-  net::executor_work_guard<net::io_context::executor_type> work;
+  std::vector<net::executor_work_guard<net::io_context::executor_type>> work;
   std::shared_ptr<SharedState> state;
   std::shared_ptr<listener> accept;
   std::vector<std::thread> threads;

@@ -18,10 +18,10 @@ namespace pageturn::server {
 
 using protocol::ErrorCode;
 
-websocket_session::websocket_session(tcp::socket&& socket, std::shared_ptr<SharedState> state)
+websocket_session::websocket_session(socket_type&& socket, std::shared_ptr<SharedState> state)
     : ws_(std::move(socket)), state_(std::move(state)), job_(std::make_unique<Job>()) {
   beast::error_code ec;
-  beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true), ec);
+  ws_.next_layer().set_option(tcp::no_delay(true), ec);
 }
 
 websocket_session::~websocket_session() {
@@ -46,7 +46,7 @@ void websocket_session::shutdown() {
   net::post(ws_.get_executor(), [self = shared_from_this()] {
     if (!self->accepted_) {
       beast::error_code ec;
-      beast::get_lowest_layer(self->ws_).socket().close(ec);
+      self->ws_.next_layer().close(ec);
       return;
     }
     // Drop what is queued: the server is going away.
@@ -152,6 +152,7 @@ void websocket_session::handle_settings(const protocol::Hello& requested) {
 
   settings_ = settings;
   source_ = std::move(opened.source);
+  model_index_ = Metrics::model_index(source_->model());
   ++generation_;
   pending_.reset();
   pose_mean_ = 0;
@@ -185,17 +186,8 @@ void websocket_session::handle_grab(const protocol::Grab& grab) {
   pending_ = grab;  // computed by compute_when_idle once no newer grab is waiting
 }
 
-namespace {
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-}  // namespace
-
 void websocket_session::compute(Job& job) {
   const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = thread_cpu_seconds();
   job.error.reset();
   try {
     job.source->pose(job.grab.pointer(), job.pose);
@@ -205,7 +197,6 @@ void websocket_session::compute(Job& job) {
     job.error = protocol::make_error(ErrorCode::internal, e.what(), job.grab.seq);
   }
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  job.cpu_seconds = thread_cpu_seconds() - cpu0;
   if (!job.error) {
     if (auto err = protocol::encode_frame(job.pose, job.grab.seq, job.encoding, job.frame)) {
       job.error = std::move(*err);
@@ -237,8 +228,11 @@ void websocket_session::maybe_compute() {
 }
 
 void websocket_session::on_computed(std::unique_ptr<Job> job) {
-  state_->metrics().pose_time(job->source->model(), job->seconds);
-  pose_mean_ = pose_mean_ == 0 ? job->cpu_seconds : 0.8 * pose_mean_ + 0.2 * job->cpu_seconds;
+  state_->metrics().pose_time(model_index_, job->seconds);
+  // A pose preempted on a busy machine looks slow without being slow: one sample
+  // moves the mean by at most 0.2 * kMaxPoseSample, below the inline threshold.
+  const double sample = std::min(job->seconds, kMaxPoseSample);
+  pose_mean_ = pose_mean_ == 0 ? sample : 0.8 * pose_mean_ + 0.2 * sample;
   const bool current = job->generation == generation_ && !close_;
   if (current) {
     if (job->error) {

@@ -27,7 +27,7 @@ namespace pageturn::server {
 
 class websocket_session : public std::enable_shared_from_this<websocket_session> {
  public:
-  websocket_session(tcp::socket&& socket, std::shared_ptr<SharedState> state);
+  websocket_session(socket_type&& socket, std::shared_ptr<SharedState> state);
   ~websocket_session();
 
   /// Accepts the upgrade request.
@@ -49,10 +49,11 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// Grabs coalesced (replaced unread-through) before a pose is computed anyway,
   /// so that a peer sending without pause still gets frames.
   static constexpr int kMaxCoalesced = 32;
-  /// Poses slower than this (running mean of their CPU time, which preemption on a
-  /// busy machine does not inflate) go to the worker pool even for small grids, so
-  /// that one slow model does not hold the session's I/O thread.
+  /// Poses slower than this (running mean of their wall time, each sample capped
+  /// at kMaxPoseSample) go to the worker pool even for small grids, so that one
+  /// slow model does not hold the session's I/O thread.
   static constexpr double kInlinePoseSeconds = 50e-6;
+  static constexpr double kMaxPoseSample = 200e-6;
 
  private:
   /// A pose job: handed to the worker pool and back, reused (no allocation once warm).
@@ -64,8 +65,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
     Pose pose;
     std::vector<std::uint8_t> frame;
     std::optional<protocol::ProtocolError> error;
-    double seconds = 0;      ///< wall time of the pose (the histogram)
-    double cpu_seconds = 0;  ///< CPU time of the pose (where to run the next one)
+    double seconds = 0;      ///< wall time of the pose
   };
   static void compute(Job& job);
 
@@ -88,7 +88,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   void on_write(bool binary, beast::error_code ec, std::size_t bytes);
   void close(websocket::close_code code);
 
-  websocket::stream<beast::tcp_stream> ws_;
+  ws_stream ws_;
   beast::flat_buffer buffer_;
   std::shared_ptr<SharedState> state_;
   bool accepted_ = false;
@@ -103,7 +103,8 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   int errors_in_a_row_ = 0;
   std::uint64_t reads_ = 0;   ///< messages read so far
   int coalesced_ = 0;         ///< grabs replaced since the last pose started
-  double pose_mean_ = 0;      ///< running mean of this session's pose CPU time, seconds
+  double pose_mean_ = 0;      ///< running mean of this session's pose time, seconds
+  int model_index_ = -1;      ///< the model's slot in the metrics' histograms
 
   // The one writer.
   std::deque<std::string> texts_;

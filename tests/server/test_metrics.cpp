@@ -37,17 +37,23 @@ TEST(Metrics, CountersAndErrorsByCode) {
 
 TEST(Metrics, PoseHistogramIsCumulativePerModel) {
   Metrics m;
-  m.pose_time("cone", 3e-6);   // in le=5e-06 and above
-  m.pose_time("cone", 2e-3);   // in le=0.0025 and above
-  m.pose_time("peel2d", 1e-7);
-  m.pose_time("no-such-model", 1.0);  // ignored
+  const int cone = Metrics::model_index("cone");
+  ASSERT_GE(cone, 0);
+  EXPECT_EQ(Metrics::model_index("no-such-model"), -1);
+  m.pose_time(cone, 3e-6);   // in le=5e-06 and above
+  m.pose_time(cone, 2e-3);   // in le=0.0025 and above
+  m.pose_time(cone, 20.0);   // only in +Inf
+  m.pose_time(Metrics::model_index("peel2d"), 1e-7);
+  m.pose_time(-1, 1.0);      // ignored
+  m.pose_time(99, 1.0);      // ignored
   const std::string t = m.prometheus();
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"2.5e-06\"} 0")) << t;
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"5e-06\"} 1"));
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"0.001\"} 1"));
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"0.0025\"} 2"));
-  EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"+Inf\"} 2"));
-  EXPECT_TRUE(has(t, "pageturn_pose_seconds_count{model=\"cone\"} 2"));
+  EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"10\"} 2")) << t;
+  EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"+Inf\"} 3"));
+  EXPECT_TRUE(has(t, "pageturn_pose_seconds_count{model=\"cone\"} 3"));
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_count{model=\"peel2d\"} 1"));
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_count{model=\"fem-shell\"} 0"));
   EXPECT_EQ(t.find("no-such-model"), std::string::npos);
