@@ -169,10 +169,91 @@ double u_top(double b) {
 /// (b, t) ∈ [0, π/2] × [0, 1] ↦ (b, u): t = 0 is flat, t = 1 the largest wrap.
 double u_of(double b, double t) { return 0.5 * b + t * (u_top(b) - 0.5 * b); }
 
-Vec2 corner_xy(double w, double b, double t) {
-  const Vec3 c = corner_of(w, b, u_of(b, t));
-  return {c.x, c.y};
+/// The corner (W, 0) on the cone of (b, u) in closed form, with its partial
+/// derivatives. With y = 0 the apex depth a = W / tan b gives R = W / sin b and
+/// φ_C = atan(W/a) = b, so β_C/2 = b/(2 sin θ) = u exactly, and Wrap's map becomes
+///   x = W q S(2u),   y = W tan(b/2) − W b q V(2u),
+/// q = b / sin b, S(z) = sin z / z, V(z) = (1 − cos z) / z², all smooth down to
+/// the cylinder (b = 0) and the flat page (u = 0). The fit and the boundary
+/// search evaluate only this (a few library calls, no finite differences).
+struct CornerJet {
+  Vec2 p;    ///< corner
+  Vec2 d_b;  ///< ∂/∂b at fixed u
+  Vec2 d_u;  ///< ∂/∂u at fixed b
+};
+
+CornerJet corner_jet(double w, double b, double u) {
+  // q(b) = b / sin b and q'(b), by series where the quotient cancels.
+  double q, dq;
+  if (b < 1e-3) {
+    const double b2 = b * b;
+    q = 1.0 + b2 / 6.0 + 7.0 * b2 * b2 / 360.0;
+    dq = b / 3.0 + 7.0 * b * b2 / 90.0;
+  } else {
+    const double sb = std::sin(b), cb = std::cos(b);
+    q = b / sb;
+    dq = (sb - b * cb) / (sb * sb);
+  }
+  // S, V at z = 2u and their derivatives in z.
+  const double z = 2.0 * u;
+  double S, dS, V, dV;
+  if (z < 1e-3) {
+    const double z2 = z * z;
+    S = 1.0 - z2 / 6.0 + z2 * z2 / 120.0;
+    dS = -z / 3.0 + z * z2 / 30.0;
+    V = 0.5 - z2 / 24.0 + z2 * z2 / 720.0;
+    dV = -z / 12.0 + z * z2 / 180.0;
+  } else {
+    const double sz = std::sin(z), cz = std::cos(z), vers = 1.0 - cz, z2 = z * z;
+    S = sz / z;
+    dS = (z * cz - sz) / z2;
+    V = vers / z2;
+    dV = (z * sz - 2.0 * vers) / (z2 * z);
+  }
+  const double th = std::tan(0.5 * b);
+  CornerJet j;
+  j.p = {w * q * S, w * th - w * b * q * V};
+  j.d_b = {w * dq * S, 0.5 * w * (1.0 + th * th) - w * (q + b * dq) * V};
+  j.d_u = {2.0 * w * q * dS, -2.0 * w * b * q * dV};
+  return j;
 }
+
+/// u_top and its derivative in b (0 where the half-turn limit holds).
+void u_top_jet(double b, double& top, double& d_top) {
+  const double bc = std::min(b, kHalfPi - 1e-12);
+  const double tan_b = std::tan(bc);
+  const double m = tan_b / (2.0 * std::numbers::pi);  // tan θ_min
+  if (!(m > 0)) {
+    top = kHalfPi;
+    d_top = 0;
+    return;
+  }
+  const double root = std::sqrt(1.0 + m * m);
+  const double h = root / m;  // 1 / sin θ_min
+  const double g = 0.5 * b * h;
+  if (g >= kHalfPi) {
+    top = kHalfPi;
+    d_top = 0;
+    return;
+  }
+  const double dm = (1.0 + tan_b * tan_b) / (2.0 * std::numbers::pi);
+  const double dh = -1.0 / (m * m * root);
+  top = g;
+  d_top = 0.5 * h + 0.5 * b * dh * dm;
+}
+
+using BtJet = cone_detail::CornerJacobian;
+
+BtJet corner_bt(double w, double b, double t) {
+  double top, d_top;
+  u_top_jet(b, top, d_top);
+  const double u = 0.5 * b + t * (top - 0.5 * b);
+  const CornerJet j = corner_jet(w, b, u);
+  const double du_db = 0.5 + t * (d_top - 0.5), du_dt = top - 0.5 * b;
+  return {j.p, j.d_b + du_db * j.d_u, du_dt * j.d_u};
+}
+
+Vec2 corner_xy(double w, double b, double t) { return corner_bt(w, b, t).p; }
 
 /// The squared distance, in W², at which fit() has put the corner on the pointer.
 constexpr double kReached = 1e-26;
@@ -191,11 +272,8 @@ double fit(double w, Vec2 want, double& b, double& t) {
   int stalled = 0;  // iterations in a row that gained almost nothing
   for (int it = 0; it < 80 && cost > tol && stalled < 2; ++it) {
     const double before = cost;
-    const double h = 1e-7;
-    const double bp = std::min(b + h, kHalfPi), bm = std::max(b - h, 0.0);
-    const double tp = std::min(t + h, 1.0), tm = std::max(t - h, 0.0);
-    const Vec2 jb = (1.0 / (bp - bm)) * (corner_xy(w, bp, t) - corner_xy(w, bm, t));
-    const Vec2 jt = (1.0 / (tp - tm)) * (corner_xy(w, b, tp) - corner_xy(w, b, tm));
+    const BtJet jet = corner_bt(w, b, t);
+    const Vec2 jb = jet.d_b, jt = jet.d_t;
     const double a11 = dot(jb, jb), a12 = dot(jb, jt), a22 = dot(jt, jt);
     const double g1 = dot(jb, r), g2 = dot(jt, r);
     bool improved = false;
@@ -252,10 +330,8 @@ double nearest_on_boundary(double w, Vec2 want, double& b_best) {
   // The minimum is where the derivative of the distance changes sign: bisect on
   // it (precise to ε, where bisecting on the flat distance itself stops at √ε).
   auto slope = [&](double b) {
-    const double h = 1e-6;
-    const double bp = std::min(b + h, kHalfPi), bm = std::max(b - h, 0.0);
-    const Vec2 tangent = (1.0 / (bp - bm)) * (corner_xy(w, bp, 1.0) - corner_xy(w, bm, 1.0));
-    return dot(corner_xy(w, b, 1.0) - want, tangent);
+    const BtJet jet = corner_bt(w, b, 1.0);
+    return dot(jet.p - want, jet.d_b);
   };
   const double s_lo = slope(lo), s_hi = slope(hi);
   if (s_lo >= 0 && best > 0) {
@@ -295,6 +371,14 @@ double nearest_on_boundary(double w, Vec2 want, double& b_best) {
 }
 
 }  // namespace
+
+namespace cone_detail {
+CornerJacobian corner_and_jacobian(double w, double b, double t) { return corner_bt(w, b, t); }
+Vec2 corner_by_wrap(double w, double b, double t) {
+  const Vec3 c = corner_of(w, b, u_of(b, t));
+  return {c.x, c.y};
+}
+}  // namespace cone_detail
 
 Cone::Shape Cone::shape_for(Vec2 planar) const {
   const double w = sheet().width;

@@ -45,4 +45,16 @@ class Cone final : public PageModel {
   void pose_bottom(const Target& target, Pose& out) override;
 };
 
+/// The fit's closed-form corner, exposed for its tests.
+namespace cone_detail {
+/// The corner (x, y) of the cone at (b, t) (t ∈ [0, 1] from flat to the largest
+/// wrap) and its partial derivatives, in closed form (cone.cpp).
+struct CornerJacobian {
+  Vec2 p, d_b, d_t;
+};
+CornerJacobian corner_and_jacobian(double w, double b, double t);
+/// The same corner through the general map of every vertex (for comparison).
+Vec2 corner_by_wrap(double w, double b, double t);
+}  // namespace cone_detail
+
 }  // namespace pageturn

@@ -31,6 +31,39 @@ TEST(Cone, CornerLiesOverThePointerWhereTheConeReachesIt) {
   EXPECT_GT(checked, 150);
 }
 
+// The fit works on a closed form of the corner; it must be the corner of the
+// vertex map, and its Jacobian must be the derivative of it.
+TEST(Cone, ClosedFormCornerAndItsJacobian) {
+  const double w = 0.15;
+  int checked = 0;
+  for (double b : {0.0, 1e-6, 5e-4, 2e-3, 0.1, 0.5, 1.0, 1.4, 1.5707})
+    for (double t : {0.0, 1e-5, 0.01, 0.3, 0.7, 0.999, 1.0}) {
+      const auto j = cone_detail::corner_and_jacobian(w, b, t);
+      const Vec2 ref = cone_detail::corner_by_wrap(w, b, t);
+      EXPECT_NEAR(j.p.x, ref.x, 1e-12 * w) << b << "," << t;
+      EXPECT_NEAR(j.p.y, ref.y, 1e-12 * w) << b << "," << t;
+      // Central differences inside the box (one-sided at its edges).
+      const double h = 1e-6;
+      const double bp = std::min(b + h, 1.5707963267948), bm = std::max(b - h, 0.0);
+      const double tp = std::min(t + h, 1.0), tm = std::max(t - h, 0.0);
+      const Vec2 fb = (1.0 / (bp - bm)) * (cone_detail::corner_and_jacobian(w, bp, t).p -
+                                          cone_detail::corner_and_jacobian(w, bm, t).p);
+      const Vec2 ft = (1.0 / (tp - tm)) * (cone_detail::corner_and_jacobian(w, b, tp).p -
+                                          cone_detail::corner_and_jacobian(w, b, tm).p);
+      const double scale = 1e-5 * w + 1e-4 * (norm(fb) + norm(ft));
+      EXPECT_NEAR(j.d_b.x, fb.x, scale) << b << "," << t;
+      EXPECT_NEAR(j.d_b.y, fb.y, scale) << b << "," << t;
+      EXPECT_NEAR(j.d_t.x, ft.x, scale) << b << "," << t;
+      EXPECT_NEAR(j.d_t.y, ft.y, scale) << b << "," << t;
+      if (t > 0.1 && b > 0.05 && b < 1.5) {  // at b = π/2 the wrap range u_top − b/2 closes
+        EXPECT_GT(norm(j.d_b), 1e-3 * w) << "a real derivative, not zero";
+        EXPECT_GT(norm(j.d_t), 1e-3 * w);
+      }
+      ++checked;
+    }
+  EXPECT_EQ(checked, 63);
+}
+
 TEST(Cone, BothXAndYOfThePointerSetThePose) {
   ModelOptions o;
   Cone m(o);

@@ -140,8 +140,8 @@ TEST_P(GridModel, ScalingThePageScalesThePose) {
     scaled->pose({q.x * k, q.y * k, q.corner}, b);
     for (auto& v : b.vertices) v = (1.0 / k) * v;
     // Where the cone cannot reach the pointer it minimises a distance, which fixes
-    // its parameters only to about √ε: a nanometre here.
-    EXPECT_LE(max_distance(a.vertices, b.vertices), 1e-8 * options.sheet.width);
+    // its parameters only to about √ε ≈ 1.5e-8: a few nanometres here.
+    EXPECT_LE(max_distance(a.vertices, b.vertices), 5e-8 * options.sheet.width);
   }
 }
 
