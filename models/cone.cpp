@@ -182,7 +182,8 @@ struct CornerJet {
   Vec2 d_u;  ///< ∂/∂u at fixed b
 };
 
-CornerJet corner_jet(double w, double b, double u) {
+/// @p sb, @p cb: sin b and cos b.
+CornerJet corner_jet(double w, double b, double sb, double cb, double u) {
   // q(b) = b / sin b and q'(b), by series where the quotient cancels.
   double q, dq;
   if (b < 1e-3) {
@@ -190,7 +191,6 @@ CornerJet corner_jet(double w, double b, double u) {
     q = 1.0 + b2 / 6.0 + 7.0 * b2 * b2 / 360.0;
     dq = b / 3.0 + 7.0 * b * b2 / 90.0;
   } else {
-    const double sb = std::sin(b), cb = std::cos(b);
     q = b / sb;
     dq = (sb - b * cb) / (sb * sb);
   }
@@ -204,13 +204,21 @@ CornerJet corner_jet(double w, double b, double u) {
     V = 0.5 - z2 / 24.0 + z2 * z2 / 720.0;
     dV = -z / 12.0 + z * z2 / 180.0;
   } else {
-    const double sz = std::sin(z), cz = std::cos(z), vers = 1.0 - cz, z2 = z * z;
+    double sz, cz, vers;  // z = 2u ∈ [0, π]: the quarter kernel at u, doubled
+    {
+      double su, cu;
+      sincos_quarter(u, su, cu);
+      sz = 2.0 * su * cu;
+      cz = 1.0 - 2.0 * su * su;
+      vers = 2.0 * su * su;  // 1 − cos z without cancellation
+    }
+    const double z2 = z * z;
     S = sz / z;
     dS = (z * cz - sz) / z2;
     V = vers / z2;
     dV = (z * sz - 2.0 * vers) / (z2 * z);
   }
-  const double th = std::tan(0.5 * b);
+  const double th = sb / (1.0 + cb);  // tan(b/2)
   CornerJet j;
   j.p = {w * q * S, w * th - w * b * q * V};
   j.d_b = {w * dq * S, 0.5 * w * (1.0 + th * th) - w * (q + b * dq) * V};
@@ -218,10 +226,10 @@ CornerJet corner_jet(double w, double b, double u) {
   return j;
 }
 
-/// u_top and its derivative in b (0 where the half-turn limit holds).
-void u_top_jet(double b, double& top, double& d_top) {
-  const double bc = std::min(b, kHalfPi - 1e-12);
-  const double tan_b = std::tan(bc);
+/// u_top and its derivative in b (0 where the half-turn limit holds), from
+/// sin b and cos b.
+void u_top_jet(double b, double sb, double cb, double& top, double& d_top) {
+  const double tan_b = sb / std::max(cb, 1e-12);  // as u_top(): b at most π/2 − 1e-12
   const double m = tan_b / (2.0 * std::numbers::pi);  // tan θ_min
   if (!(m > 0)) {
     top = kHalfPi;
@@ -245,10 +253,11 @@ void u_top_jet(double b, double& top, double& d_top) {
 using BtJet = cone_detail::CornerJacobian;
 
 BtJet corner_bt(double w, double b, double t) {
-  double top, d_top;
-  u_top_jet(b, top, d_top);
+  double sb, cb, top, d_top;
+  sincos_quarter(std::clamp(b, 0.0, kHalfPi), sb, cb);
+  u_top_jet(b, sb, cb, top, d_top);
   const double u = 0.5 * b + t * (top - 0.5 * b);
-  const CornerJet j = corner_jet(w, b, u);
+  const CornerJet j = corner_jet(w, b, sb, cb, u);
   const double du_db = 0.5 + t * (d_top - 0.5), du_dt = top - 0.5 * b;
   return {j.p, j.d_b + du_db * j.d_u, du_dt * j.d_u};
 }
