@@ -4,7 +4,7 @@
 /// per second and <= 1.5x its p99 latency; 10,000 idle connections in <= 500 MB).
 ///
 ///   pageturn_load [--sessions 1000] [--rate 60] [--seconds 5] [--warmup 1]
-///                 [--idle 10000] [--server-threads 1] [--no-pin] [--model cone]
+///                 [--idle 10000] [--server-threads 1] [--no-pin] [--model cone] [--repeat N]
 ///                 [--heavy N]   (N more readers of 100x100 grids, reported apart) [--model NAME]
 ///                 [--cache-dir DIR]   (a cache-served model: the server maps DIR)
 ///   pageturn_load echo [--port 0] [--threads 1]      (the echo server alone)
@@ -28,6 +28,8 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <iterator>
+#include <sstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -193,6 +195,21 @@ struct Child {
     }
     c.port = static_cast<unsigned short>(std::atoi(line.c_str() + colon + 1));
     return c;
+  }
+  /// CPU time (user + system) the child has used so far, in seconds.
+  double cpu_seconds() const {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto close_paren = stat.rfind(')');  // the command name may hold spaces
+    if (close_paren == std::string::npos) return -1;
+    std::istringstream fields(stat.substr(close_paren + 2));
+    std::string f;
+    unsigned long long utime = 0, stime = 0;
+    for (int k = 3; k <= 15 && fields >> f; ++k) {  // fields 14 and 15: utime, stime
+      if (k == 14) utime = std::stoull(f);
+      if (k == 15) stime = std::stoull(f);
+    }
+    return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
   }
   long rss_kb() const {
     std::ifstream in("/proc/" + std::to_string(pid) + "/status");
@@ -373,6 +390,9 @@ struct Result {
   std::uint64_t ready = 0, failed = 0, errors = 0, skipped = 0;
   long stale = -1, rss_kb = -1, sessions_open = -1;
   double pose_us = -1;  ///< the server's mean pose time in the window (its /metrics)
+  /// The server process's CPU time in the window per message it sent, in µs: a
+  /// figure a busy machine disturbs much less than the rates.
+  double cpu_us_per_msg = -1;
 };
 
 double percentile(std::vector<double>& v, double q) {
@@ -430,10 +450,14 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
     const double sum0 = scrape_stale ? scrape(server.port, pose_sum) : -1;
     const double count0 = scrape_stale ? scrape(server.port, pose_count) : -1;
     stats.measuring = heavy_stats.measuring = true;
+    const double cpu0 = server.cpu_seconds();
     const auto t0 = Clock::now();
     run_for(seconds);
     stats.measuring = heavy_stats.measuring = false;
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double cpu1 = server.cpu_seconds();
+    const auto sent = stats.frames + heavy_stats.frames;
+    if (cpu0 >= 0 && cpu1 >= cpu0 && sent > 0) r.cpu_us_per_msg = 1e6 * (cpu1 - cpu0) / static_cast<double>(sent);
     const double stale1 = scrape_stale ? scrape(server.port, "pageturn_grabs_stale_total") : -1;
     const double sum1 = scrape_stale ? scrape(server.port, pose_sum) : -1;
     const double count1 = scrape_stale ? scrape(server.port, pose_count) : -1;
@@ -485,7 +509,7 @@ int run_bench(int argc, char** argv) {
   std::string web_root = PAGETURN_SOURCE_DIR "/web";
   std::string model = "cone";
   std::string cache_dir;  // with a cache-served --model: the server's --cache-dir
-  int heavy = 0;
+  int heavy = 0, repeat = 1;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto value = [&]() -> std::string {
@@ -514,6 +538,7 @@ int run_bench(int argc, char** argv) {
     else if (a == "--no-pin") pin = false;
     else if (a == "--model") model = value();
     else if (a == "--heavy") heavy = static_cast<int>(number(0, 100));
+    else if (a == "--repeat") repeat = static_cast<int>(number(1, 20));
     else if (a == "--pageturn") pageturn = value();
     else if (a == "--web-root") web_root = value();
     else if (a == "--cache-dir") cache_dir = value();
@@ -538,39 +563,55 @@ int run_bench(int argc, char** argv) {
   std::printf("      servers: %s I/O thread(s)%s; loopback\n", threads.c_str(),
               pin ? ", pinned to cpu0, load generator on cpu1" : "");
 
-  Child echo = Child::start({exe_dir() + "/pageturn_load", "echo", "--threads", threads, "--model", model},
-                            server_cpu);
-  const Result e = run_load(echo, sessions, rate, warmup, seconds, true, false, model);
-  echo.stop();
+  std::vector<double> msg_ratios, p99_ratios, cpu_ratios;
+  for (int run = 0; run < repeat; ++run) {
+    if (repeat > 1) std::printf("\nrun %d of %d\n", run + 1, repeat);
+    Child echo = Child::start({exe_dir() + "/pageturn_load", "echo", "--threads", threads, "--model", model},
+                              server_cpu);
+    const Result e = run_load(echo, sessions, rate, warmup, seconds, true, false, model);
+    echo.stop();
 
-  std::vector<std::string> serve_argv{pageturn, "serve", "--port", "0", "--threads", threads,
-                                     "--workers", "1", "--max-sessions",
-                                     std::to_string(std::max(sessions, idle) + 100), "--web-root",
-                                     web_root, "--log-level", "warn"};
-  if (!cache_dir.empty()) serve_argv.insert(serve_argv.end(), {"--cache-dir", cache_dir});
-  Child srv = Child::start(serve_argv, server_cpu);
-  Result h;
-  const Result s = run_load(srv, sessions, rate, warmup, seconds, true, true, model, heavy, &h);
-  srv.stop();
+    std::vector<std::string> serve_argv{pageturn, "serve", "--port", "0", "--threads", threads,
+                                       "--workers", "1", "--max-sessions",
+                                       std::to_string(std::max(sessions, idle) + 100), "--web-root",
+                                       web_root, "--log-level", "warn"};
+    if (!cache_dir.empty()) serve_argv.insert(serve_argv.end(), {"--cache-dir", cache_dir});
+    Child srv = Child::start(serve_argv, server_cpu);
+    Result h;
+    const Result s = run_load(srv, sessions, rate, warmup, seconds, true, true, model, heavy, &h);
+    srv.stop();
 
-  std::printf("\n%-16s %8s %9s %9s %8s %8s %8s %8s %8s %6s\n", "", "ready", "grabs/s", "msgs/s",
-              "p50 ms", "p99 ms", "max ms", "stale/s", "skip/s", "failed");
-  auto row = [&](const char* name, const Result& r) {
-    std::printf("%-16s %8llu %9.0f %9.0f %8.2f %8.2f %8.2f %8.0f %8.0f %6llu\n", name,
-                static_cast<unsigned long long>(r.ready), r.grabs_per_s, r.msgs_per_s, r.p50, r.p99, r.max,
-                r.stale < 0 ? 0.0 : r.stale / seconds, r.skipped / seconds,
-                static_cast<unsigned long long>(r.failed));
-  };
-  row("bare echo", e);
-  row("pageturn serve", s);
-  if (heavy > 0) row("  + 100x100", h);
-  const double msg_ratio = e.msgs_per_s > 0 ? s.msgs_per_s / e.msgs_per_s : 0;
-  const double p99_ratio = e.p99 > 0 ? s.p99 / e.p99 : 0;
-  std::printf("\nratio messages/s  %.3f   (DESIGN.md target >= 0.8)  %s\n", msg_ratio,
-              msg_ratio >= 0.8 ? "met" : "NOT met");
-  std::printf("ratio p99 latency %.3f   (DESIGN.md target <= 1.5)  %s\n", p99_ratio,
-              p99_ratio <= 1.5 ? "met" : "NOT met");
-  std::printf("server's mean pose time in the window: %.1f us (its /metrics)\n", s.pose_us);
+    std::printf("\n%-16s %8s %9s %9s %8s %8s %8s %8s %8s %6s %9s\n", "", "ready", "grabs/s", "msgs/s",
+                "p50 ms", "p99 ms", "max ms", "stale/s", "skip/s", "failed", "cpu us/msg");
+    auto row = [&](const char* name, const Result& r) {
+      std::printf("%-16s %8llu %9.0f %9.0f %8.2f %8.2f %8.2f %8.0f %8.0f %6llu %9.1f\n", name,
+                  static_cast<unsigned long long>(r.ready), r.grabs_per_s, r.msgs_per_s, r.p50, r.p99, r.max,
+                  r.stale < 0 ? 0.0 : r.stale / seconds, r.skipped / seconds,
+                  static_cast<unsigned long long>(r.failed), r.cpu_us_per_msg);
+    };
+    row("bare echo", e);
+    row("pageturn serve", s);
+    if (heavy > 0) row("  + 100x100", h);
+    const double msg_ratio = e.msgs_per_s > 0 ? s.msgs_per_s / e.msgs_per_s : 0;
+    const double p99_ratio = e.p99 > 0 ? s.p99 / e.p99 : 0;
+    const double cpu_ratio = e.cpu_us_per_msg > 0 ? s.cpu_us_per_msg / e.cpu_us_per_msg : 0;
+    std::printf("\nratio messages/s  %.3f   (DESIGN.md target >= 0.8)  %s\n", msg_ratio,
+                msg_ratio >= 0.8 ? "met" : "NOT met");
+    std::printf("ratio p99 latency %.3f   (DESIGN.md target <= 1.5)  %s\n", p99_ratio,
+                p99_ratio <= 1.5 ? "met" : "NOT met");
+    std::printf("ratio CPU per message %.3f (server CPU per frame sent / echo CPU per message)\n", cpu_ratio);
+    std::printf("server's mean pose time in the window: %.1f us (its /metrics)\n", s.pose_us);
+    msg_ratios.push_back(msg_ratio);
+    p99_ratios.push_back(p99_ratio);
+    cpu_ratios.push_back(cpu_ratio);
+  }
+  if (repeat > 1) {
+    const double m = percentile(msg_ratios, 0.5), p = percentile(p99_ratios, 0.5),
+                 c = percentile(cpu_ratios, 0.5);
+    std::printf("\nmedian of %d runs: messages/s ratio %.3f (target >= 0.8: %s), p99 ratio %.3f "
+                "(target <= 1.5: %s), CPU per message ratio %.3f\n",
+                repeat, m, m >= 0.8 ? "met" : "NOT met", p, p <= 1.5 ? "met" : "NOT met", c);
+  }
   std::printf("(DESIGN.md's own echo measurement: 52,000 round trips/s, p99 19.7 ms)\n");
 
   if (idle > 0) {

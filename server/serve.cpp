@@ -33,7 +33,9 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
       fail_input("--cache-dir: '" + *v + "' is not a directory");
   }
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  c.threads = 1;
+  // One I/O thread per core (each runs its own io_context, listener.hpp), and as
+  // many pose workers for the expensive grids.
+  c.threads = cores;
   c.workers = cores;
   if (auto v = args.get("threads")) c.threads = cli::parse_int("--threads", *v, 1, 256);
   if (auto v = args.get("workers")) c.workers = cli::parse_int("--workers", *v, 1, 256);

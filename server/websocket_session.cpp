@@ -187,10 +187,14 @@ void websocket_session::handle_grab(const protocol::Grab& grab) {
 }
 
 void websocket_session::compute(Job& job) {
+  // The pose is scratch: only its encoded frame outlives this call. One per
+  // thread (I/O or worker) instead of one per session keeps the vertices of a
+  // thousand sessions' poses from cycling through the caches.
+  thread_local Pose pose;
   const auto t0 = std::chrono::steady_clock::now();
   job.error.reset();
   try {
-    job.source->pose(job.grab.pointer(), job.pose);
+    job.source->pose(job.grab.pointer(), pose);
   } catch (const InvalidInput& e) {
     job.error = protocol::make_error(ErrorCode::model_failed, e.what(), job.grab.seq);
   } catch (const std::exception& e) {
@@ -198,7 +202,7 @@ void websocket_session::compute(Job& job) {
   }
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!job.error) {
-    if (auto err = protocol::encode_frame(job.pose, job.grab.seq, job.encoding, job.frame)) {
+    if (auto err = protocol::encode_frame(pose, job.grab.seq, job.encoding, job.frame)) {
       job.error = std::move(*err);
       job.error->seq = job.grab.seq;
     }

@@ -53,7 +53,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// at kMaxPoseSample) go to the worker pool even for small grids, so that one
   /// slow model does not hold the session's I/O thread.
   static constexpr double kInlinePoseSeconds = 50e-6;
-  static constexpr double kMaxPoseSample = 200e-6;
+  static constexpr double kMaxPoseSample = 2 * kInlinePoseSeconds;
 
  private:
   /// A pose job: handed to the worker pool and back, reused (no allocation once warm).
@@ -62,7 +62,6 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
     std::uint64_t generation = 0;
     protocol::Grab grab;
     protocol::Encoding encoding = protocol::Encoding::q16;
-    Pose pose;
     std::vector<std::uint8_t> frame;
     std::optional<protocol::ProtocolError> error;
     double seconds = 0;      ///< wall time of the pose

@@ -1,7 +1,9 @@
 /// `pageturn serve`'s flags and start-up errors: every bad value is refused with
 /// InvalidInput naming the flag, before anything listens.
 
+#include <algorithm>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -28,8 +30,9 @@ TEST(ServeArgs, Defaults) {
   EXPECT_EQ(c.address, "127.0.0.1");
   EXPECT_EQ(c.web_root, "web");
   EXPECT_TRUE(c.cache_dir.empty());
-  EXPECT_EQ(c.threads, 1);
-  EXPECT_GE(c.workers, 1);
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  EXPECT_EQ(c.threads, cores);
+  EXPECT_EQ(c.workers, cores);
   EXPECT_EQ(c.max_sessions, 10000u);
   EXPECT_EQ(c.max_grid, 128);
 }
