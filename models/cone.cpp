@@ -12,6 +12,17 @@ namespace {
 
 constexpr double kHalfPi = 0.5 * std::numbers::pi;
 
+// The vertex loop and the fit are compiled twice, for baseline x86-64 and for
+// x86-64-v3 (AVX2, FMA), and the loader picks what the CPU runs (GCC's function
+// multiversioning; their callees are forced inline so that they are compiled
+// into each clone): about 1.5x faster a pose where AVX2 exists. Every process on one machine runs the same clone, so `pageturn solve`
+// and the server agree to the last bit.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define PAGETURN_CONE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define PAGETURN_CONE_CLONES
+#endif
+
 // Polynomial kernels for the vertex loop: branch-free, no library calls, so that
 // a grid row costs a few dozen flops per vertex. Coefficients are near-minimax
 // (Chebyshev fits in 40-digit arithmetic, mpmath.chebyfit) of the functions
@@ -36,7 +47,7 @@ constexpr double kCos[] = {4.1666666666666667e-2,  -1.388888888888888e-3,
                            4.7778779252458455e-14, -1.5218638369243575e-16};
 
 template <std::size_t N>
-inline double horner(const double (&c)[N], double s) {
+[[gnu::always_inline]] inline double horner(const double (&c)[N], double s) {
   double p = c[N - 1];
   for (std::size_t k = N - 1; k-- > 0;) p = p * s + c[k];
   return p;
@@ -44,14 +55,14 @@ inline double horner(const double (&c)[N], double s) {
 
 /// atan t for t ∈ [0, 1]: the half angle, tan(φ/2) = tan φ/(1 + √(1 + tan² φ)),
 /// brings the argument into the kernel's range without a branch.
-inline double atan_unit(double t) {
+[[gnu::always_inline]] inline double atan_unit(double t) {
   const double z = t / (1.0 + std::sqrt(1.0 + t * t));
   const double s = z * z;
   return 2.0 * (z + z * s * horner(kAtan, s));
 }
 
 /// sin x and cos x for x ∈ [0, π/2].
-inline void sincos_quarter(double x, double& sn, double& cs) {
+[[gnu::always_inline]] inline void sincos_quarter(double x, double& sn, double& cs) {
   const double s = x * x;
   sn = x + x * s * horner(kSin, s);
   cs = 1.0 - 0.5 * s + (s * s) * horner(kCos, s);
@@ -105,7 +116,8 @@ struct Wrap {
   /// library call. With R = |(x, y + a)| and t = tan(φ/2) = x/(R + y + a):
   ///   β/2 = φ/(2 sin θ) = atan(t)/sin θ,   −a + R = x t + y
   /// (R − (y + a) = x²/(R + y + a) = x t), both without cancellation.
-  void row(double y, double dx, int nx, double cr, double sr, Vec3* out) const {
+  [[gnu::always_inline]] void row(double y, double dx, int nx, double cr, double sr,
+                                  Vec3* out) const {
     if (flat) {
       for (int i = 1; i < nx; ++i) {
         const double x = dx * i;
@@ -183,7 +195,8 @@ struct CornerJet {
 };
 
 /// @p sb, @p cb: sin b and cos b.
-CornerJet corner_jet(double w, double b, double sb, double cb, double u) {
+[[gnu::always_inline]] inline CornerJet corner_jet(double w, double b, double sb, double cb,
+                                                  double u) {
   // q(b) = b / sin b and q'(b), by series where the quotient cancels.
   double q, dq;
   if (b < 1e-3) {
@@ -228,7 +241,8 @@ CornerJet corner_jet(double w, double b, double sb, double cb, double u) {
 
 /// u_top and its derivative in b (0 where the half-turn limit holds), from
 /// sin b and cos b.
-void u_top_jet(double b, double sb, double cb, double& top, double& d_top) {
+[[gnu::always_inline]] inline void u_top_jet(double b, double sb, double cb, double& top,
+                                             double& d_top) {
   const double tan_b = sb / std::max(cb, 1e-12);  // as u_top(): b at most π/2 − 1e-12
   const double m = tan_b / (2.0 * std::numbers::pi);  // tan θ_min
   if (!(m > 0)) {
@@ -252,7 +266,7 @@ void u_top_jet(double b, double sb, double cb, double& top, double& d_top) {
 
 using BtJet = cone_detail::CornerJacobian;
 
-BtJet corner_bt(double w, double b, double t) {
+[[gnu::always_inline]] inline BtJet corner_bt(double w, double b, double t) {
   double sb, cb, top, d_top;
   sincos_quarter(std::clamp(b, 0.0, kHalfPi), sb, cb);
   u_top_jet(b, sb, cb, top, d_top);
@@ -269,6 +283,7 @@ constexpr double kReached = 1e-26;
 
 /// Levenberg–Marquardt on |corner(b, t) − want|² within the parameter box, from
 /// (b, t); returns the squared distance reached.
+PAGETURN_CONE_CLONES
 double fit(double w, Vec2 want, double& b, double& t) {
   auto clampbt = [](double& bb, double& tt) {
     bb = std::clamp(bb, 0.0, kHalfPi);
@@ -320,6 +335,7 @@ double fit(double w, Vec2 want, double& b, double& t) {
 
 /// Nearest point to @p want on the reachable region's outer boundary, the image
 /// of t = 1 (largest wrap) over b ∈ [0, π/2]: a scan, then golden-section.
+PAGETURN_CONE_CLONES
 double nearest_on_boundary(double w, Vec2 want, double& b_best) {
   constexpr int kScan = 48;
   auto dist2 = [&](double b) {
@@ -389,10 +405,26 @@ Vec2 corner_by_wrap(double w, double b, double t) {
 }
 }  // namespace cone_detail
 
-Cone::Shape Cone::shape_for(Vec2 planar) const {
-  const double w = sheet().width;
-  const Vec2 want{std::abs(planar.x), std::max(planar.y, 0.0)};
-  Shape sh;
+namespace {
+
+/// Every vertex of the grid on the wrap, the spine column exactly on the Y axis.
+PAGETURN_CONE_CLONES
+void wrap_grid(const Wrap& wrap, double dx, double dy, int nx, int ny, double cr, double sr,
+               Vec3* v) {
+  for (int j = 0; j < ny; ++j) {
+    const double y = dy * j;
+    v->x = 0.0;  // the spine column stays on the Y axis, exactly
+    v->y = y;
+    v->z = 0.0;
+    ++v;
+    wrap.row(y, dx, nx, cr, sr, v);
+    v += nx - 1;
+  }
+}
+
+/// (b, t) of the cone whose corner is nearest @p want (see Cone::shape_for).
+PAGETURN_CONE_CLONES
+void solve_shape(double w, Vec2 want, double& b_out, double& t_out) {
   // Exact solve from the cylinder through the pointer's x (b = 0,
   // sin 2u / 2u = |x|/W). When that misses, from the nearest point of the
   // reachable region's boundary too; a pointer the cone cannot reach gets that
@@ -414,6 +446,18 @@ Cone::Shape Cone::shape_for(Vec2 planar) const {
       t = 1.0;
     }
   }
+  b_out = b;
+  t_out = t;
+}
+
+}  // namespace
+
+Cone::Shape Cone::shape_for(Vec2 planar) const {
+  const double w = sheet().width;
+  const Vec2 want{std::abs(planar.x), std::max(planar.y, 0.0)};
+  Shape sh;
+  double b = 0, t = 0;
+  solve_shape(w, want, b, t);
   sh.b = b;
   sh.u = u_of(b, t);
   if (planar.x < 0) {
@@ -434,16 +478,7 @@ void Cone::pose_bottom(const Target& target, Pose& out) {
   const Wrap wrap(s.width, shape.b, shape.u);
   const double cr = std::cos(shape.rotation), sr = std::sin(shape.rotation);
   const double dx = s.width / (gr.nx - 1), dy = s.height / (gr.ny - 1);
-  Vec3* v = out.vertices.data();
-  for (int j = 0; j < gr.ny; ++j) {
-    const double y = dy * j;
-    v->x = 0.0;  // the spine column stays on the Y axis, exactly
-    v->y = y;
-    v->z = 0.0;
-    ++v;
-    wrap.row(y, dx, gr.nx, cr, sr, v);
-    v += gr.nx - 1;
-  }
+  wrap_grid(wrap, dx, dy, gr.nx, gr.ny, cr, sr, out.vertices.data());
   // Where the corner went: on the pointer where the cone can reach it.
   const Vec3 corner = out.vertices[static_cast<std::size_t>(gr.nx - 1)];
   out.target.position = corner;
