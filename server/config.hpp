@@ -16,6 +16,10 @@ struct ServerConfig {
   int workers = 1;                  ///< pose worker threads for expensive poses
   std::size_t max_sessions = 10000;
   int max_grid = 128;               ///< largest grid side served; larger requests are capped
+  /// A session without a message or control frame from its peer for half this
+  /// long is pinged; without one for the whole of it, it is closed (Beast's
+  /// suggested 300 s, kept by the session itself: websocket_session.hpp).
+  double idle_timeout_seconds = 300;
   /// Poses of grids with more vertices than this go to the worker pool; smaller
   /// ones are computed on the session's strand (cheaper than two thread hops).
   std::size_t inline_max_vertices = 1024;

@@ -18,7 +18,7 @@ constexpr std::string_view kUsage = R"(usage: pageturn <command> [flags]
 commands:
   serve   [--port 8080] [--address 127.0.0.1|0.0.0.0] [--web-root web] [--cache-dir DIR]
           [--threads N] [--workers N] [--max-sessions N] [--max-grid N]
-          [--log-level trace|debug|info|warn|error]
+          [--idle-timeout SECONDS] [--log-level trace|debug|info|warn|error]
   solve   --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
           (--pointer X,Y [--corner bottom|top] | --free)
           [--spine hinged|clamped] [--support stack|none]

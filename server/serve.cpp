@@ -21,7 +21,7 @@ namespace server {
 ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {},
                        {"port", "address", "web-root", "cache-dir", "threads", "workers",
-                        "max-sessions", "max-grid", "log-level"});
+                        "max-sessions", "max-grid", "idle-timeout", "log-level"});
   ServerConfig c;
   if (auto v = args.get("port")) c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
   if (auto v = args.get("address")) c.address = *v;
@@ -43,6 +43,8 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
     c.max_sessions = static_cast<std::size_t>(cli::parse_int("--max-sessions", *v, 1, 1000000));
   if (auto v = args.get("max-grid"))
     c.max_grid = cli::parse_int("--max-grid", *v, kMinGridSide, kMaxGridSide);
+  if (auto v = args.get("idle-timeout"))
+    c.idle_timeout_seconds = cli::parse_int("--idle-timeout", *v, 1, 86400);
   const std::string level = args.get("log-level").value_or("info");
   const auto parsed = spdlog::level::from_str(level);
   if (level != "trace" && level != "debug" && level != "info" && level != "warn" && level != "error")

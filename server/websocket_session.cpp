@@ -19,7 +19,10 @@ namespace pageturn::server {
 using protocol::ErrorCode;
 
 websocket_session::websocket_session(socket_type&& socket, std::shared_ptr<SharedState> state)
-    : ws_(std::move(socket)), state_(std::move(state)), job_(std::make_unique<Job>()) {
+    : ws_(std::move(socket)),
+      state_(std::move(state)),
+      job_(std::make_unique<Job>()),
+      idle_timer_(ws_.get_executor()) {
   beast::error_code ec;
   ws_.next_layer().set_option(tcp::no_delay(true), ec);
 }
@@ -29,7 +32,13 @@ websocket_session::~websocket_session() {
 }
 
 void websocket_session::run(http::request<http::string_body> request) {
-  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  // Beast's handshake timeouts (opening and closing), but not its idle timeout:
+  // arm_idle_check() keeps that.
+  auto timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
+  timeouts.idle_timeout = websocket::stream_base::none();
+  timeouts.keep_alive_pings = false;
+  ws_.set_option(timeouts);
+  ws_.control_callback([this](websocket::frame_type, beast::string_view) { ++control_frames_; });
   websocket::permessage_deflate no_deflate;  // geometry is not compressible enough to pay for it
   no_deflate.server_enable = false;
   no_deflate.client_enable = false;
@@ -71,7 +80,38 @@ void websocket_session::on_accept(beast::error_code ec) {
     return;
   }
   joined_ = true;
+  activity_at_check_ = reads_ + control_frames_;
+  arm_idle_check();
   do_read();
+}
+
+void websocket_session::arm_idle_check() {
+  const auto half = std::chrono::duration<double>(0.5 * state_->config().idle_timeout_seconds);
+  idle_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(half));
+  // A weak reference: the timer does not keep a finished session alive.
+  idle_timer_.async_wait([weak = weak_from_this()](beast::error_code ec) {
+    if (auto self = weak.lock()) self->on_idle_check(ec);
+  });
+}
+
+void websocket_session::on_idle_check(beast::error_code ec) {
+  if (ec || close_sent_) return;
+  const std::uint64_t activity = reads_ + control_frames_;
+  if (activity != activity_at_check_) {
+    activity_at_check_ = activity;
+    pinged_ = false;
+  } else if (!pinged_) {
+    pinged_ = true;
+    ping_due_ = true;
+    do_write();
+  } else {
+    spdlog::debug("session {}: idle timeout, closed", static_cast<const void*>(this));
+    beast::error_code ignored;
+    ws_.next_layer().shutdown(tcp::socket::shutdown_both, ignored);
+    ws_.next_layer().close(ignored);
+    return;
+  }
+  arm_idle_check();
 }
 
 void websocket_session::do_read() {
@@ -289,6 +329,15 @@ void websocket_session::close(websocket::close_code code) {
 
 void websocket_session::do_write() {
   if (writing_ || close_sent_ || !accepted_) return;
+  if (ping_due_ && !close_) {
+    ping_due_ = false;
+    writing_ = true;
+    return ws_.async_ping({}, [self = shared_from_this()](beast::error_code ec) {
+      self->writing_ = false;
+      if (ec) return fail(ec, "websocket ping");
+      self->do_write();
+    });
+  }
   if (!texts_.empty()) {
     writing_text_ = std::move(texts_.front());
     texts_.pop_front();
@@ -311,6 +360,7 @@ void websocket_session::do_write() {
   if (close_) {
     close_sent_ = true;
     writing_ = true;
+    idle_timer_.cancel();
     ws_.async_close(*close_, [self = shared_from_this()](beast::error_code ec) {
       self->writing_ = false;
       if (ec) fail(ec, "websocket close");

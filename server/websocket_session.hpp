@@ -10,6 +10,7 @@
 /// holds at most one encoded frame waiting besides the one being written. A slow
 /// reader skips frames; nothing grows with the grab rate.
 
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -86,6 +87,13 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   void do_write();
   void on_write(bool binary, beast::error_code ec, std::size_t bytes);
   void close(websocket::close_code code);
+  /// The idle check (config idle_timeout_seconds): every half of it, a session
+  /// whose peer sent nothing since the last check is pinged, and closed at the
+  /// next check if still nothing came. Beast's own idle timeout does the same but
+  /// re-arms its timer on every message read (a cancel and a new wait each time);
+  /// this timer fires twice per timeout, whatever the message rate.
+  void arm_idle_check();
+  void on_idle_check(beast::error_code ec);
 
   ws_stream ws_;
   beast::flat_buffer buffer_;
@@ -114,6 +122,14 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   bool writing_ = false;
   std::optional<websocket::close_code> close_;
   bool close_sent_ = false;
+
+  net::basic_waitable_timer<std::chrono::steady_clock, net::wait_traits<std::chrono::steady_clock>,
+                            executor_type>
+      idle_timer_;
+  std::uint64_t control_frames_ = 0;  ///< pings, pongs and closes from the peer
+  std::uint64_t activity_at_check_ = 0;
+  bool pinged_ = false;    ///< a ping went out at the last check, unanswered so far
+  bool ping_due_ = false;  ///< the writer sends a ping next
 };
 
 }  // namespace pageturn::server

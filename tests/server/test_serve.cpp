@@ -4,6 +4,7 @@
 /// never reads). Geometry is checked against `pageturn solve` run as a program.
 
 #include <signal.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -477,6 +478,26 @@ TEST_F(InProcess, SessionCapAnswersOverloadedAndCloses) {
   EXPECT_TRUE(admitted);
 }
 
+TEST_F(InProcess, IdlePeersArePingedAndSilentOnesClosed) {
+  server::ServerConfig config;
+  config.idle_timeout_seconds = 0.6;  // a check every 0.3 s
+  start(config);
+  auto live = connect_hello();
+  auto silent = connect_hello();
+  // `live` is reading all the time: Beast answers the server's pings with pongs
+  // inside the read (they are not messages), so the read sees nothing and times
+  // out -- with the connection still open after four idle timeouts.
+  EXPECT_FALSE(live->read(std::chrono::milliseconds(2500)).has_value());
+  EXPECT_TRUE(live->timed_out()) << "the server closed a peer that answered its pings";
+  // `silent` read nothing meanwhile: it got its ping, never answered, and was closed.
+  EXPECT_FALSE(silent->read(std::chrono::milliseconds(3000)).has_value());
+  EXPECT_FALSE(silent->timed_out()) << "a peer silent for four idle timeouts is still open";
+  // Others are served as before.
+  auto fresh = connect_hello();
+  fresh->send_text(grab(1, 0.1, 0.02));
+  EXPECT_EQ(expect_frame(*fresh).seq, 1u);
+}
+
 // ---------------------------------------------------------------- static files
 
 TEST_F(InProcess, StaticFilesWithContentTypes) {
@@ -578,6 +599,11 @@ TEST(ServeProcess, SigtermClosesSessionsWithGoingAwayAndExits) {
 }
 
 TEST(ServeProcess, ReaderThatNeverReadsDoesNotGrowMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer keeps freed blocks in a quarantine (256 MB by default), which
+  // would read as growth: measure the server (an ASan build too) without it.
+  setenv("ASAN_OPTIONS", "quarantine_size_mb=0:detect_leaks=1", 1);
+#endif
   test::ServeProcess proc({"--web-root", test::source_dir() + "/web", "--log-level", "warn"});
   WsClient lazy;
   lazy.connect(proc.port(), "/ws", 4096);

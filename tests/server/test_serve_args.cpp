@@ -35,12 +35,15 @@ TEST(ServeArgs, Defaults) {
   EXPECT_EQ(c.workers, cores);
   EXPECT_EQ(c.max_sessions, 10000u);
   EXPECT_EQ(c.max_grid, 128);
+  EXPECT_EQ(c.idle_timeout_seconds, 300.0);
 }
 
 TEST(ServeArgs, Values) {
   const ServerConfig c = parse_serve_args({"--port", "0", "--address", "0.0.0.0", "--threads=3",
                                            "--max-sessions", "5", "--max-grid", "32",
-                                           "--log-level", "error", "--web-root", "/tmp"});
+                                           "--log-level", "error", "--web-root", "/tmp",
+                                           "--idle-timeout", "30"});
+  EXPECT_EQ(c.idle_timeout_seconds, 30.0);
   EXPECT_EQ(c.port, 0);
   EXPECT_EQ(c.address, "0.0.0.0");
   EXPECT_EQ(c.threads, 3);
@@ -60,6 +63,8 @@ TEST(ServeArgs, BadValuesNameTheFlag) {
       {{"--max-grid", "1"}, "--max-grid"},
       {{"--max-grid", "100000"}, "--max-grid"},
       {{"--log-level", "loud"}, "--log-level"},
+      {{"--idle-timeout", "0"}, "--idle-timeout"},
+      {{"--idle-timeout", "soon"}, "--idle-timeout"},
       {{"--cache-dir", "/no/such/dir"}, "--cache-dir"},
       {{"--frobnicate", "1"}, "frobnicate"},
       {{"--port"}, "--port"},
