@@ -22,6 +22,7 @@ add_library(pageturn_models
   fem_shape.cpp
   fem_element.cpp
   fem_mesh.cpp
+  fem_skyline.cpp
   fem_solver.cpp
   fem_shell.cpp
 )

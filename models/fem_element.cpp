@@ -155,69 +155,109 @@ double element_energy(const std::array<QuadratureSample, N>& samples, const Shel
 ///   bending/shear rows a_P·d_R: ∂/∂u_i = w_P,i d_R, ∂/∂θ_i = w_R,i Wᵢᵀ a_P,
 ///   with W_i = [−ŷ_i, x̂_i], and second derivatives
 ///   ∂²/∂u_i∂θ_j = w_P,i w_R,j W_j,  ∂²/∂θ_i² = −w_R,i (a_P·d_i) I₂.
+///
+/// Cost (profiled with callgrind on bench_fem, the assembly was a third of a
+/// Newton iteration): the material part BᵀĈB is built on the lower triangle
+/// only, column by column as contiguous axpys (Ĉ applied once per column, the
+/// membrane rows skipped in the rotation columns where they are zero), and
+/// mirrored once per element, instead of a full 40 × 8 × 40 general product; the
+/// gradient alone (@p hessian null: chord steps of the solver) skips every
+/// Hessian term.
+namespace {
+
 template <std::size_t N>
-double element_energy_gradient_hessian(const std::array<QuadratureSample, N>& samples,
-                                       const ShellMaterial& m, const ElementState& st,
-                                       ElementVector& gradient, ElementMatrix& hessian) {
+double gradient_and_maybe_hessian(const std::array<QuadratureSample, N>& samples,
+                                  const ShellMaterial& m, const ElementState& st,
+                                  ElementVector& gradient, ElementMatrix* hessian) {
   const Constitutive c = constitutive(m);
   gradient.setZero();
-  hessian.setZero();
+  if (hessian) hessian->setZero();
   double energy = 0;
-  Eigen::Matrix<double, 8, kElementDofs> B;
-  Eigen::Matrix<double, 8, kElementDofs> CB;
+  // Bt[a] = ∂e/∂q_a (8 strains), CBt[a] = Ĉ Bt[a].
+  alignas(16) double Bt[kElementDofs][8];
   for (const auto& s : samples) {
     const Kinematics k = kinematics(s, st);
     const Strain e = strains_of(k);
     const Strain sg = c.apply(e);
     energy += 0.5 * s.area * e.dot(sg);
 
-    B.setZero();
     std::array<double, kNodes> adX{}, adY{};  // a_X·d_i, a_Y·d_i
     for (int i = 0; i < kNodes; ++i) {
       const int o = kDofsPerNode * i;
       const double wx = s.wx[i], wy = s.wy[i], w = s.w[i];
-      const Vec3 mey = -st.ey[i];
-      const Vec3& ex = st.ex[i];
-      B.block<1, 3>(0, o) = wx * k.aX.transpose();
-      B.block<1, 3>(1, o) = wy * k.aY.transpose();
-      B.block<1, 3>(2, o) = (wx * k.aY + wy * k.aX).transpose();
-      B.block<1, 3>(3, o) = wx * k.dX.transpose();
-      B.block<1, 3>(4, o) = wy * k.dY.transpose();
-      B.block<1, 3>(5, o) = (wx * k.dY + wy * k.dX).transpose();
-      B.block<1, 3>(6, o) = wx * k.dm.transpose();
-      B.block<1, 3>(7, o) = wy * k.dm.transpose();
+      for (int r = 0; r < 3; ++r) {
+        double* b = Bt[o + r];
+        b[0] = wx * k.aX[r];
+        b[1] = wy * k.aY[r];
+        b[2] = wx * k.aY[r] + wy * k.aX[r];
+        b[3] = wx * k.dX[r];
+        b[4] = wy * k.dY[r];
+        b[5] = wx * k.dY[r] + wy * k.dX[r];
+        b[6] = wx * k.dm[r];
+        b[7] = wy * k.dm[r];
+      }
       // Rotation columns: W_iᵀ v = (−ŷ_i·v, x̂_i·v).
-      auto rot = [&](int row, double f, const Vec3& v) {
-        B(row, o + 3) += f * mey.dot(v);
-        B(row, o + 4) += f * ex.dot(v);
-      };
-      rot(3, wx, k.aX);
-      rot(4, wy, k.aY);
-      rot(5, wy, k.aX);
-      rot(5, wx, k.aY);
-      rot(6, w, k.aX);
-      rot(7, w, k.aY);
+      const Vec3& ey = st.ey[i];
+      const Vec3& ex = st.ex[i];
+      const double eyX = -ey.dot(k.aX), eyY = -ey.dot(k.aY);
+      const double exX = ex.dot(k.aX), exY = ex.dot(k.aY);
+      double* ba = Bt[o + 3];
+      double* bb = Bt[o + 4];
+      ba[0] = ba[1] = ba[2] = 0;
+      bb[0] = bb[1] = bb[2] = 0;
+      ba[3] = wx * eyX;
+      bb[3] = wx * exX;
+      ba[4] = wy * eyY;
+      bb[4] = wy * exY;
+      ba[5] = wy * eyX + wx * eyY;
+      bb[5] = wy * exX + wx * exY;
+      ba[6] = w * eyX;
+      bb[6] = w * exX;
+      ba[7] = w * eyY;
+      bb[7] = w * exY;
       adX[i] = k.aX.dot(st.d[i]);
       adY[i] = k.aY.dot(st.d[i]);
     }
-    gradient.noalias() += s.area * B.transpose() * sg;
+    for (int a = 0; a < kElementDofs; ++a) {
+      double g = 0;
+      for (int r = 0; r < 8; ++r) g += Bt[a][r] * sg[r];
+      gradient[a] += s.area * g;
+    }
+    if (!hessian) continue;
+    ElementMatrix& H = *hessian;
 
-    // Material part BᵀĈB.
-    for (int col = 0; col < kElementDofs; ++col) CB.col(col) = c.apply(B.col(col));
-    hessian.noalias() += s.area * B.transpose() * CB;
+    // Material part BᵀĈB, lower triangle (mirrored after the loop): column b
+    // gets Σ_r (Ĉ B)_rb B_r,a for a ≥ b, eight contiguous axpys (B kept row-wise
+    // too); the membrane rows are zero in the rotation columns and are skipped.
+    alignas(16) double Br[8][kElementDofs];
+    for (int a = 0; a < kElementDofs; ++a)
+      for (int r = 0; r < 8; ++r) Br[r][a] = Bt[a][r];
+    for (int b = 0; b < kElementDofs; ++b) {
+      const Strain cb = s.area * c.apply(Eigen::Map<const Strain>(Bt[b]));
+      double* col = H.col(b).data();
+      const int r0 = b % kDofsPerNode >= 3 ? 3 : 0;
+      for (int r = r0; r < 8; ++r) {
+        const double f = cb[r];
+        const double* br = Br[r];
+        for (int a = b; a < kElementDofs; ++a) col[a] += f * br[a];
+      }
+    }
 
-    // Geometric part Σ σ_k ∇²e_k (only the upper-left structure below).
+    // Geometric part Σ σ_k ∇²e_k, lower triangle: u_i u_j (membrane rows) for
+    // i ≥ j, θ_j u_i (bending and shear rows, θ after u in each node's block)
+    // in the row of the later dof, θ_i θ_i the second-order director term.
     for (int i = 0; i < kNodes; ++i) {
       const int oi = kDofsPerNode * i;
       for (int j = 0; j < kNodes; ++j) {
         const int oj = kDofsPerNode * j;
-        // u_i u_j: membrane rows.
-        const double huu = sg[0] * s.wx[i] * s.wx[j] + sg[1] * s.wy[i] * s.wy[j] +
-                           sg[2] * (s.wx[i] * s.wy[j] + s.wy[i] * s.wx[j]);
-        const double a = s.area * huu;
-        hessian(oi, oj) += a;
-        hessian(oi + 1, oj + 1) += a;
-        hessian(oi + 2, oj + 2) += a;
+        if (j <= i) {
+          const double huu = sg[0] * s.wx[i] * s.wx[j] + sg[1] * s.wy[i] * s.wy[j] +
+                             sg[2] * (s.wx[i] * s.wy[j] + s.wy[i] * s.wx[j]);
+          const double a = s.area * huu;
+          H(oi, oj) += a;
+          H(oi + 1, oj + 1) += a;
+          H(oi + 2, oj + 2) += a;
+        }
         // u_i θ_j: bending and shear rows.
         const double hut = sg[3] * s.wx[i] * s.wx[j] + sg[4] * s.wy[i] * s.wy[j] +
                            sg[5] * (s.wx[i] * s.wy[j] + s.wy[i] * s.wx[j]) +
@@ -225,21 +265,40 @@ double element_energy_gradient_hessian(const std::array<QuadratureSample, N>& sa
         const double b = s.area * hut;
         for (int r = 0; r < 3; ++r) {
           const double va = -st.ey[j][r] * b, vb = st.ex[j][r] * b;
-          hessian(oi + r, oj + 3) += va;
-          hessian(oi + r, oj + 4) += vb;
-          hessian(oj + 3, oi + r) += va;
-          hessian(oj + 4, oi + r) += vb;
+          // (u_i,r ; α_j), (u_i,r ; β_j): stored where the row index is larger.
+          if (oi + r > oj + 3) H(oi + r, oj + 3) += va; else H(oj + 3, oi + r) += va;
+          if (oi + r > oj + 4) H(oi + r, oj + 4) += vb; else H(oj + 4, oi + r) += vb;
         }
       }
-      // θ_i θ_i: second-order director term.
       const double htt = -(sg[3] * s.wx[i] * adX[i] + sg[4] * s.wy[i] * adY[i] +
                            sg[5] * (s.wy[i] * adX[i] + s.wx[i] * adY[i]) +
                            sg[6] * s.w[i] * adX[i] + sg[7] * s.w[i] * adY[i]);
-      hessian(oi + 3, oi + 3) += s.area * htt;
-      hessian(oi + 4, oi + 4) += s.area * htt;
+      H(oi + 3, oi + 3) += s.area * htt;
+      H(oi + 4, oi + 4) += s.area * htt;
     }
   }
+  if (hessian) {
+    ElementMatrix& H = *hessian;
+    for (int b = 0; b < kElementDofs; ++b)
+      for (int a = b + 1; a < kElementDofs; ++a) H(b, a) = H(a, b);
+  }
   return energy;
+}
+
+}  // namespace
+
+template <std::size_t N>
+double element_energy_gradient_hessian(const std::array<QuadratureSample, N>& samples,
+                                       const ShellMaterial& m, const ElementState& st,
+                                       ElementVector& gradient, ElementMatrix& hessian) {
+  return gradient_and_maybe_hessian(samples, m, st, gradient, &hessian);
+}
+
+template <std::size_t N>
+double element_energy_gradient(const std::array<QuadratureSample, N>& samples,
+                               const ShellMaterial& m, const ElementState& st,
+                               ElementVector& gradient) {
+  return gradient_and_maybe_hessian(samples, m, st, gradient, nullptr);
 }
 
 template double element_energy<4>(const std::array<QuadratureSample, 4>&, const ShellMaterial&,
@@ -252,6 +311,12 @@ template double element_energy_gradient_hessian<4>(const std::array<QuadratureSa
 template double element_energy_gradient_hessian<9>(const std::array<QuadratureSample, 9>&,
                                                    const ShellMaterial&, const ElementState&,
                                                    ElementVector&, ElementMatrix&);
+template double element_energy_gradient<4>(const std::array<QuadratureSample, 4>&,
+                                           const ShellMaterial&, const ElementState&,
+                                           ElementVector&);
+template double element_energy_gradient<9>(const std::array<QuadratureSample, 9>&,
+                                           const ShellMaterial&, const ElementState&,
+                                           ElementVector&);
 
 Eigen::Matrix<double, kNodes, kNodes> mass_integrals(const ElementGeometry& g) {
   Eigen::Matrix<double, kNodes, kNodes> M = Eigen::Matrix<double, kNodes, kNodes>::Zero();

@@ -145,6 +145,13 @@ double element_energy_gradient_hessian(const std::array<QuadratureSample, N>& sa
                                        const ShellMaterial& m, const ElementState& st,
                                        ElementVector& gradient, ElementMatrix& hessian);
 
+/// Energy and gradient only (no Hessian: several times cheaper), the same values
+/// as element_energy_gradient_hessian.
+template <std::size_t N>
+double element_energy_gradient(const std::array<QuadratureSample, N>& samples,
+                               const ShellMaterial& m, const ElementState& st,
+                               ElementVector& gradient);
+
 /// Integrals ∫ w_i w_j dA (consistent mass per unit areal density, eq. 35 without
 /// the ρ) and ∫ w_i dA (consistent body-force weights, eq. 39), by 3 × 3 Gauss.
 Eigen::Matrix<double, kNodes, kNodes> mass_integrals(const ElementGeometry& g);
@@ -160,5 +167,11 @@ extern template double element_energy_gradient_hessian<4>(
 extern template double element_energy_gradient_hessian<9>(
     const std::array<QuadratureSample, 9>&, const ShellMaterial&, const ElementState&,
     ElementVector&, ElementMatrix&);
+extern template double element_energy_gradient<4>(const std::array<QuadratureSample, 4>&,
+                                                  const ShellMaterial&, const ElementState&,
+                                                  ElementVector&);
+extern template double element_energy_gradient<9>(const std::array<QuadratureSample, 9>&,
+                                                  const ShellMaterial&, const ElementState&,
+                                                  ElementVector&);
 
 }  // namespace pageturn::fem

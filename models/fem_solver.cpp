@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <utility>
 
 namespace pageturn::fem {
 
@@ -258,7 +259,10 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
       es.ex[a] = s.ex[i];
       es.ey[a] = s.ey[i];
     }
-    energy += element_energy_gradient_hessian(geometry_[e].stiffness, problem_.material, es, g, H);
+    // The Hessian only when it is used (the tangent, or the prescribed coupling).
+    const bool need_h = matrix || coupling;
+    energy += need_h ? element_energy_gradient_hessian(geometry_[e].stiffness, problem_.material, es, g, H)
+                     : element_energy_gradient(geometry_[e].stiffness, problem_.material, es, g);
     if (inertia_.on) {
       // ∂Φ/∂x_a = Σ_b M_ab (ẍ'_b + c ẋ'_b) = Σ_b M_ab (k y_b + c p_b); Hessian k M.
       const auto& M = mass_[e];
@@ -272,6 +276,7 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
       const Eigen::Matrix<double, kNodes, 3> Mf = M * f;
       for (int a = 0; a < kNodes; ++a) {
         g.segment<3>(kDofsPerNode * a) += Mf.row(a).transpose();
+        if (!need_h) continue;
         for (int b = 0; b < kNodes; ++b)
           for (int r = 0; r < 3; ++r) H(kDofsPerNode * a + r, kDofsPerNode * b + r) += mcoef * M(a, b);
       }
@@ -379,21 +384,44 @@ double ShellSolver::residual_norm(const Eigen::VectorXd& gradient, bool& ok, dou
   return worst;
 }
 
+/// The profile factor's ordering: the free dofs node by node, the nodes row by
+/// row of the mesh's lattice along its shorter side (a band of about two node
+/// rows), whichever of the two directions gives the smaller envelope.
+void ShellSolver::analyze() {
+  const int n = mesh_.node_count();
+  SkylineLdlt best;
+  for (int across = 0; across < 2; ++across) {
+    std::vector<int> nodes(n);
+    for (int i = 0; i < n; ++i) nodes[i] = i;
+    std::stable_sort(nodes.begin(), nodes.end(), [&](int a, int b) {
+      const auto la = mesh_.lattice_of(a), lb = mesh_.lattice_of(b);
+      return across ? std::pair(la[0], la[1]) < std::pair(lb[0], lb[1])
+                    : std::pair(la[1], la[0]) < std::pair(lb[1], lb[0]);
+    });
+    std::vector<int> order;
+    order.reserve(free_);
+    for (int node : nodes)
+      for (int k = 0; k < kDofsPerNode; ++k)
+        if (const int d = dof_[static_cast<std::size_t>(node) * kDofsPerNode + k]; d >= 0)
+          order.push_back(d);
+    SkylineLdlt candidate;
+    candidate.analyze(K_, order);
+    if (across == 0 || candidate.envelope() < best.envelope()) best = std::move(candidate);
+  }
+  factor_ = std::move(best);
+}
+
 bool ShellSolver::factorize(SolveReport& report) {
   if (!analyzed_) {
-    ldlt_.analyzePattern(K_);
+    analyze();
     analyzed_ = true;
   }
   // Diagonal shift K + μ diag(K) until positive definite (descent direction).
-  std::vector<double> diag(free_);
-  for (int k = 0; k < free_; ++k) diag[k] = K_.valuePtr()[diag_[k]];
   double mu = shift_ > 0 ? shift_ / 10 : 0;
   if (mu < 1e-10) mu = 0;
   for (int attempt = 0; attempt < 16; ++attempt) {
-    for (int k = 0; k < free_; ++k) K_.valuePtr()[diag_[k]] = diag[k] * (1 + mu) + (diag[k] == 0 ? mu : 0);
-    ldlt_.factorize(K_);
     ++report.factorizations;
-    if (ldlt_.info() == Eigen::Success && ldlt_.vectorD().minCoeff() > 0) {
+    if (factor_.factorize(K_, mu)) {
       shift_ = mu;
       return true;
     }
@@ -405,7 +433,7 @@ bool ShellSolver::factorize(SolveReport& report) {
 
 bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport& report,
                          int budget) {
-  Eigen::VectorXd gradient, coupling, rhs(free_), step;
+  Eigen::VectorXd gradient, coupling, rhs(free_), step, df;
   const double length = problem_.length;
   double last_residual = -1;
   bool fast_converging = false;
@@ -443,7 +471,7 @@ bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport&
       if (!factorize(report)) return false;
       factor_valid_ = true;
     }
-    const Eigen::VectorXd df = ldlt_.solve(rhs);
+    factor_.solve(rhs, df);
     ++report.iterations;
     step.setZero(gradient.size());
     double max_rot = 0;

@@ -21,20 +21,21 @@
 /// is imposed in the linear system (the free dofs follow it as the tangent says),
 /// in stages of at most `max_substep` metres, halved when Newton fails.
 ///
-/// Global matrices: Eigen's SparseMatrix (lower triangle), one symbolic analysis
-/// (AMD ordering) per model, then a numeric SimplicialLDLT factorisation per Newton
-/// iteration, with values scattered through precomputed element→value indices.
+/// Global matrices: Eigen's SparseMatrix (lower triangle), values scattered
+/// through precomputed element→value indices; one symbolic analysis per pattern,
+/// then a numeric profile LDLᵀ factorisation (fem_skyline.hpp) per Newton
+/// iteration.
 
 #include <array>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include "models/fem_element.hpp"
 #include "models/fem_mesh.hpp"
+#include "models/fem_skyline.hpp"
 
 namespace pageturn::fem {
 
@@ -168,6 +169,7 @@ class ShellSolver {
   bool continuation(const SolveSettings& st, SolveReport& report);
   bool newton(const Eigen::Vector3d* goal, const SolveSettings& st, SolveReport& report,
               int budget);
+  void analyze();
   bool factorize(SolveReport& report);
   double residual_norm(const Eigen::VectorXd& gradient, bool& ok, double tol) const;
   void build_pattern();
@@ -190,9 +192,9 @@ class ShellSolver {
   Eigen::SparseMatrix<double> K_;
   std::vector<int> scatter_;  // per element 40×40: value index in K_ or −1
   std::vector<int> diag_;     // per free dof: value index of its diagonal
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
+  SkylineLdlt factor_;
   bool analyzed_ = false;
-  bool factor_valid_ = false;  // ldlt_ holds a factor of the current pattern
+  bool factor_valid_ = false;  // factor_ holds a factor of the current pattern
   double shift_ = 0;
 
   State state_;

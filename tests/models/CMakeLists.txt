@@ -8,7 +8,7 @@ pageturn_add_test(test_elastica
   SOURCES test_elastica.cpp
   LIBS pageturn::models)
 pageturn_add_test(test_fem_element
-  SOURCES test_fem_shape.cpp test_fem_element.cpp
+  SOURCES test_fem_shape.cpp test_fem_element.cpp test_fem_skyline.cpp
   LIBS pageturn::models)
 pageturn_add_test(test_fem_shell
   SOURCES test_fem_shell.cpp test_fem_references.cpp

@@ -93,6 +93,10 @@ TEST(FemElement, GradientAndHessianMatchFiniteDifferences) {
     EXPECT_LT((grad - fd).norm(), 1e-6 * std::max(1.0, grad.norm())) << "trial " << trial;
     EXPECT_LT((hess - fdh).norm(), 1e-5 * hess.norm()) << "trial " << trial;
     EXPECT_LT((hess - hess.transpose()).norm(), 1e-12 * hess.norm());
+    // The gradient-only kernel (the solver's residual) gives the same values.
+    ElementVector grad_only;
+    EXPECT_DOUBLE_EQ(element_energy_gradient(g.stiffness, m, st, grad_only), E(ElementVector::Zero()));
+    EXPECT_LT((grad_only - grad).norm(), 1e-14 * std::max(1.0, grad.norm()));
   }
 }
 
