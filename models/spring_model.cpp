@@ -218,48 +218,80 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     const double dist = held ? std::hypot(to.x - c0.x, to.y - c0.y) + std::abs(to.z - c0.z) : 0;
     const double max_step = dist > 0 ? std::min(1.0, kStaticSubstep * w / dist) : 1.0;
     const double gstart = sys.gravity_scale();
-    double lam = 0, step = max_step;
-    Eigen::VectorXd saved;
+    if (max_step >= 1.0 && gstart >= 1.0) {
+      // Nothing to continue along (the corner is there, gravity full): one
+      // Newton solve with a larger budget; halving would repeat it unchanged.
+      if (held) set_corner(true, to);
+      int used = 0;
+      const int budget = std::min(4 * per_step, budget_ - iterations);
+      if (budget <= 0) return false;
+      const bool ok = newton(sys, tol_final, budget, used);
+      iterations += used;
+      return ok;
+    }
+    double lam = 0, step = max_step, lam_prev = -1;
+    Eigen::VectorXd saved, x_prev, x_pred;
     while (lam < 1.0) {
       const double next = std::min(1.0, lam + step);
       const bool last = next >= 1.0;
       saved = x_;
       sys.set_gravity_scale(gstart + (1.0 - gstart) * next);
       if (held) set_corner(true, last ? to : corner_on_path(c0, to, next));
+      if (lam_prev >= 0) {
+        // Secant predictor along the continuation path: x(λ) extrapolated from
+        // the last two solutions, kept only when it lowers the energy.
+        x_pred = x_ + (saved - x_prev) * ((next - lam) / (lam - lam_prev));
+        if (held) x_pred.segment<3>(3 * corner_) = x_.segment<3>(3 * corner_);
+        for (int v = 0; v < sys.vertex_count(); ++v)
+          if (sys.is_fixed(v)) x_pred.segment<3>(3 * v) = x_.segment<3>(3 * v);
+        if (x_pred.allFinite() && sys.energy(x_pred) < sys.energy(x_)) x_ = x_pred;
+      }
       const int budget = std::min(per_step, budget_ - iterations);
       if (budget <= 0) return false;
       int used = 0;
       const bool ok = newton(sys, last ? tol_final : std::max(tol_final, 1e-3), budget, used);
       iterations += used;
+      if (std::getenv("PAGETURN_DEBUG_NEWTON"))
+        std::fprintf(stderr, "cont lam=%.4f next=%.4f ok=%d used=%d\n", lam, next, int(ok), used);
       if (ok) {
+        x_prev = saved;
+        lam_prev = lam;
         lam = next;
         step = std::min(max_step, 2 * step);
         continue;
       }
       x_ = saved;
       step *= 0.5;
-      if (step < 1e-3) return false;
+      if (step < 1e-2 * max_step) {
+        // A limit point (the sheet snaps, e.g. a buckled flap flips over):
+        // no continuation step converges nearby, so take the rest of the path
+        // at once with a long budget and let the damped Newton (large μ, a
+        // pseudo-time march) fall through to the branch beyond.
+        sys.set_gravity_scale(1.0);
+        if (held) set_corner(true, to);
+        const int long_budget = std::min(10 * per_step, budget_ - iterations);
+        if (long_budget <= 0) return false;
+        int used = 0;
+        const bool ok_long = newton(sys, tol_final, long_budget, used);
+        iterations += used;
+        if (std::getenv("PAGETURN_DEBUG_NEWTON"))
+          std::fprintf(stderr, "cont long run ok=%d used=%d\n", int(ok_long), used);
+        return ok_long;
+      }
     }
     return true;
   };
-  // A warm start close to the answer goes straight at the physical sheet;
-  // anything else (the first pose, a large corner move) takes the stiffness path.
-  const double move = held ? norm(to - from) : 0.0;
-  bool ok = false;
-  if (g0 >= 1.0 && move <= kStaticSubstep * sheet().width) {
-    sys.set_gravity_scale(g0);
-    sys.set_membrane_scale(1.0);
-    ok = continuation(tol_, 25);
-  }
-  if (!ok) {
-    const bool warm = g0 >= 1.0;
-    x_ = start;
-    sys.set_gravity_scale(g0);
-    ok = true;
-    for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
-      sys.set_membrane_scale(std::min(m, 1.0));
-      ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
-    }
+  // Every pose takes the stiffness path: measured on a drag across the page at
+  // 16×24, a pose at the physical stiffness straight away took 2–3× the Newton
+  // iterations of the path through the softened membrane (the crawl above).
+  const bool warm = g0 >= 1.0;
+  x_ = start;
+  sys.set_gravity_scale(g0);
+  bool ok = true;
+  for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
+    sys.set_membrane_scale(std::min(m, 1.0));
+    if (std::getenv("PAGETURN_DEBUG_NEWTON")) std::fprintf(stderr, "stage membrane %.0e\n", m);
+    ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
   }
   sys.set_gravity_scale(1.0);
   sys.set_membrane_scale(1.0);
@@ -273,90 +305,128 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
 }
 
 bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations) {
-  Eigen::VectorXd g, gr, p, xt, gp, gm, d3, q;
+  // Levenberg–Marquardt trust region on the total energy with the exact
+  // Hessian: solve (H + μM) p = −∇E, take p if the energy falls, and adapt μ by
+  // the ratio ρ of actual to predicted decrease. μ = 0 is Newton's step
+  // (quadratic convergence at the end); a large μ is a short backward-Euler-like
+  // step of size 1/√μ, which is how an indefinite Hessian (the bending of a
+  // buckled sheet is non-convex) is regularized: the exact Hessian, geometric
+  // stiffness included, is kept rather than projected. A step is also capped at
+  // kStaticSubstep·W of vertex travel.
+  //
+  // Contact with the stack (support): the penalty's kink at z = 0 stalls Newton
+  // (a vertex above it sees no stiffness, overshoots into it, and back), so the
+  // static solver treats contact as an active set instead: a vertex in the set
+  // is held at z = 0 (its z dof is pinned in the Newton matrix); a step that
+  // takes a free vertex below 0 is projected back to 0 and the vertex joins the
+  // set (projected Newton for the bound z ≥ 0); a vertex leaves the set when the
+  // rest of the energy pulls it up (∂E/∂z < 0). At the answer every contact
+  // pushes on the stack, every other vertex is at z ≥ 0 with zero force: the
+  // penalty equilibrium of the integrators to within its sinking, f/k_c ≈ 1e-9 m.
+  Eigen::VectorXd g, gr, p, xt, gt, hp;
   const double mu0 = std::pow(fundamental_frequency(stock_, sheet()), 2);
   const double max_move = kStaticSubstep * sheet().width;
-  const double min_spacing = std::min(sheet().width / (grid().nx - 1), sheet().height / (grid().ny - 1));
+  const bool debug = std::getenv("PAGETURN_DEBUG_NEWTON") != nullptr;
+  const bool support = sys.parts().support;
+  const auto& fv = sys.free_vertices();
+  const auto& mass = sys.parts().mass;
+  const double gravity = sys.parts().gravity;
+  std::vector<char> contact(x_.size() / 3, 0);
+  if (support)
+    for (int v : fv)
+      if (x_(3 * v + 2) <= 0) {
+        x_(3 * v + 2) = 0;
+        contact[v] = 1;
+      }
   double mu = 0;
   iterations = 0;
+  double e = sys.gradient(x_, g);
+  // The residual with contacts: their z force may push (≥ 0) freely.
+  auto residual = [&](const Eigen::VectorXd& grad) {
+    double r = 0;
+    for (int v : fv) {
+      const double w = mass[v] * gravity;
+      double m = std::max(std::abs(grad(3 * v)), std::abs(grad(3 * v + 1)));
+      m = std::max(m, contact[v] ? std::max(0.0, -grad(3 * v + 2)) : std::abs(grad(3 * v + 2)));
+      r = std::max(r, m / w);
+    }
+    return r;
+  };
   for (int it = 0; it <= budget; ++it) {
-    const double e = sys.gradient(x_, g);
     if (!std::isfinite(e) || !g.allFinite()) fail("non-finite energy or force");
-    if (sys.relative_residual(g) <= tol) return true;
+    // Release contacts the sheet pulls up from the stack.
+    for (int v : fv)
+      if (contact[v] && g(3 * v + 2) < 0) contact[v] = 0;
+    const double r = residual(g);
+    if (r <= tol) {
+      sys.set_pinned_z({});
+      return true;
+    }
     if (it == budget) break;
     iterations = it + 1;
     sys.gather(g, gr);
-    // The exact Hessian when it is positive definite (quadratic convergence
-    // near the solution), else the projected one, else a growing shift μM.
+    for (std::size_t f = 0; f < fv.size(); ++f)
+      if (contact[fv[f]]) gr(3 * f + 2) = 0;
+    sys.set_pinned_z(contact);
     bool ok = false;
-    bool project = false;
-    for (int attempt = 0; attempt < 16 && !ok; ++attempt) {
-      sys.assemble(x_, mu, 0.0, 1.0, project);
+    for (int attempt = 0; attempt < 24 && !ok; ++attempt) {
+      sys.assemble(x_, mu, 0.0, 1.0);
       p.setZero(gr.size());
       ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
       if (!ok) {
-        if (!project) {
-          project = true;
-        } else {
-          mu = mu == 0 ? mu0 : 10 * mu;
-        }
+        mu = std::max(mu0, 10 * mu);
         solver_.invalidate();
       }
     }
-    if (!ok) return false;
+    if (!ok) break;
     double maxd = 0;
     for (Eigen::Index k = 0; k < p.size(); k += 3) maxd = std::max(maxd, p.segment<3>(k).norm());
     if (maxd > max_move) {
       p *= max_move / maxd;
       maxd = max_move;
     }
-    // Second-order ("geodesic acceleration") correction of the Newton path
-    // x(t) = x + t p + ½ t² q, with H q = −∂³E[p, p] taken by a central difference
-    // of the gradient along p. A linearized step rotates a stiff-membrane sheet
-    // by moving vertices along tangents, which stretches every spring to second
-    // order and forces the line search to crawl; q supplies the in-plane
-    // second-order motion of a rotation, so steps can turn the sheet far.
-    const double eps = 1e-4 * min_spacing / std::max(maxd, 1e-300);
+    // Predicted decrease of the energy's quadratic model gᵀp + ½ pᵀHp (H from
+    // the assembled H + μM).
+    hp = sys.matrix() * p;
+    double pmp = 0;
+    for (std::size_t f = 0; f < fv.size(); ++f) pmp += mass[fv[f]] * p.segment<3>(3 * f).squaredNorm();
+    const double predicted = -(gr.dot(p) + 0.5 * (p.dot(hp) - mu * pmp));
     xt = x_;
-    sys.scatter_add(p, xt, eps);
-    sys.gradient(xt, gp);
-    xt = x_;
-    sys.scatter_add(p, xt, -eps);
-    sys.gradient(xt, gm);
-    sys.gather(Eigen::VectorXd((gp + gm - 2 * g) / (eps * eps)), d3);
-    q.setZero(d3.size());
-    if (!solver_.solve(sys.matrix(), -d3, q) || !q.allFinite()) q.setZero(d3.size());
-    double maxq = 0;
-    for (Eigen::Index k = 0; k < q.size(); k += 3) maxq = std::max(maxq, q.segment<3>(k).norm());
-    if (maxq > 2 * maxd) q *= 2 * maxd / maxq;  // keep the path close to the tangent
-    const double slope = p.dot(gr);
-    double t = 1;
-    for (;;) {
-      xt = x_;
-      sys.scatter_add(p, xt, t);
-      sys.scatter_add(q, xt, 0.5 * t * t);
-      const double et = sys.energy(xt);
-      if (std::isfinite(et) && et <= e + 1e-4 * t * slope + 1e-14 * std::abs(e)) break;
-      t *= 0.5;
-      if (t < 1e-10) break;
-    }
-    // Diagnostic trace of each Newton iteration (PAGETURN_DEBUG_NEWTON=1).
-    if (std::getenv("PAGETURN_DEBUG_NEWTON"))
-      std::fprintf(stderr, "newton %d r=%.3e e=%.9e mu=%.2e t=%.2e maxd=%.2e maxq=%.2e proj=%d fact=%d cg=%d\n", it,
-                   sys.relative_residual(g), e, mu, t, maxd, maxq, int(project), solver_.factorizations(),
+    sys.scatter_add(p, xt);
+    std::vector<char> contact_t = contact;
+    if (support)
+      for (int v : fv)
+        if (xt(3 * v + 2) < 0) {
+          xt(3 * v + 2) = 0;
+          contact_t[v] = 1;
+        }
+    const double et = sys.gradient(xt, gt);
+    const double actual = e - et;
+    const double noise = 1e-13 * std::abs(e) + 1e-300;
+    const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
+    const bool accept = std::isfinite(et) && gt.allFinite() && (actual > 0 || (actual >= -noise && residual(gt) < r));
+    if (debug)
+      std::fprintf(stderr, "lm %d r=%.3e e=%.9e mu=%.2e rho=%.2e pred=%.2e act=%.2e maxd=%.2e acc=%d fact=%d cg=%d\n",
+                   it, r, e, mu, rho, predicted, actual, maxd, int(accept), solver_.factorizations(),
                    solver_.cg_iterations());
-    if (t < 1e-10) {
-      // No decrease along p: regularize harder and try again.
-      mu = std::max(mu0, 10 * mu);
-      solver_.invalidate();
-      continue;
-    }
-    x_ = xt;
-    if (t == 1 && mu > 0) {
-      mu /= 10;
-      if (mu < 1e-3 * mu0) mu = 0;
+    if (accept) {
+      x_ = xt;
+      g = gt;
+      e = et;
+      contact = contact_t;
+      if (rho > 0.75 && rho < 1.33) {
+        mu /= 10;
+      } else if (rho > 0.5) {
+        mu /= 3;
+        if (mu < 1e-3 * mu0) mu = 0;
+      } else if (rho < 0.1) {
+        mu = std::max(mu0, 2 * mu);
+      }
+    } else {
+      mu = std::max(mu0, 8 * mu);
     }
   }
+  sys.set_pinned_z({});
   return false;
 }
 

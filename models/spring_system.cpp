@@ -247,9 +247,25 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
     double diag[3] = {m_coef * parts_.mass[v] + c_coef * parts_.absolute_damping[v],
                       m_coef * parts_.mass[v] + c_coef * parts_.absolute_damping[v],
                       m_coef * parts_.mass[v] + c_coef * parts_.absolute_damping[v]};
-    if (k_coef != 0.0 && parts_.support && x(3 * v + 2) < 0)
-      diag[2] += k_coef * parts_.support_stiffness;
+    if (k_coef != 0.0 && parts_.support && x(3 * v + 2) < 0) diag[2] += k_coef * parts_.support_stiffness;
     for (int c = 0; c < 3; ++c) val[blk.col[c] + c] += diag[c];
+  }
+  if (!pinned_z_.empty()) {
+    std::vector<char> pinned_dof(a_.rows(), 0);
+    bool any = false;
+    for (std::size_t f = 0; f < free_vertices_.size(); ++f)
+      if (pinned_z_[free_vertices_[f]]) {
+        pinned_dof[3 * f + 2] = 1;
+        any = true;
+      }
+    if (any) {
+      const auto* outer = a_.outerIndexPtr();
+      const auto* inner = a_.innerIndexPtr();
+      for (Eigen::Index col = 0; col < a_.outerSize(); ++col)
+        for (auto k = outer[col]; k < outer[col + 1]; ++k)
+          if (pinned_dof[col] || pinned_dof[inner[k]])
+            val[k] = inner[k] == col ? std::max(parts_.support_stiffness, 1.0) : 0.0;
+    }
   }
 }
 

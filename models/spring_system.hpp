@@ -121,6 +121,11 @@ class SpringSystem {
   /// Gauss–Newton part 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for K < 0).
   void assemble(const Eigen::VectorXd& x, double m_coef, double c_coef, double k_coef,
                 bool project = false);
+  /// Active contacts of the static solver: a vertex marked in @p mask has its z
+  /// held at 0 (on the stack) by assemble(), which decouples its z dof (zero row
+  /// and column, k_c on the diagonal), so the Newton step there is 0. Empty: off.
+  void set_pinned_z(std::vector<char> mask) { pinned_z_ = std::move(mask); }
+  bool pinned_z(int v) const { return !pinned_z_.empty() && pinned_z_[v] != 0; }
   const Matrix& matrix() const { return a_; }
 
   /// Largest strain (l − l0)/l0 over the stretch-type springs (not bend
@@ -151,6 +156,7 @@ class SpringSystem {
   SpringParts parts_;
   double gravity_scale_ = 1;
   double membrane_scale_ = 1;
+  std::vector<char> pinned_z_;
   std::vector<char> fixed_;
   std::vector<int> free_index_;     ///< vertex → free number or −1
   std::vector<int> free_vertices_;  ///< free number → vertex
