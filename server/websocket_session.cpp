@@ -138,13 +138,20 @@ void websocket_session::on_read(beast::error_code ec, std::size_t) {
   do_read();
   // A read that can complete at once (the next message is already here) has
   // queued its handler by now, ahead of this check.
-  if (pending_ && job_)
-    net::post(ws_.get_executor(),
-              [self = shared_from_this(), reads = reads_] { self->compute_when_idle(reads); });
+  if (pending_ && job_ && !idle_check_posted_) post_idle_check();
+}
+
+void websocket_session::post_idle_check() {
+  idle_check_posted_ = true;
+  net::post(ws_.get_executor(),
+            [self = shared_from_this(), reads = reads_] { self->compute_when_idle(reads); });
 }
 
 void websocket_session::compute_when_idle(std::uint64_t reads) {
-  if (reads == reads_ || coalesced_ >= kMaxCoalesced) maybe_compute();
+  idle_check_posted_ = false;
+  if (reads == reads_ || coalesced_ >= kMaxCoalesced) return maybe_compute();
+  // More grabs were read meanwhile: one check again, after those queued now.
+  if (pending_ && job_) post_idle_check();
 }
 
 void websocket_session::handle_text(std::string_view text) {

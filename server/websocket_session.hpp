@@ -81,6 +81,8 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// socket are read and coalesced first, so a busy server computes only the
   /// newest one instead of working through a backlog.
   void compute_when_idle(std::uint64_t reads);
+  /// Posts compute_when_idle() for the current read count; at most one is queued.
+  void post_idle_check();
   void on_computed(std::unique_ptr<Job> job);
   void refuse(const protocol::ProtocolError& error, bool strike = false);
   void send_text(std::string text);
@@ -110,6 +112,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   int errors_in_a_row_ = 0;
   std::uint64_t reads_ = 0;   ///< messages read so far
   int coalesced_ = 0;         ///< grabs replaced since the last pose started
+  bool idle_check_posted_ = false;
   double pose_mean_ = 0;      ///< running mean of this session's pose time, seconds
   int model_index_ = -1;      ///< the model's slot in the metrics' histograms
 
