@@ -9,13 +9,15 @@
 // targets are for 100×100 and are shown on the other grids for scale only).
 //
 // On a shared machine wall and CPU times are noisy; instruction counts are not.
-// `--poses MODEL NX NY N` runs N poses over the same turn path and exits, for
-// callgrind: instructions per pose = (Ir(N) − Ir(0)) / N, e.g.
+// `--poses MODEL NX NY N [turn|drag]` runs N poses over the turn path (or over
+// pageturn_load's drag, which reaches the cone's unreachable region) and exits,
+// for callgrind: instructions per pose = (Ir(N) − Ir(0)) / N, e.g.
 //   valgrind --tool=callgrind build/release/bench/bench_geometric --poses cone 100 100 300
 //   valgrind --tool=callgrind build/release/bench/bench_geometric --poses cone 100 100 0
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -51,6 +53,18 @@ std::vector<Pointer> turn_path(const Sheet& s) {
     const double t = k / 198.0;
     path.push_back({s.width * (1 - 2 * t), 0.15 * s.width * 4 * t * (1 - t), Corner::bottom});
   }
+  return path;
+}
+
+/// The load generator's drag (bench/load.cpp, Reader::send_grab): the corner from
+/// the outer edge past the spine, its height waving, reader by reader.
+std::vector<Pointer> drag_path() {
+  std::vector<Pointer> path;
+  for (int reader = 0; reader < 4; ++reader)
+    for (int seq = 0; seq < 240; ++seq) {
+      const double t = seq / 240.0;
+      path.push_back({0.149 - 0.25 * t, 0.02 + 0.03 * std::sin(6.283 * t + reader), Corner::bottom});
+    }
   return path;
 }
 
@@ -95,15 +109,16 @@ int register_all() {
 
 /// The --poses mode: N poses of MODEL on an NX×NY grid over turn_path.
 int run_poses(int argc, char** argv) {
-  if (argc != 6) {
-    std::fprintf(stderr, "usage: %s --poses MODEL NX NY N\n", argv[0]);
+  const std::string_view which = argc == 7 ? argv[6] : "turn";
+  if ((argc != 6 && argc != 7) || (which != "turn" && which != "drag")) {
+    std::fprintf(stderr, "usage: %s --poses MODEL NX NY N [turn|drag]\n", argv[0]);
     return 2;
   }
   ModelOptions o;
   o.grid = Grid{std::atoi(argv[3]), std::atoi(argv[4])};
   const long n = std::atol(argv[5]);
   auto model = make_model(argv[2], o);
-  const auto path = turn_path(o.sheet);
+  const auto path = which == "drag" ? drag_path() : turn_path(o.sheet);
   Pose pose;
   model->pose(path[0], pose);  // warm the buffers
   double sum = 0;  // keeps the poses observable
