@@ -274,6 +274,9 @@ std::string_view to_string(Damage d) {
   return "unknown";
 }
 
+/// Pose status word, bit 0: the model did not converge here (a stand-in pose).
+constexpr std::uint32_t kPoseUnconverged = 1;
+
 // ---- layout and checksum ---------------------------------------------------------
 
 FileLayout layout(const CacheKey& k) {
@@ -282,7 +285,7 @@ FileLayout layout(const CacheKey& k) {
       5 * 2 + k.model.size() + k.paper.size() + k.solver.size() + k.solver_option.size() +
       k.version.size();
   f.header_bytes = align8(kFixedHeaderBytes + strings) + 8;
-  f.pose_bytes = 36 + 6 * static_cast<std::size_t>(k.grid.vertex_count());
+  f.pose_bytes = 40 + 6 * static_cast<std::size_t>(k.grid.vertex_count());
   f.block_bytes = align8(8 + static_cast<std::size_t>(k.lattice.along) * f.pose_bytes) + 8;
   f.file_bytes = f.header_bytes + static_cast<std::size_t>(k.lattice.across) * f.block_bytes;
   return f;
@@ -381,6 +384,7 @@ std::vector<std::uint8_t> encode_block(const CacheKey& k, std::uint32_t index,
     put_f32(out, static_cast<float>(cached.target.x));
     put_f32(out, static_cast<float>(cached.target.y));
     put_f32(out, static_cast<float>(cached.target.z));
+    put_u32(out, cached.converged ? 0u : kPoseUnconverged);
     for (const Vec3& v : pose) {
       const double c[3] = {v.x, v.y, v.z};
       for (int a = 0; a < 3; ++a) {
@@ -493,8 +497,19 @@ std::uint32_t check_block(const CacheKey& k, std::span<const std::uint8_t> block
       if (!std::isfinite(v) || (c >= 3 && c < 6 && v < 0))
         refuse(Damage::bad_block, "block " + std::to_string(index) + ": a pose box is not finite");
     }
+    if ((get_u32(q + 36) & ~kPoseUnconverged) != 0)
+      refuse(Damage::bad_block, "block " + std::to_string(index) + ": a pose status has unknown bits");
   }
   return index;
+}
+
+int unconverged_in_block(const CacheKey& k, std::span<const std::uint8_t> block) {
+  const FileLayout f = layout(k);
+  if (block.size() < f.block_bytes) return 0;
+  int n = 0;
+  for (int a = 0; a < k.lattice.along; ++a)
+    if (get_u32(block.data() + 8 + a * f.pose_bytes + 36) & kPoseUnconverged) ++n;
+  return n;
 }
 
 CacheFile::CacheFile(std::span<const std::uint8_t> bytes) : bytes_(bytes) {
@@ -516,6 +531,9 @@ CacheFile::CacheFile(std::span<const std::uint8_t> bytes) : bytes_(bytes) {
       refuse(e.damage(), "block " + std::to_string(b) + ": " + e.what());
     }
   }
+  for (int b = 0; b < key_.lattice.across; ++b)
+    for (int a = 0; a < key_.lattice.along; ++a)
+      if (!pose(a, b).converged) ++unconverged_;
 }
 
 CacheFile::CacheFile(std::span<const std::uint8_t> bytes, const CacheKey& expected)
@@ -533,7 +551,8 @@ CacheFile::PoseView CacheFile::pose(int a, int b) const {
     v.scale[c] = get_f32(p + 12 + 4 * c);
   }
   v.target = {get_f32(p + 24), get_f32(p + 28), get_f32(p + 32)};
-  v.q = p + 36;
+  v.converged = (get_u32(p + 36) & kPoseUnconverged) == 0;
+  v.q = p + 40;
   return v;
 }
 

@@ -29,7 +29,8 @@ namespace pageturn::cache {
 inline constexpr std::array<std::uint8_t, 8> kFileMagic = {'P', 'T', 'C', 'A', 'C', 'H', 'E', 0};
 /// "PTBK" at byte 0 of every block.
 inline constexpr std::array<std::uint8_t, 4> kBlockMagic = {'P', 'T', 'B', 'K'};
-inline constexpr std::uint16_t kFormatVersion = 1;
+/// 2: every pose carries a status word (converged or not); 1 had none.
+inline constexpr std::uint16_t kFormatVersion = 2;
 /// Bytes of the header's fixed part, before the strings.
 inline constexpr std::size_t kFixedHeaderBytes = 144;
 /// Longest string of the key (model, paper, solver, solver option, version), in bytes.
@@ -153,7 +154,7 @@ class CacheFileError : public InvalidInput {
 /// Byte sizes of a file for a key.
 struct FileLayout {
   std::size_t header_bytes = 0;
-  std::size_t pose_bytes = 0;   ///< 36 + 6·nx·ny
+  std::size_t pose_bytes = 0;   ///< 40 + 6·nx·ny
   std::size_t block_bytes = 0;  ///< 8 + A·pose_bytes, padded to 8, + 8
   std::size_t file_bytes = 0;   ///< header + B·block
 };
@@ -170,10 +171,13 @@ std::vector<std::uint8_t> encode_header(const CacheKey& key);
 struct CachedPose {
   std::vector<Vec3> vertices;  ///< nx·ny, grid order
   Vec3 target;                 ///< Pose::target.position the model reported
+  /// False when the model did not converge at this lattice point: the pose is
+  /// then its converged neighbour's (a − 1 on the same line), and the file says so.
+  bool converged = true;
 };
 
 /// Block @p index: the A poses of lattice line b = index, the vertices quantized
-/// to q16 over each pose's bounding box, the target as f32.
+/// to q16 over each pose's bounding box, the target as f32, the status word.
 /// @throws InvalidInput for a wrong count or a non-finite vertex.
 std::vector<std::uint8_t> encode_block(const CacheKey& key, std::uint32_t index,
                                        std::span<const CachedPose> poses);
@@ -181,6 +185,9 @@ std::vector<std::uint8_t> encode_block(const CacheKey& key, std::uint32_t index,
 /// Validates one block of a file for @p key (size, magic, checksum, pose data);
 /// returns its index. @throws CacheFileError.
 std::uint32_t check_block(const CacheKey& key, std::span<const std::uint8_t> block);
+
+/// Poses of a block (valid for @p key, see check_block) marked not converged.
+int unconverged_in_block(const CacheKey& key, std::span<const std::uint8_t> block);
 
 /// Parses and validates a header alone (as the start of a file or a partial file).
 /// @throws CacheFileError.
@@ -205,6 +212,7 @@ class CacheFile {
     std::array<float, 3> offset;
     std::array<float, 3> scale;
     Vec3 target;
+    bool converged;         ///< false: a stand-in (CachedPose::converged)
     const std::uint8_t* q;  ///< 3·nx·ny little-endian u16
     Vec3 vertex(int k) const;
   };
@@ -212,11 +220,14 @@ class CacheFile {
   PoseView pose(int a, int b) const;
   /// Dequantized vertices of lattice point (a, b).
   std::vector<Vec3> vertices(int a, int b) const;
+  /// Lattice points whose pose is a stand-in for one that did not converge.
+  int unconverged_count() const { return unconverged_; }
 
  private:
   std::span<const std::uint8_t> bytes_;
   CacheKey key_;
   FileLayout layout_;
+  int unconverged_ = 0;
 };
 
 }  // namespace pageturn::cache

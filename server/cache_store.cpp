@@ -72,24 +72,60 @@ void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target) 
   }
 }
 
-CachedModel::CachedModel(std::shared_ptr<const CacheTable> table)
-    : PageModel(cache::model_options(table->key())), table_(std::move(table)) {}
+namespace {
+
+ModelOptions with_grid(ModelOptions o, Grid grid) {
+  if (grid.nx >= 2 && grid.ny >= 2) o.grid = grid;
+  return o;
+}
+
+}  // namespace
+
+CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
+    : PageModel(with_grid(cache::model_options(table->key()), grid)), table_(std::move(table)) {}
 
 void CachedModel::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
   out.polygons.clear();
-  table_->interpolate(target.planar, out.vertices, &out.target.position);
   out.iterations = 0;  // no solver ran: an interpolation
+  const Grid from = table_->key().grid, to = grid();
+  if (from.nx == to.nx && from.ny == to.ny) {
+    table_->interpolate(target.planar, out.vertices, &out.target.position);
+    return;
+  }
+  // Another grid than the table's: the table's surface resampled bilinearly at
+  // the material coordinates (u, v) of the session's grid.
+  table_->interpolate(target.planar, scratch_, &out.target.position);
+  out.vertices.resize(static_cast<std::size_t>(to.vertex_count()));
+  for (int j = 0; j < to.ny; ++j) {
+    const double fy = static_cast<double>(j) * (from.ny - 1) / (to.ny - 1);
+    const int j0 = std::min(static_cast<int>(fy), from.ny - 2);
+    const double t = fy - j0;
+    for (int i = 0; i < to.nx; ++i) {
+      const double fx = static_cast<double>(i) * (from.nx - 1) / (to.nx - 1);
+      const int i0 = std::min(static_cast<int>(fx), from.nx - 2);
+      const double s = fx - i0;
+      auto at = [&](int a, int b) { return scratch_[static_cast<std::size_t>(b) * from.nx + a]; };
+      out.vertices[static_cast<std::size_t>(j) * to.nx + i] =
+          (1 - s) * (1 - t) * at(i0, j0) + s * (1 - t) * at(i0 + 1, j0) +
+          (1 - s) * t * at(i0, j0 + 1) + s * t * at(i0 + 1, j0 + 1);
+    }
+  }
 }
 
 namespace {
 
-bool same_settings(const cache::CacheKey& k, std::string_view model, const ModelOptions& o) {
+bool same_settings_but_grid(const cache::CacheKey& k, std::string_view model,
+                            const ModelOptions& o) {
   return k.model == model && k.sheet.width == o.sheet.width && k.sheet.height == o.sheet.height &&
-         k.grid.nx == o.grid.nx && k.grid.ny == o.grid.ny && k.paper == o.paper &&
+         k.paper == o.paper &&
          k.spine == o.spine && k.support == o.support && k.solver_option == o.solver &&
          k.tolerance_option == o.tolerance && k.time_step == o.time_step &&
          k.stiffness_scale == o.stiffness_scale && k.max_iterations == o.max_iterations;
+}
+
+bool same_settings(const cache::CacheKey& k, std::string_view model, const ModelOptions& o) {
+  return same_settings_but_grid(k, model, o) && k.grid.nx == o.grid.nx && k.grid.ny == o.grid.ny;
 }
 
 }  // namespace
@@ -122,7 +158,12 @@ CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
         throw cache::CacheFileError(cache::Damage::wrong_key, "stale cache: " + diff);
       if (log)
         log("turn cache: serving " + k.model + " from '" + path.string() + "' (" +
-            std::to_string(table->bytes()) + " bytes)");
+            std::to_string(table->bytes()) + " bytes)" +
+            (table->file().unconverged_count() > 0
+                 ? "; warning: " + std::to_string(table->file().unconverged_count()) + " of " +
+                       std::to_string(k.lattice.point_count()) +
+                       " lattice poses did not converge and hold a neighbour's pose"
+                 : std::string()));
       tables_.push_back(std::move(table));
     } catch (const InvalidInput& e) {
       refused_.push_back({path, e.what()});
@@ -141,11 +182,24 @@ std::shared_ptr<const CacheTable> CacheStore::find(std::string_view model,
   return best;
 }
 
+std::shared_ptr<const CacheTable> CacheStore::find_any_grid(std::string_view model,
+                                                            const ModelOptions& options) const {
+  if (auto exact = find(model, options)) return exact;
+  std::shared_ptr<const CacheTable> best;
+  auto size = [](const cache::CacheKey& k) {
+    return static_cast<long>(k.grid.vertex_count()) * k.lattice.point_count();
+  };
+  for (const auto& t : tables_)
+    if (same_settings_but_grid(t->key(), model, options) && (!best || size(t->key()) > size(best->key())))
+      best = t;
+  return best;
+}
+
 std::unique_ptr<PageModel> CacheStore::make_model(std::string_view model,
                                                   const ModelOptions& options) const {
-  auto table = find(model, options);
+  auto table = find_any_grid(model, options);
   if (!table) return nullptr;
-  return std::make_unique<CachedModel>(std::move(table));
+  return std::make_unique<CachedModel>(std::move(table), options.grid);
 }
 
 std::string CacheStore::precompute_command(std::string_view model,

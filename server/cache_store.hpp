@@ -57,7 +57,10 @@ class CacheTable {
 /// session (cheap: it holds only the shared table).
 class CachedModel final : public PageModel {
  public:
-  explicit CachedModel(std::shared_ptr<const CacheTable> table);
+  /// Serves @p table at @p grid (the table's own grid when {0, 0} or equal; any
+  /// other grid is the table's surface resampled bilinearly in material
+  /// coordinates: the physical model's resolution is the table's).
+  explicit CachedModel(std::shared_ptr<const CacheTable> table, Grid grid = {0, 0});
   std::string_view name() const override { return table_->key().model; }
   PoseKind kind() const override { return PoseKind::grid; }
   std::string solver() const override { return table_->key().solver; }
@@ -69,6 +72,7 @@ class CachedModel final : public PageModel {
 
  private:
   std::shared_ptr<const CacheTable> table_;
+  std::vector<Vec3> scratch_;  // the table's grid, before resampling
 };
 
 /// Every cache file (*.ptcache) of a directory.
@@ -91,7 +95,12 @@ class CacheStore {
   const std::filesystem::path& dir() const { return dir_; }
   /// The table for (model, options), the densest lattice when several; or null.
   std::shared_ptr<const CacheTable> find(std::string_view model, const ModelOptions& options) const;
-  /// A CachedModel for (model, options), or null when not cached.
+  /// The table for (model, options) at its grid if there is one, else for the
+  /// same settings at another grid (the largest), or null.
+  std::shared_ptr<const CacheTable> find_any_grid(std::string_view model,
+                                                  const ModelOptions& options) const;
+  /// A CachedModel for (model, options) at options.grid (from find_any_grid: a
+  /// table of another grid is resampled), or null when not cached.
   std::unique_ptr<PageModel> make_model(std::string_view model, const ModelOptions& options) const;
   /// The precompute command that would fill the cache for (model, options).
   std::string precompute_command(std::string_view model, const ModelOptions& options) const;

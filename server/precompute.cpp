@@ -177,7 +177,8 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
                int pose_delay_ms, bool keep_going, std::atomic<int>& failures,
                std::atomic<int>& poses_done,
                const std::function<void(int, std::vector<std::uint8_t>)>& done_line,
-               const std::function<void()>& tick) {
+               const std::function<void()>& tick,
+               const std::function<void(const std::string&)>& report = {}) {
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mutex;
@@ -199,7 +200,10 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
               poses_done.fetch_add(1);
               if (stop) throw std::runtime_error("stopped");
             },
-            keep_going, &failed);
+            keep_going, &failed, [&](const std::string& what) {
+              std::lock_guard lock(mutex);
+              if (report) report(what);
+            });
         failures.fetch_add(failed);
         auto block = cache::encode_block(key, static_cast<std::uint32_t>(b), poses);
         std::lock_guard lock(mutex);
@@ -264,7 +268,8 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
 
 std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
                                           const std::function<void()>& on_pose, bool keep_going,
-                                          int* failed) {
+                                          int* failed,
+                                          const std::function<void(const std::string&)>& report) {
   const auto model = make_model(key.model, cache::model_options(key));
   std::vector<cache::CachedPose> poses(key.lattice.along);
   Pose pose;
@@ -305,8 +310,16 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
         fail_input("model " + key.model + " did not converge at lattice point (" +
                    std::to_string(a) + ", " + std::to_string(b) + "), even in 16 sub-steps: " +
                    e.what());
+      // Never a silent wrong pose: the stand-in is marked in the file (the server
+      // logs how many a file has) and the point is reported here.
       poses[a] = poses[a - 1];
+      poses[a].converged = false;
       if (failed) ++*failed;
+      if (report) {
+        char where[96];
+        std::snprintf(where, sizeof where, "(%d, %d), pointer (%.4f, %.4f)", a, b, p.x, p.y);
+        report(std::string(where) + ": " + e.what());
+      }
       if (on_pose) on_pose();
       continue;
     }
@@ -432,11 +445,20 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
         blocks[b] = std::move(block);
         ++result.computed_lines;
       },
-      [&] { progress.show(done.load(), false); });
+      [&] { progress.show(done.load(), false); },
+      [&](const std::string& what) {
+        if (tty) log << '\n';
+        log << label << ": did not converge at lattice point " << what << "\n";
+      });
   progress.show(done.load(), true);
-  if (failures > 0)
-    log << label << ": warning: " << failures.load()
-        << " lattice points did not converge and hold their neighbour's pose\n";
+  // Lines taken from a partial file count too: the file is what is reported.
+  int stand_ins = 0;
+  for (const auto& block : blocks) stand_ins += cache::unconverged_in_block(key, block);
+  result.unconverged = stand_ins;
+  if (stand_ins > 0)
+    log << label << ": warning: " << stand_ins << " of " << total
+        << " lattice points did not converge; each holds its converged neighbour's pose and is"
+           " marked as such in the file\n";
 
   // Assemble the final file: temporary file, fsync, rename, fsync the directory.
   {

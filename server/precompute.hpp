@@ -45,11 +45,14 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
 /// @p on_pose is called after each pose (progress). A step the solver cannot
 /// take (SolveError) is retried from the previous point in 4, then 16 sub-steps
 /// of φ; if it still fails, the sweep throws, or with @p keep_going the point
-/// gets the previous point's pose and @p failed is incremented.
+/// gets the previous point's pose, marked not converged (CachedPose::converged,
+/// stored in the file), @p failed is incremented and @p report is told where
+/// and why.
 /// @throws InvalidInput when the model fails or gives a non-finite pose.
-std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
-                                          const std::function<void()>& on_pose = {},
-                                          bool keep_going = false, int* failed = nullptr);
+std::vector<cache::CachedPose> sweep_line(
+    const cache::CacheKey& key, int b, const std::function<void()>& on_pose = {},
+    bool keep_going = false, int* failed = nullptr,
+    const std::function<void(const std::string&)>& report = {});
 
 /// The whole file for @p key, computed in memory with @p threads threads (tests
 /// and benchmarks; the command writes through precompute()).
@@ -73,6 +76,7 @@ struct PrecomputeResult {
   bool already_cached = false;  ///< a valid file was there: nothing done
   int resumed_lines = 0;        ///< lines taken from the partial file
   int computed_lines = 0;       ///< lines computed by this run
+  int unconverged = 0;          ///< stand-in poses in the file (--keep-going)
   double seconds = 0;
 };
 

@@ -168,6 +168,30 @@ TEST(CacheFile, RoundTripWithinTheQuantizationStep) {
   EXPECT_LT(worst, 0.4 / 65535 / 2 + 1e-7);  // widest box: z over 0.4 m
 }
 
+TEST(CacheFile, UnconvergedPosesAreMarkedInTheFile) {
+  const CacheKey k = small_key({5, 5}, {6, 4});
+  std::vector<std::uint8_t> f = encode_header(k);
+  for (int b = 0; b < k.lattice.across; ++b) {
+    auto poses = poses_for(k, b);
+    if (b == 2) poses[3].converged = poses[4].converged = false;
+    const auto block = encode_block(k, static_cast<std::uint32_t>(b), poses);
+    EXPECT_EQ(unconverged_in_block(k, block), b == 2 ? 2 : 0);
+    f.insert(f.end(), block.begin(), block.end());
+  }
+  const CacheFile file(f, k);
+  EXPECT_EQ(file.unconverged_count(), 2);
+  for (int b = 0; b < k.lattice.across; ++b)
+    for (int a = 0; a < k.lattice.along; ++a)
+      EXPECT_EQ(file.pose(a, b).converged, !(b == 2 && (a == 3 || a == 4))) << a << " " << b;
+  // Another status bit is not a valid file (the block resealed: not a checksum error).
+  const FileLayout l = layout(k);
+  const std::size_t block0 = l.header_bytes;
+  f[block0 + 8 + 36] = 2;
+  const std::uint64_t h = fnv1a64(std::span<const std::uint8_t>(f.data() + block0, l.block_bytes - 8));
+  for (int i = 0; i < 8; ++i) f[block0 + l.block_bytes - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
+  EXPECT_EQ(damage_of(f), Damage::bad_block);
+}
+
 TEST(CacheFile, KeyOfEveryFieldSurvivesTheRoundTrip) {
   ModelOptions o;
   o.sheet = {0.21, 0.297};

@@ -211,6 +211,38 @@ TEST(CacheStore, NotCachedGivesTheCommandThatFillsIt) {
   EXPECT_TRUE(none.tables().empty());
 }
 
+TEST(CacheStore, AnotherGridIsTheTableResampled) {
+  // The viewer asks for the grid that fits the window; a table of another grid
+  // for the same settings serves it, resampled in material coordinates.
+  TempDir dir;
+  write_cache(dir.path(), "cone", options({8, 10}), {10, 4});
+  const CacheStore store(dir.path());
+  EXPECT_FALSE(store.find("cone", options({15, 19})));  // no exact table
+  auto same = store.make_model("cone", options({8, 10}));
+  auto fine = store.make_model("cone", options({15, 19}));
+  ASSERT_TRUE(same && fine);
+  EXPECT_FALSE(store.make_model("cone", [] { auto o = options({15, 19}); o.paper = "survey"; return o; }()));
+  Pose a, b;
+  for (const Pointer& p : {Pointer{0.11, 0.02, Corner::bottom}, Pointer{-0.03, 0.05, Corner::top}}) {
+    same->pose(p, a);
+    fine->pose(p, b);
+    ASSERT_EQ(b.grid.nx, 15);
+    ASSERT_EQ(b.vertices.size(), 15u * 19u);
+    double worst_node = 0, worst_mid = 0;
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 8; ++i) {
+        // (2i, 2j) of the fine grid is (i, j) of the table; between them, midpoints.
+        worst_node = std::max(worst_node, norm(b.vertices[2 * j * 15 + 2 * i] - a.vertices[j * 8 + i]));
+        if (i < 7) {
+          const Vec3 mid = 0.5 * (a.vertices[j * 8 + i] + a.vertices[j * 8 + i + 1]);
+          worst_mid = std::max(worst_mid, norm(b.vertices[2 * j * 15 + 2 * i + 1] - mid));
+        }
+      }
+    EXPECT_LT(worst_node, 1e-12);
+    EXPECT_LT(worst_mid, 1e-12);
+  }
+}
+
 TEST(CacheStore, PrefersTheDensestLattice) {
   TempDir dir;
   write_cache(dir.path(), "cone", options(), {10, 4});

@@ -171,10 +171,16 @@ TEST_F(ServeCache, CorruptFileAtStartUpIsRefusedAndTheRestServed) {
   ASSERT_EQ(store->refused().size(), 1u);
   EXPECT_NE(store->refused()[0].path.filename().string().find("_3x3_"), std::string::npos);
   EXPECT_NE(store->refused()[0].reason.find("checksum"), std::string::npos);
-  // The refused key answers not_cached; the valid one is served.
+  // The refused file is never served: its grid is answered from the valid
+  // table (4x6, resampled to 3x3), and another paper, with no file, is not_cached.
   WsClient c;
   c.connect(port());
   c.send_text(std::string(R"({"type":"hello","model":")") + kModel + R"(","grid":[3,3]})");
+  const auto resampled = expect_ready(c);
+  EXPECT_EQ(resampled.source, protocol::Source::cache);
+  EXPECT_EQ(resampled.grid.nx, 3);
+  c.send_text(std::string(R"({"type":"hello","model":")") + kModel +
+              R"(","grid":[3,3],"paper":"survey"})");
   EXPECT_EQ(expect_error(c).code, "not_cached");
   c.send_text(std::string(R"({"type":"hello","model":")") + kModel + R"(","grid":[4,6]})");
   EXPECT_EQ(expect_ready(c).source, protocol::Source::cache);
