@@ -40,7 +40,11 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
       const Eigen::VectorXd ap = a * p;
       const double pap = p.dot(ap);
       ++cg_iterations_;
-      if (!(pap > 0.0) || !(rz > 0.0)) break;  // negative curvature: not SPD
+      // Negative curvature: A is not positive definite. Refactorizing cannot
+      // help, so the factor is kept (it preconditions the caller's regularized
+      // retry) and the caller is told.
+      if (!(pap > 0.0)) return false;
+      if (!(rz > 0.0)) break;
       const double alpha = rz / pap;
       x += alpha * p;
       r -= alpha * ap;

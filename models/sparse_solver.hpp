@@ -21,7 +21,10 @@ class ReusedFactorSolver {
 
   /// Solves A x = b for symmetric A (full storage; the factor reads the lower
   /// triangle). @p x is an initial guess on entry. Returns false when A could not
-  /// be factorized or is not positive definite (the caller regularizes).
+  /// be factorized or is not positive definite (the caller regularizes): either
+  /// the preconditioned CG met negative curvature (the old factor is kept, so
+  /// the caller's regularized retry is preconditioned by it without a new
+  /// factorization) or a fresh factorization had a non-positive pivot.
   bool solve(const Matrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x);
 
   /// Drops the factor (e.g. after a reset); the next solve factorizes.

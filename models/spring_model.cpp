@@ -208,6 +208,8 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   // stiff membrane to second order), while on a soft membrane it turns the sheet
   // freely, and each ×10 stage then changes the shape very little.
   v_.setZero();
+  solver_.tolerance = 1e-10;
+  solver_.max_cg_iterations = 12;
   const Eigen::VectorXd start = x_;
   const double g0 = gravity_level_;
   int iterations = 0;
@@ -373,10 +375,7 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
       sys.assemble(x_, mu, 0.0, 1.0);
       p.setZero(gr.size());
       ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
-      if (!ok) {
-        mu = std::max(mu0, 10 * mu);
-        solver_.invalidate();
-      }
+      if (!ok) mu = std::max(mu0, 10 * mu);
     }
     if (!ok) break;
     double maxd = 0;
@@ -432,6 +431,11 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
 
 int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to) {
   const double dt = dt_;
+  // A time step's linear system needs Δv to a relative 1e-6, not to rounding:
+  // with that, the preconditioned CG on the factor of an earlier step's matrix
+  // usually converges in a few iterations, so steps rarely refactorize.
+  solver_.tolerance = 1e-6;
+  solver_.max_cg_iterations = 30;
   const auto& parts = sys.parts();
   const Eigen::VectorXd& m = sys.mass_dofs();
   // Corner ramp: path length (sampled) at kCornerSpeed.
@@ -525,27 +529,27 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
         sys.gather(x_, xr);
         sys.gather(v_, vr);
         if (!have_prev) {
-          sys.assemble(x_, 1.0, dt, dt * dt);
+          sys.assemble(x_, 1.0, dt, dt * dt, true);
           hessian_times(1.0, dt, dt * dt, vr, hw);
           rhs = dt * (fr - dt * hw);
         } else {
           Eigen::VectorXd xpr, vpr;
           sys.gather(x_prev, xpr);
           sys.gather(v_prev, vpr);
-          sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9);
+          sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9, true);
           w = (xr - xpr) / 3 + (2 * dt / 3) * vr;
           hessian_times(1.0, 2 * dt / 3, 4 * dt * dt / 9, w, hw);
           rhs = mr.cwiseProduct(vr - vpr) / 3 + (2 * dt / 3) * (fr - hw);
         }
-        dv.setZero(rhs.size());
-        if (!solver_.solve(sys.matrix(), rhs, dv)) {
-          // Indefinite stiffness (compressed springs): the projected Jacobian.
-          solver_.invalidate();
-          if (!have_prev) sys.assemble(x_, 1.0, dt, dt * dt, true);
-          else sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9, true);
-          dv.setZero(rhs.size());
-          if (!solver_.solve(sys.matrix(), rhs, dv)) fail("BDF2 system not positive definite");
-        }
+        // The Jacobian is the smooth positive semi-definite one of
+        // SpringSystem::assemble(project): the exact one is indefinite under
+        // compression (a compressed bend spring's transverse term) and jumps
+        // whenever a one-sided spring switches, which made every 100×100 step
+        // refactorize (4.8 s/step); the forces F' are exact, so the rest state
+        // is the same.
+        // Initial guess: the previous step's Δv (smooth in time).
+        if (dv.size() != rhs.size()) dv.setZero(rhs.size());
+        if (!solver_.solve(sys.matrix(), rhs, dv)) fail("BDF2 system not positive definite");
         Eigen::VectorXd vnew = vr + dv, xnew;
         if (!have_prev) {
           xnew = xr + dt * vnew;
@@ -592,7 +596,6 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
           sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0);
           dv.setZero(r.size());
           if (!solver_.solve(sys.matrix(), -r, dv)) {
-            solver_.invalidate();
             sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, true);
             dv.setZero(r.size());
             if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");

@@ -78,6 +78,8 @@ class SpringModel : public PageModel {
   const SpringSystem& system(bool corner_held) const {
     return corner_held ? *held_ : *free_;
   }
+  /// The sparse solver (its factorization and CG counters, for benchmarks).
+  const ReusedFactorSolver& linear_solver() const { return solver_; }
   /// The stock after ModelOptions::stiffness_scale.
   const PaperStock& stock() const { return stock_; }
 

@@ -191,12 +191,25 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
     for (std::size_t i = 0; i < parts_.springs.size(); ++i) {
       const auto& s = parts_.springs[i];
       const Vector3d xa = at(x, s.a), xb = at(x, s.b);
-      SpringScalar sc = law_of(s, (xb - xa).norm(), membrane_scale_);
-      if (sc.d1 == 0.0 && sc.d2 == 0.0) continue;
+      const double l = (xb - xa).norm();
+      SpringScalar sc = law_of(s, l, membrane_scale_);
       if (project) {
+        // Smooth as well as positive semi-definite, so that the matrix of an
+        // implicit step does not jump when a one-sided spring switches (which
+        // would make every step refactorize): a tension-only spring keeps its
+        // Hooke stiffness in compression, a bend spring its quartic's slope
+        // without the onset spike (spring_kernels.hpp); transverse terms ≥ 0.
+        // The forces stay exact, so the equilibrium is unchanged; only the
+        // step's linearization is stiffer (more implicit damping).
+        if (s.law == SpringLaw::tension_only) {
+          sc.d2 = s.membrane ? s.k * membrane_scale_ : s.k;
+        } else if (s.law == SpringLaw::arc_bend) {
+          sc.d2 = l < s.rest ? -s.k * bend_quartic().slope(l / s.rest) / s.rest : 0.0;
+        }
         sc.d2 = std::max(sc.d2, 0.0);
         sc.d1 = std::max(sc.d1, 0.0);
       }
+      if (sc.d1 == 0.0 && sc.d2 == 0.0) continue;
       Eigen::Matrix3d k;
       spring_derivatives(xa, xb, s.rest, sc, nullptr, &k);
       hs << k, -k, -k, k;

@@ -117,8 +117,9 @@ class SpringSystem {
   /// Assembles, on the free dofs, A = m_coef·M + c_coef·C + k_coef·∇²E(x).
   /// With @p project, each element's Hessian is replaced by a positive
   /// semi-definite one (the projected Newton of ipc-toolkit): a spring's axial
-  /// ψ'' and transverse ψ'/l clamped at 0, a hinge's and a triangle's
-  /// Gauss–Newton part 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for K < 0).
+  /// ψ'' and transverse ψ'/l clamped at 0 (one-sided springs: a smooth axial
+  /// stiffness, see assemble()), a hinge's and a triangle's Gauss–Newton part
+  /// 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for K < 0).
   void assemble(const Eigen::VectorXd& x, double m_coef, double c_coef, double k_coef,
                 bool project = false);
   /// Active contacts of the static solver: a vertex marked in @p mask has its z
