@@ -41,6 +41,9 @@ pageturn_add_test(test_precompute
   LIBS pageturn::cache)
 # test_precompute runs the real binary (killed mid-run, then resumed).
 add_dependencies(test_precompute pageturn)
+# scripts/precompute-demo (what scripts/serve runs first) on a tiny grid.
+add_test(NAME PrecomputeDemo.FirstStartOnly
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_precompute_demo.sh $<TARGET_FILE:pageturn>)
 # The turn cache served end to end by the in-process server.
 pageturn_add_test(test_serve_cache
   SOURCES test_serve_cache.cpp
