@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -256,6 +257,46 @@ bool valid_cache(const fs::path& path, const cache::CacheKey& key) {
 
 }  // namespace
 
+void fill_stand_ins(const cache::CacheKey& key, std::vector<std::vector<std::uint8_t>>& blocks) {
+  const cache::FileLayout f = cache::layout(key);
+  const int A = key.lattice.along, B = key.lattice.across, edge = cache::edge_line(key.lattice);
+  if (static_cast<int>(blocks.size()) != B) return;
+  auto status_at = [&](int a, int b) -> std::uint8_t* {
+    return blocks[b].data() + 8 + static_cast<std::size_t>(a) * f.pose_bytes + 36;
+  };
+  auto converged = [&](int a, int b) {
+    return blocks[b].size() == f.block_bytes && (status_at(a, b)[0] & 1) == 0;
+  };
+  std::vector<bool> touched(B, false);
+  for (int b = 0; b < B; ++b) {
+    if (blocks[b].size() != f.block_bytes) continue;
+    for (int a = 0; a < A; ++a) {
+      if (converged(a, b)) continue;
+      // The nearest converged pose at the same φ, looking toward the bottom-edge
+      // line first (the interior of the lens, where the models converge).
+      int from = -1;
+      for (int d = 1; d < B && from < 0; ++d) {
+        const int toward = b < edge ? b + d : b - d, away = b < edge ? b - d : b + d;
+        for (int c : {toward, away})
+          if (from < 0 && c >= 0 && c < B && converged(a, c)) from = c;
+      }
+      if (from < 0) continue;  // no converged pose at this φ: keep the one along the line
+      std::uint8_t* dst = status_at(a, b) - 36;
+      const std::uint8_t* src = status_at(a, from) - 36;
+      std::copy(src, src + 36, dst);                                 // box and target
+      std::copy(src + 40, src + f.pose_bytes, dst + 40);              // vertices
+      touched[b] = true;                                              // status stays 1
+    }
+  }
+  for (int b = 0; b < B; ++b) {
+    if (!touched[b]) continue;
+    auto& block = blocks[b];
+    const std::uint64_t h =
+        cache::fnv1a64(std::span<const std::uint8_t>(block.data(), f.block_bytes - 8));
+    for (int i = 0; i < 8; ++i) block[f.block_bytes - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
+  }
+}
+
 std::string_view pageturn_version() { return PAGETURN_VERSION; }
 
 cache::CacheKey precompute_key(std::string_view model, const ModelOptions& options,
@@ -341,6 +382,7 @@ std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int thr
   std::atomic<int> poses{0}, failures{0};
   run_lines(key, lines, resolve_threads(threads), 0, keep_going, failures, poses,
             [&](int b, std::vector<std::uint8_t> block) { blocks[b] = std::move(block); }, {});
+  fill_stand_ins(key, blocks);
   std::vector<std::uint8_t> out = cache::encode_header(key);
   for (const auto& block : blocks) out.insert(out.end(), block.begin(), block.end());
   return out;
@@ -461,6 +503,7 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
            " marked as such in the file\n";
 
   // Assemble the final file: temporary file, fsync, rename, fsync the directory.
+  fill_stand_ins(key, blocks);
   {
     Fd tmp(::open(tmp_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
     if (tmp.get() < 0) fail_io("cannot create", tmp_path);

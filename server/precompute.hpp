@@ -54,6 +54,14 @@ std::vector<cache::CachedPose> sweep_line(
     bool keep_going = false, int* failed = nullptr,
     const std::function<void(const std::string&)>& report = {});
 
+/// Replaces each stand-in pose (not converged: the previous pose of its line) by
+/// the nearest converged pose at the same φ on another line, looking toward the
+/// bottom-edge line first, where the models converge (the lens' outer arcs are
+/// the tearing limit, which a lifted elastic sheet cannot reach); the pose stays
+/// marked not converged and the block is resealed. Depends only on the blocks,
+/// so an interrupted and resumed precompute writes the same file.
+void fill_stand_ins(const cache::CacheKey& key, std::vector<std::vector<std::uint8_t>>& blocks);
+
 /// The whole file for @p key, computed in memory with @p threads threads (tests
 /// and benchmarks; the command writes through precompute()).
 std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int threads,

@@ -161,6 +161,39 @@ TEST(Precompute, SameBytesInProcessAndWhateverTheThreadCount) {
   EXPECT_NO_THROW(cache::CacheFile(one, key));
 }
 
+TEST(Precompute, StandInsTakeTheNearestConvergedPoseTowardTheEdgeAndStayMarked) {
+  ModelOptions o;
+  o.grid = {3, 3};
+  const cache::CacheKey key = precompute_key("cone", o, {4, 5});  // edge line b0 = 1
+  ASSERT_EQ(cache::edge_line(key.lattice), 1);
+  // Pose (a, b): every vertex at (a, b, 0); (2, 0) and (2, 4), (3, 4) not converged.
+  std::vector<std::vector<std::uint8_t>> blocks;
+  auto bad = [](int a, int b) { return (a == 2 && (b == 0 || b == 4)) || (a == 3 && b == 4); };
+  for (int b = 0; b < 5; ++b) {
+    std::vector<cache::CachedPose> poses(4);
+    for (int a = 0; a < 4; ++a) {
+      poses[a].vertices.assign(9, Vec3{double(a), double(b), 0});
+      poses[a].target = {double(a), double(b), 0};
+      poses[a].converged = !bad(a, b);
+    }
+    blocks.push_back(cache::encode_block(key, static_cast<std::uint32_t>(b), poses));
+  }
+  fill_stand_ins(key, blocks);
+  std::vector<std::uint8_t> bytes = cache::encode_header(key);
+  for (const auto& b : blocks) bytes.insert(bytes.end(), b.begin(), b.end());
+  const cache::CacheFile file(bytes, key);  // resealed: valid
+  EXPECT_EQ(file.unconverged_count(), 3);
+  for (int b = 0; b < 5; ++b)
+    for (int a = 0; a < 4; ++a) {
+      const Vec3 v = file.vertices(a, b)[4];
+      // Line 0 looks toward line 1; line 4 toward line 3.
+      const int from = !bad(a, b) ? b : b == 0 ? 1 : 3;
+      EXPECT_NEAR(v.x, a, 1e-4) << a << " " << b;
+      EXPECT_NEAR(v.y, from, 1e-4) << a << " " << b;
+      EXPECT_EQ(file.pose(a, b).converged, !bad(a, b));
+    }
+}
+
 TEST(Precompute, ADamagedFinalFileIsRecomputed) {
   TempDir dir;
   const auto args = with(kKey, {"--cache-dir", dir.path().string()});
