@@ -130,6 +130,60 @@ TEST(SpringModels, SurveyExplicitEulerAndNewtonReachTheSamePose) {
   EXPECT_LT(a.vertices.back().z, -0.05 * o.sheet.width);
 }
 
+TEST(SpringModels, SurveyNewmarkAndNewtonReachTheSameRest) {
+  // spring-dihedral's Newmark run to rest (it settles slowly: tens of
+  // thousands of steps, so a coarse grid and Δt = 10 ms) and the static
+  // Newton solve land on the same cantilever.
+  ModelOptions o = cantilever(0.1, {4, 4});
+  o.sheet.height = 0.1;
+  auto fast = make_model("spring-dihedral", o);
+  o.solver = "survey";
+  o.time_step = 0.01;
+  o.tolerance = 1e-2;
+  o.max_iterations = 200'000;
+  auto survey = make_model("spring-dihedral", o);
+  EXPECT_EQ(survey->solver(), "newmark");
+  Pose a, b;
+  fast->pose_free(a);
+  survey->pose_free(b);
+  ASSERT_TRUE(all_finite(a));
+  ASSERT_TRUE(all_finite(b));
+  double worst = 0;
+  for (std::size_t v = 0; v < a.vertices.size(); ++v)
+    worst = std::max(worst, norm(a.vertices[v] - b.vertices[v]));
+  std::printf("spring-dihedral 4x4: Newmark %d steps vs Newton %d iterations, max distance %.2e m\n",
+              b.iterations, a.iterations, worst);
+  EXPECT_LT(worst, 2e-3 * o.sheet.width);
+  EXPECT_LT(a.vertices.back().z, -0.1 * o.sheet.width);  // it sagged
+}
+
+TEST(SpringModels, DihedralFastSolverFollowsADragAcrossThePage) {
+  // The pointer dragged from the page's outer edge to past the spine, as a
+  // reader turns it, at the default grid: every pose converges (warm-started
+  // from the last), with the corner on its target, the spine in place and
+  // nothing below the stack; the page ends on the left.
+  ModelOptions o;  // 16x24, hinged, stack
+  auto model = make_model("spring-dihedral", o);
+  const double w = o.sheet.width;
+  const int n = 30;
+  Pose p;
+  long iterations = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double x = w * (1.0 - 2.2 * k / n);
+    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
+    ASSERT_TRUE(all_finite(p));
+    iterations += p.iterations;
+    EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
+    for (int j = 0; j < o.grid.ny; ++j) EXPECT_NEAR(p.vertices[j * o.grid.nx].x, 0.0, 1e-12);
+    for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+  }
+  double mean_x = 0;
+  for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
+  EXPECT_LT(mean_x, -0.3 * w);
+  std::printf("spring-dihedral 16x24 drag: %d poses, %.1f Newton iterations per pose\n", n + 1,
+              double(iterations) / (n + 1));
+}
+
 TEST(SpringModels, HingedOnTheStackLiesFlat) {
   ModelOptions o;
   o.grid = {6, 8};
