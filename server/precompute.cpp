@@ -319,15 +319,23 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
     const Vec2 p = cache::lens_point(key.sheet, key.lattice, phi, v);
     model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
   };
+  // Consecutive points of this line that did not converge even in sub-steps:
+  // past kGiveUp of them (the line runs along the lens' outer arc, the tearing
+  // limit, which the physical models cannot reach) the sub-step retries, which
+  // cost 20 times a pose, are not tried any more; every such point is still
+  // tried once, and reported and marked when it fails.
+  constexpr int kGiveUp = 2;
+  int failed_in_a_row = 0;
   for (int a = 0; a < key.lattice.along; ++a) {
     const Vec2 p = cache::lattice_point(key.sheet, key.lattice, a, b);
     try {
       try {
         model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+        failed_in_a_row = 0;
       } catch (const SolveError&) {
         // The model kept its last converged pose (lattice point a − 1): approach
         // point a from it in smaller steps of φ along the line, 4 then 16.
-        if (a == 0) throw;
+        if (a == 0 || failed_in_a_row >= kGiveUp) throw;
         const double phi0 = std::numbers::pi * (a - 1) / (key.lattice.along - 1);
         const double phi1 = std::numbers::pi * a / (key.lattice.along - 1);
         bool done = false;
@@ -336,6 +344,7 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
             for (int k = 1; k < steps; ++k) pose_at(phi0 + (phi1 - phi0) * k / steps);
             model->pose(Pointer{p.x, p.y, Corner::bottom}, pose);
             done = true;
+            failed_in_a_row = 0;
             break;
           } catch (const SolveError&) {
             if (steps == 16) throw;
@@ -355,6 +364,7 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
       // logs how many a file has) and the point is reported here.
       poses[a] = poses[a - 1];
       poses[a].converged = false;
+      ++failed_in_a_row;
       if (failed) ++*failed;
       if (report) {
         char where[96];

@@ -44,7 +44,9 @@ cache::CacheKey precompute_key(std::string_view model, const ModelOptions& optio
 /// warm-starting from the previous one. Returns the A poses (bottom corner).
 /// @p on_pose is called after each pose (progress). A step the solver cannot
 /// take (SolveError) is retried from the previous point in 4, then 16 sub-steps
-/// of φ; if it still fails, the sweep throws, or with @p keep_going the point
+/// of φ (not after two consecutive points of the line failed: the line then
+/// runs along the tearing limit; each point is still tried once); if it still
+/// fails, the sweep throws, or with @p keep_going the point
 /// gets the previous point's pose, marked not converged (CachedPose::converged,
 /// stored in the file), @p failed is incremented and @p report is told where
 /// and why.
