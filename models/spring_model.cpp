@@ -225,7 +225,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       // Newton solve with a larger budget; halving would repeat it unchanged.
       if (held) set_corner(true, to);
       int used = 0;
-      const int budget = std::min(4 * per_step, budget_ - iterations);
+      const int budget = std::min(10 * per_step, budget_ - iterations);
       if (budget <= 0) return false;
       const bool ok = newton(sys, tol_final, budget, used);
       iterations += used;

@@ -88,8 +88,28 @@ TEST_P(DihedralCantilever, SagMatchesHeavyElastica) {
   EXPECT_LT(p.vertices[(o.grid.ny / 2) * o.grid.nx + o.grid.nx - 1].z, -0.05 * o.sheet.width);
 }
 
-// κ = 1.0, 8.1, 19, 50 (κ ≈ 2.4, W = 0.10, misses: 3.4%, see the report).
-INSTANTIATE_TEST_SUITE_P(Kappa, DihedralCantilever, ::testing::Values(0.075, 0.15, 0.2, 0.275));
+// κ = 1.0, 2.4, 8.1, 19, 50.
+INSTANTIATE_TEST_SUITE_P(Kappa, DihedralCantilever, ::testing::Values(0.075, 0.1, 0.15, 0.2, 0.275));
+
+TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
+  // κ ≈ 2.4 with 8, 16 and 32 columns: the sag error falls as the grid is
+  // refined (with one triangulation it grew: 0.7, 2.2, 5.4% at κ = 1).
+  double previous = 1.0;
+  for (int nx : {8, 16, 32}) {
+    const ModelOptions o = cantilever(0.1, {nx, 24});
+    auto m = make_model("spring-dihedral", o);
+    Pose p;
+    m->pose_free(p);
+    ASSERT_TRUE(all_finite(p));
+    const double err = middle_row_error(p, o);
+    std::printf("spring-dihedral %dx24 kappa=%.1f: middle-row sag error %.3f%% of W\n", nx, kappa_of(o),
+                100 * err);
+    EXPECT_LT(err, previous);
+    previous = err;
+    // No twist: the tip row is level across the width.
+    EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z, 1e-3 * o.sheet.width);
+  }
+}
 
 TEST(SpringModels, SpringBasicCantileverMeasured) {
   // Provot's Hooke bend springs have no bending stiffness at the flat state;
