@@ -4,6 +4,13 @@
  * errors; reconnects with exponential backoff when the server is unreachable or
  * drops. One per book: no global state.
  *
+ * Latest wins on the way up too: while an earlier message still waits in the
+ * browser's send buffer (a slow uplink: `bufferedAmount` > 0), a new grab is held
+ * instead of queued behind it, a newer one replaces it (counted in
+ * `stats.coalesced`), and the one held is sent as soon as the buffer has drained.
+ * Any other message (release, model) sends the held grab first, so the order of
+ * what the server sees is kept.
+ *
  * Lifecycle: connect(), disconnect(), dispose(). Events (EventTarget):
  * - 'state'  detail {state: 'connecting'|'ready'|'offline'|'closed', retryIn?, reason?}
  * - 'ready'  detail: the server's ready message
@@ -42,8 +49,11 @@ export class Connection extends EventTarget {
     this.maxRetryMs = 15000;
     this.timer = null;
     this.attempts = 0;
-    this.stats = { grabs: 0, frames: 0, badFrames: 0, errors: 0, connects: 0 };
+    this.stats = { grabs: 0, frames: 0, badFrames: 0, errors: 0, connects: 0, coalesced: 0 };
     this.wanted = false;
+    this.held = null; // the newest grab, while the send buffer drains
+    this.flushTimer = null;
+    this.flushMs = 4;
   }
 
   #emit(type, detail) {
@@ -142,14 +152,48 @@ export class Connection extends EventTarget {
 
   send(msg) {
     if (!this.live) return false;
+    this.#sendHeld();
     this.ws.send(JSON.stringify(msg));
     return true;
   }
 
   grab(seq, x, y, corner) {
-    if (!this.send({ type: 'grab', seq, x, y, corner })) return false;
+    if (!this.live) return false;
+    const msg = { type: 'grab', seq, x, y, corner };
+    if (this.held || this.ws.bufferedAmount > 0) {
+      if (this.held) ++this.stats.coalesced;
+      this.held = msg;
+      this.#scheduleFlush();
+      return true;
+    }
+    this.ws.send(JSON.stringify(msg));
     ++this.stats.grabs;
     return true;
+  }
+
+  /** Sends the held grab now, drained buffer or not (before another message). */
+  #sendHeld() {
+    const msg = this.held;
+    if (!msg) return;
+    this.held = null;
+    clearTimeout(this.flushTimer);
+    this.flushTimer = null;
+    this.ws.send(JSON.stringify(msg));
+    ++this.stats.grabs;
+  }
+
+  #scheduleFlush() {
+    if (this.flushTimer !== null) return;
+    this.flushTimer = setTimeout(() => {
+      this.flushTimer = null;
+      if (!this.held) return;
+      if (!this.live) {
+        this.held = null; // the session is gone: a new one starts from hello
+        return;
+      }
+      if (this.ws.bufferedAmount > 0) this.#scheduleFlush();
+      else this.#sendHeld();
+    }, this.flushMs);
   }
 
   release(seq) {
@@ -164,6 +208,9 @@ export class Connection extends EventTarget {
   disconnect() {
     this.wanted = false;
     clearTimeout(this.timer);
+    clearTimeout(this.flushTimer);
+    this.flushTimer = null;
+    this.held = null;
     const ws = this.ws;
     this.ws = null;
     this.ready = null;
