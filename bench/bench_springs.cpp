@@ -24,39 +24,72 @@ const char* table1(int nx) {
 }
 
 void fast_pose(benchmark::State& state, const std::string& name, Grid grid) {
+  // 10x10 and 16x24: the warm-started drag of the corner across the page
+  // (lattice step 0.01 W), time and Newton iterations per pose. 100x100: a full
+  // pose is minutes here (every iteration that cannot reuse the factor pays a
+  // fresh 1.5 s factorization), so the case runs a budget of Newton iterations
+  // on the clamped cantilever and reports the time per iteration; per pose is
+  // that times the iterations per pose measured at 16x24 (README).
   ModelOptions o;
   o.grid = grid;
-  o.max_iterations = 5000;
+  const bool big = grid.nx >= 100;
+  if (big) {
+    o.spine = Spine::clamped;
+    o.support = Support::none;
+    o.max_iterations = 4;
+  } else {
+    o.max_iterations = 2000;
+  }
   auto model = make_model(name, o);
+  auto* m = dynamic_cast<SpringModel*>(model.get());
   Pose pose;
   const double w = o.sheet.width;
   double x = 0.95 * w;
-  try {
-    model->pose_free(pose);  // at rest on the stack, not timed
-    model->pose(Pointer{x, 0.02, Corner::bottom}, pose);  // first lift, not timed
-  } catch (const SolveError& e) {
-    state.SkipWithError(e.what());
-    return;
+  if (!big) {
+    try {
+      model->pose_free(pose);  // at rest on the stack, not timed
+      model->pose(Pointer{x, 0.01, Corner::bottom}, pose);  // first lift, not timed
+    } catch (const SolveError& e) {
+      state.SkipWithError(e.what());
+      return;
+    }
   }
   long iterations = 0, poses = 0, failures = 0;
+  const int f0 = m->linear_solver().factorizations();
   for (auto _ : state) {
-    x -= 0.005 * w;  // the next lattice pose of a turn, warm-started
-    if (x < 0.3 * w) x = 0.95 * w;
-    try {
-      model->pose(Pointer{x, 0.02, Corner::bottom}, pose);
-      iterations += pose.iterations;
-    } catch (const SolveError&) {
-      ++failures;
+    if (big) {
+      try {
+        model->pose_free(pose);
+        iterations += pose.iterations;
+      } catch (const SolveError&) {
+        iterations += o.max_iterations;  // the budget ran out: that many iterations
+      }
+      state.PauseTiming();
+      m->reset();
+      state.ResumeTiming();
+    } else {
+      x -= 0.01 * w;  // the next lattice pose of a turn, warm-started
+      if (x < -w) x = 0.95 * w;
+      try {
+        model->pose(Pointer{x, 0.01, Corner::bottom}, pose);
+        iterations += pose.iterations;
+      } catch (const SolveError&) {
+        ++failures;
+      }
     }
     ++poses;
     benchmark::DoNotOptimize(pose.vertices.data());
   }
-  state.counters["iterations_per_pose"] =
-      benchmark::Counter(double(iterations) / std::max(1L, poses - failures));
+  if (!big)
+    state.counters["iterations_per_pose"] =
+        benchmark::Counter(double(iterations) / std::max(1L, poses - failures));
   state.counters["s_per_iteration"] =
       benchmark::Counter(double(iterations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["failed_poses"] = benchmark::Counter(double(failures));
-  state.SetLabel(std::string(table1(o.grid.nx)) + "; target <= 100 ms per pose at 100x100");
+  state.counters["factorizations"] = benchmark::Counter(double(m->linear_solver().factorizations() - f0));
+  state.SetLabel(std::string(table1(o.grid.nx)) +
+                 (big ? "; time is per 4 Newton iterations; target <= 100 ms per pose"
+                      : "; target <= 100 ms per pose at 100x100"));
 }
 
 void survey_step(benchmark::State& state, const std::string& name, Grid grid) {
@@ -65,12 +98,14 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid) {
   o.solver = "survey";
   o.spine = Spine::clamped;
   o.support = Support::none;
-  const int steps = o.grid.nx >= 100 ? 3 : 50;
+  const bool big = o.grid.nx >= 100;
+  const int steps = big ? 4 : 50;
   o.max_iterations = steps;
   auto model = make_model(name, o);
   auto* m = dynamic_cast<SpringModel*>(model.get());
   Pose pose;
   long total = 0;
+  const int f0 = m->linear_solver().factorizations();
   for (auto _ : state) {
     try {
       model->pose_free(pose);  // rarely at rest within the budget
@@ -85,9 +120,12 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid) {
   state.counters["s_per_step"] =
       benchmark::Counter(double(total), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["dt"] = benchmark::Counter(m->time_step());
+  state.counters["factorizations"] = benchmark::Counter(double(m->linear_solver().factorizations() - f0));
+  state.counters["steps"] = benchmark::Counter(double(total));
   const bool explicit_step = name == "spring-basic";
   state.SetLabel(std::string(table1(o.grid.nx)) + "; target at 100x100 <= " +
-                 (explicit_step ? "5 ms per explicit step" : "50 ms per implicit step"));
+                 (explicit_step ? "5 ms per explicit step" : "50 ms per implicit step") +
+                 (explicit_step ? "" : "; a reset() before each run: the first step factorizes"));
 }
 
 }  // namespace
@@ -102,7 +140,7 @@ static void register_all() {
       benchmark::RegisterBenchmark((std::string(name) + "/" + grid).c_str(),
                                    [name, g](benchmark::State& s) { pageturn::fast_pose(s, name, g); })
           ->Unit(benchmark::kMillisecond)
-          ->Iterations(nx >= 100 ? 3 : 20);
+          ->Iterations(nx >= 100 ? 1 : 10);
       benchmark::RegisterBenchmark((std::string(name) + "-survey/" + grid).c_str(),
                                    [name, g](benchmark::State& s) { pageturn::survey_step(s, name, g); })
           ->Unit(benchmark::kMillisecond)
