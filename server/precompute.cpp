@@ -11,6 +11,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -388,6 +389,9 @@ std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int thr
                                              bool keep_going) {
   std::vector<int> lines(key.lattice.across);
   for (int b = 0; b < key.lattice.across; ++b) lines[b] = b;
+  const int edge = cache::edge_line(key.lattice);
+  std::stable_sort(lines.begin(), lines.end(),
+                   [&](int a, int b) { return std::abs(a - edge) > std::abs(b - edge); });
   std::vector<std::vector<std::uint8_t>> blocks(key.lattice.across);
   std::atomic<int> poses{0}, failures{0};
   run_lines(key, lines, resolve_threads(threads), 0, keep_going, failures, poses,
@@ -479,6 +483,11 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
   std::vector<int> missing;
   for (int b = 0; b < key.lattice.across; ++b)
     if (blocks[b].empty()) missing.push_back(b);
+  // The outer lines first: they take longest (their points fail, after retries),
+  // and the short inner lines then fill the other cores at the end.
+  const int edge = cache::edge_line(key.lattice);
+  std::stable_sort(missing.begin(), missing.end(),
+                   [&](int a, int b) { return std::abs(a - edge) > std::abs(b - edge); });
   result.resumed_lines = key.lattice.across - static_cast<int>(missing.size());
   if (result.resumed_lines > 0)
     log << label << ": resuming, " << result.resumed_lines << " of " << key.lattice.across
