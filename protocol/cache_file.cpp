@@ -556,13 +556,6 @@ CacheFile::PoseView CacheFile::pose(int a, int b) const {
   return v;
 }
 
-Vec3 CacheFile::PoseView::vertex(int k) const {
-  const std::uint8_t* p = q + 6 * k;
-  return {offset[0] + static_cast<double>(scale[0]) * get_u16(p),
-          offset[1] + static_cast<double>(scale[1]) * get_u16(p + 2),
-          offset[2] + static_cast<double>(scale[2]) * get_u16(p + 4)};
-}
-
 std::vector<Vec3> CacheFile::vertices(int a, int b) const {
   const PoseView v = pose(a, b);
   std::vector<Vec3> out(key_.grid.vertex_count());

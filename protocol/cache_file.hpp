@@ -214,7 +214,15 @@ class CacheFile {
     Vec3 target;
     bool converged;         ///< false: a stand-in (CachedPose::converged)
     const std::uint8_t* q;  ///< 3·nx·ny little-endian u16
-    Vec3 vertex(int k) const;
+    /// Vertex k dequantized (inline: the server's interpolation calls it four
+    /// times per vertex of every pose it serves).
+    Vec3 vertex(int k) const {
+      const std::uint8_t* p = q + 6 * k;
+      auto u16 = [](const std::uint8_t* b) { return static_cast<double>(b[0] | (b[1] << 8)); };
+      return {offset[0] + static_cast<double>(scale[0]) * u16(p),
+              offset[1] + static_cast<double>(scale[1]) * u16(p + 2),
+              offset[2] + static_cast<double>(scale[2]) * u16(p + 4)};
+    }
   };
   /// Pose at lattice point (a, b).
   PoseView pose(int a, int b) const;
