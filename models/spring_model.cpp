@@ -286,9 +286,25 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   // Every pose takes the stiffness path: measured on a drag across the page at
   // 16×24, a pose at the physical stiffness straight away took 2–3× the Newton
   // iterations of the path through the softened membrane (the crawl above).
-  const bool warm = g0 >= 1.0;
+  bool warm = g0 >= 1.0;
   x_ = start;
   sys.set_gravity_scale(g0);
+  if (!warm && held && options().support == Support::stack) {
+    // A cold start on the stack: first let gravity press the sheet onto the
+    // stack with the corner where it lies (the active set holds it flat, a few
+    // iterations), then move the corner as from any warm pose. Ramping gravity
+    // and the corner together through a very soft membrane met limit points.
+    sys.set_gravity_scale(1.0);
+    sys.set_membrane_scale(1.0);
+    int used = 0;
+    if (newton(sys, tol_, std::min(50, budget_), used)) {
+      warm = true;
+      iterations += used;
+    } else {
+      x_ = start;
+      sys.set_gravity_scale(g0);
+    }
+  }
   bool ok = true;
   for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
     sys.set_membrane_scale(std::min(m, 1.0));
