@@ -253,8 +253,6 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       int used = 0;
       const bool ok = newton(sys, last ? tol_final : std::max(tol_final, 1e-3), budget, used);
       iterations += used;
-      if (std::getenv("PAGETURN_DEBUG_NEWTON"))
-        std::fprintf(stderr, "cont lam=%.4f next=%.4f ok=%d used=%d\n", lam, next, int(ok), used);
       if (ok) {
         x_prev = saved;
         lam_prev = lam;
@@ -276,8 +274,6 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
         int used = 0;
         const bool ok_long = newton(sys, tol_final, long_budget, used);
         iterations += used;
-        if (std::getenv("PAGETURN_DEBUG_NEWTON"))
-          std::fprintf(stderr, "cont long run ok=%d used=%d\n", int(ok_long), used);
         return ok_long;
       }
     }
@@ -308,7 +304,6 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   bool ok = true;
   for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
     sys.set_membrane_scale(std::min(m, 1.0));
-    if (std::getenv("PAGETURN_DEBUG_NEWTON")) std::fprintf(stderr, "stage membrane %.0e\n", m);
     ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
   }
   sys.set_gravity_scale(1.0);
@@ -344,7 +339,6 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
   Eigen::VectorXd g, gr, p, xt, gt, hp;
   const double mu0 = std::pow(fundamental_frequency(stock_, sheet()), 2);
   const double max_move = kStaticSubstep * sheet().width;
-  const bool debug = std::getenv("PAGETURN_DEBUG_NEWTON") != nullptr;
   const bool support = sys.parts().support;
   const auto& fv = sys.free_vertices();
   const auto& mass = sys.parts().mass;
@@ -420,10 +414,6 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     const double noise = 1e-13 * std::abs(e) + 1e-300;
     const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
     const bool accept = std::isfinite(et) && gt.allFinite() && (actual > 0 || (actual >= -noise && residual(gt) < r));
-    if (debug)
-      std::fprintf(stderr, "lm %d r=%.3e e=%.9e mu=%.2e rho=%.2e pred=%.2e act=%.2e maxd=%.2e acc=%d fact=%d cg=%d\n",
-                   it, r, e, mu, rho, predicted, actual, maxd, int(accept), solver_.factorizations(),
-                   solver_.cg_iterations());
     if (accept) {
       x_ = xt;
       g = gt;
