@@ -138,12 +138,7 @@ void FemShell::pose_free(Pose& out) {
   const fem::SolveReport r = solve();
   write(out, r.iterations);
   const Eigen::Vector3d c = shell_->positions()[corner_];
-  out.target = Target{};
-  out.target.planar = {c.x(), c.y()};
-  out.target.position = {c.x(), c.y(), c.z()};
-  out.crease.present = false;
-  out.rows_identical = false;
-  out.progress = std::clamp((sheet().width - c.x()) / (2 * sheet().width), 0.0, 1.0);
+  describe_free_corner({c.x(), c.y(), c.z()}, out);
 }
 
 }  // namespace pageturn

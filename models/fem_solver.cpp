@@ -140,20 +140,25 @@ void ShellSolver::build_pattern() {
       }
     }
   }
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(static_cast<std::size_t>(mesh_.element_count()) * 820);
-  for (int e = 0; e < mesh_.element_count(); ++e) {
-    const auto& nodes = mesh_.element(e);
-    for (int a = 0; a < kElementDofs; ++a) {
-      const int ra = dof_[nodes[a / kDofsPerNode] * kDofsPerNode + a % kDofsPerNode];
-      if (ra < 0) continue;
-      for (int b = 0; b < kElementDofs; ++b) {
-        const int cb = dof_[nodes[b / kDofsPerNode] * kDofsPerNode + b % kDofsPerNode];
-        if (cb < 0 || ra < cb) continue;
-        trip.emplace_back(ra, cb, 0.0);
+  // Every (element, a, b) whose global entry (ra, cb) is stored: both dofs free,
+  // lower triangle.
+  auto for_each_stored_pair = [&](auto&& f) {
+    for (int e = 0; e < mesh_.element_count(); ++e) {
+      const auto& nodes = mesh_.element(e);
+      for (int a = 0; a < kElementDofs; ++a) {
+        const int ra = dof_[nodes[a / kDofsPerNode] * kDofsPerNode + a % kDofsPerNode];
+        if (ra < 0) continue;
+        for (int b = 0; b < kElementDofs; ++b) {
+          const int cb = dof_[nodes[b / kDofsPerNode] * kDofsPerNode + b % kDofsPerNode];
+          if (cb < 0 || ra < cb) continue;
+          f(e, a, b, ra, cb);
+        }
       }
     }
-  }
+  };
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<std::size_t>(mesh_.element_count()) * 820);
+  for_each_stored_pair([&](int, int, int, int ra, int cb) { trip.emplace_back(ra, cb, 0.0); });
   for (int k = 0; k < free_; ++k) trip.emplace_back(k, k, 0.0);
   K_.resize(free_, free_);
   K_.setFromTriplets(trip.begin(), trip.end());
@@ -166,19 +171,9 @@ void ShellSolver::build_pattern() {
     return static_cast<int>(p - inner);
   };
   scatter_.assign(static_cast<std::size_t>(mesh_.element_count()) * kElementDofs * kElementDofs, -1);
-  for (int e = 0; e < mesh_.element_count(); ++e) {
-    const auto& nodes = mesh_.element(e);
-    int* sc = scatter_.data() + static_cast<std::size_t>(e) * kElementDofs * kElementDofs;
-    for (int a = 0; a < kElementDofs; ++a) {
-      const int ra = dof_[nodes[a / kDofsPerNode] * kDofsPerNode + a % kDofsPerNode];
-      if (ra < 0) continue;
-      for (int b = 0; b < kElementDofs; ++b) {
-        const int cb = dof_[nodes[b / kDofsPerNode] * kDofsPerNode + b % kDofsPerNode];
-        if (cb < 0 || ra < cb) continue;
-        sc[a * kElementDofs + b] = index_of(ra, cb);
-      }
-    }
-  }
+  for_each_stored_pair([&](int e, int a, int b, int ra, int cb) {
+    scatter_[(static_cast<std::size_t>(e) * kElementDofs + a) * kElementDofs + b] = index_of(ra, cb);
+  });
   diag_.resize(free_);
   for (int k = 0; k < free_; ++k) diag_[k] = index_of(k, k);
   analyzed_ = false;

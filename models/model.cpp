@@ -101,6 +101,16 @@ void PageModel::pose_free(Pose& out) {
   pose(Pointer{options_.sheet.width, 0.0, Corner::bottom}, out);
 }
 
+void PageModel::describe_free_corner(const Vec3& corner, Pose& out) const {
+  out.target = Target{};
+  out.target.planar = {corner.x, corner.y};
+  out.target.position = corner;
+  out.crease.present = false;
+  out.rows_identical = false;
+  const double w = options_.sheet.width;
+  out.progress = std::clamp((w - corner.x) / (2 * w), 0.0, 1.0);
+}
+
 std::span<const std::string_view> model_names() { return kNames; }
 std::span<const std::string_view> available_model_names() { return kAvailable; }
 

@@ -80,6 +80,9 @@ class PageModel {
   /// The target for a pointer: the shared target_for() by default; peel2d, which
   /// is flat, uses the planar one.
   virtual Target make_target(const Pointer& pointer) const;
+  /// For a physical model's pose_free(): the target, progress and flags of a
+  /// pose whose corner came to rest at @p corner by itself.
+  void describe_free_corner(const Vec3& corner, Pose& out) const;
 
  private:
   ModelOptions options_;

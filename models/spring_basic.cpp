@@ -27,19 +27,9 @@ SpringBasic::SpringBasic(const ModelOptions& options)
     return 576.0 * ktilde / (std::pow(len, 4) * kref * kref);
   };
 
-  SpringParts parts;
-  parts.vertex_count = g.vertex_count();
-  parts.mass.resize(parts.vertex_count);
-  parts.absolute_damping.resize(parts.vertex_count);
   // Eq. 5: D = −K_d ṗ with K_d = 2 ω1 m_ij, critical damping of the page's
   // slowest (cantilever) mode, so the explicit integration settles in a few 1/ω1.
-  const double w1 = fundamental_frequency(p, sheet());
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const int v = j * g.nx + i;
-      parts.mass[v] = vertex_mass(p, sheet(), g, i, j);
-      parts.absolute_damping[v] = 2.0 * w1 * parts.mass[v];
-    }
+  SpringParts parts = lumped_parts(1.0);
   for (const LatticeBond& b : provot_lattice(sheet(), g)) {
     SpringElement s;
     s.a = b.a;

@@ -30,16 +30,7 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   const LatticeSprings bend = bending_lattice(p, h);
   const double w1 = fundamental_frequency(p, sheet());
 
-  SpringParts parts;
-  parts.vertex_count = g.vertex_count();
-  parts.mass.resize(parts.vertex_count);
-  parts.absolute_damping.resize(parts.vertex_count);
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const int v = j * g.nx + i;
-      parts.mass[v] = vertex_mass(p, sheet(), g, i, j);
-      parts.absolute_damping[v] = 2.0 * PairDamping{}.air_ratio * w1 * parts.mass[v];
-    }
+  SpringParts parts = lumped_parts(PairDamping{}.air_ratio);
   const double area_v = h.hx * h.hy;
   for (const LatticeBond& b : provot_lattice(sheet(), g)) {
     SpringElement s;

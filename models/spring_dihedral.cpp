@@ -46,16 +46,7 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
   const double k_bend = p.bending_stiffness() / 6.0;
   const double w1 = fundamental_frequency(p, sheet());
 
-  SpringParts parts;
-  parts.vertex_count = g.vertex_count();
-  parts.mass.resize(parts.vertex_count);
-  parts.absolute_damping.resize(parts.vertex_count);
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const int v = j * g.nx + i;
-      parts.mass[v] = vertex_mass(p, sheet(), g, i, j);
-      parts.absolute_damping[v] = 2.0 * PairDamping{}.air_ratio * w1 * parts.mass[v];
-    }
+  SpringParts parts = lumped_parts(PairDamping{}.air_ratio);
   const auto rest = rest_positions(sheet(), g);
   auto pos = [&](int v) { return Eigen::Vector3d(rest[v].x, rest[v].y, rest[v].z); };
   // Fig. 10's right-angled triangles, in both triangulations of the grid (the

@@ -102,6 +102,22 @@ void SpringModel::init(SpringParts parts, double default_survey_dt) {
   reset();
 }
 
+SpringParts SpringModel::lumped_parts(double damping_ratio) const {
+  const Grid& g = grid();
+  const double w1 = fundamental_frequency(stock_, sheet());
+  SpringParts parts;
+  parts.vertex_count = g.vertex_count();
+  parts.mass.resize(parts.vertex_count);
+  parts.absolute_damping.resize(parts.vertex_count);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const int v = j * g.nx + i;
+      parts.mass[v] = vertex_mass(stock_, sheet(), g, i, j);
+      parts.absolute_damping[v] = 2.0 * damping_ratio * w1 * parts.mass[v];
+    }
+  return parts;
+}
+
 void SpringModel::reset() {
   x_ = rest_;
   v_ = Eigen::VectorXd::Zero(rest_.size());
@@ -158,12 +174,7 @@ void SpringModel::pose_bottom(const Target& target, Pose& out) { run(true, targe
 void SpringModel::pose_free(Pose& out) {
   run(false, Vec3{}, out);
   const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
-  out.target = Target{};
-  out.target.planar = {c.x(), c.y()};
-  out.target.position = {c.x(), c.y(), c.z()};
-  out.crease.present = false;
-  out.rows_identical = false;
-  out.progress = std::clamp((sheet().width - c.x()) / (2 * sheet().width), 0.0, 1.0);
+  describe_free_corner({c.x(), c.y(), c.z()}, out);
 }
 
 void SpringModel::run(bool held, const Vec3& target, Pose& out) {

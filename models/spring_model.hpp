@@ -88,6 +88,10 @@ class SpringModel : public PageModel {
   /// Called by the concrete model's constructor with its elements; sets the
   /// masses' support stiffness and fixed sets, picks the defaults.
   void init(SpringParts parts, double default_survey_dt);
+  /// Parts with the grid's lumped vertex masses (spring_calibration.hpp) and the
+  /// absolute damping of eq. 5, 2 ζ ω1 m per vertex (ω1 the page's slowest mode),
+  /// and no elements yet.
+  SpringParts lumped_parts(double damping_ratio) const;
   void pose_bottom(const Target& target, Pose& out) override;
 
  private:

@@ -11,6 +11,7 @@
 #include "models/error.hpp"
 #include "models/model.hpp"
 #include "models/spring_model.hpp"
+#include "tests/models/pose_checks.hpp"
 
 namespace pageturn {
 namespace {
@@ -139,9 +140,7 @@ TEST(SpringModels, SurveyExplicitEulerAndNewtonReachTheSamePose) {
   survey->pose_free(b);
   ASSERT_TRUE(all_finite(a));
   ASSERT_TRUE(all_finite(b));
-  double worst = 0;
-  for (std::size_t v = 0; v < a.vertices.size(); ++v)
-    worst = std::max(worst, norm(a.vertices[v] - b.vertices[v]));
+  const double worst = test::max_distance(a.vertices, b.vertices);
   std::printf("spring-basic 6x6: explicit Euler %d steps vs Newton %d iterations, max distance %.2e m\n",
               b.iterations, a.iterations, worst);
   EXPECT_LT(worst, 1e-3 * o.sheet.width);
@@ -168,9 +167,7 @@ TEST(SpringModels, SurveyNewmarkAndNewtonReachTheSameRest) {
   survey->pose_free(b);
   ASSERT_TRUE(all_finite(a));
   ASSERT_TRUE(all_finite(b));
-  double worst = 0;
-  for (std::size_t v = 0; v < a.vertices.size(); ++v)
-    worst = std::max(worst, norm(a.vertices[v] - b.vertices[v]));
+  const double worst = test::max_distance(a.vertices, b.vertices);
   std::printf("spring-dihedral 4x4: Newmark %d steps vs Newton %d iterations, max distance %.2e m\n",
               b.iterations, a.iterations, worst);
   EXPECT_LT(worst, 2e-3 * o.sheet.width);
