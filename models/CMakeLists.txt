@@ -31,6 +31,13 @@ target_include_directories(pageturn_models PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pageturn_models
   PUBLIC Eigen3::Eigen
   PRIVATE pageturn::warnings)
+# CHOLMOD (SuiteSparse) for the sparse Cholesky of sparse_solver.cpp, with
+# whatever BLAS/LAPACK the system selects (OpenBLAS from scripts/setup).
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+target_include_directories(pageturn_models PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(pageturn_models PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 # The cone's vertex loop vectorises only when sqrt need not set errno (nothing in
 # models/ reads errno; results are the same).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

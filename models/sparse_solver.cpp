@@ -2,34 +2,52 @@
 
 #include <cmath>
 
+#include <Eigen/CholmodSupport>
+
 namespace pageturn {
 
+struct ReusedFactorSolver::Factor {
+  Factor() {
+    // The library never writes to stderr: a non-positive pivot is an answer
+    // (false), not a message; and stop at the first one (nothing after it is used).
+    llt.cholmod().print = 0;
+    llt.cholmod().quick_return_if_not_posdef = 1;
+  }
+  Eigen::CholmodSupernodalLLT<Matrix, Eigen::Lower> llt;
+};
+
+ReusedFactorSolver::ReusedFactorSolver() : factor_(std::make_unique<Factor>()) {}
+ReusedFactorSolver::~ReusedFactorSolver() = default;
+
 bool ReusedFactorSolver::factorize(const Matrix& a) {
+  auto& llt = factor_->llt;
   if (!analyzed_ || a.nonZeros() != nonzeros_ || a.rows() != size_) {
-    ldlt_.analyzePattern(a);
+    llt.analyzePattern(a);
     analyzed_ = true;
     nonzeros_ = a.nonZeros();
     size_ = a.rows();
   }
-  ldlt_.factorize(a);
+  llt.factorize(a);
   ++factorizations_;
-  have_factor_ = ldlt_.info() == Eigen::Success && ldlt_.vectorD().size() > 0 &&
-                 ldlt_.vectorD().minCoeff() > 0.0 && std::isfinite(ldlt_.vectorD().sum());
+  have_factor_ = llt.info() == Eigen::Success;
   return have_factor_;
 }
 
 bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   const double bnorm = b.norm();
   if (bnorm == 0.0) {
-    x.setZero();
+    x.setZero(b.size());
+    last_residual_ = 0;
     return true;
   }
+  auto& llt = factor_->llt;
   if (have_factor_ && a.rows() == size_ && a.nonZeros() == nonzeros_) {
     // Preconditioned CG with the previous factor as the preconditioner.
     if (x.size() != b.size() || !x.allFinite()) x = Eigen::VectorXd::Zero(b.size());
     Eigen::VectorXd r = b - a * x;
-    Eigen::VectorXd z = ldlt_.solve(r);
+    Eigen::VectorXd z = llt.solve(r);
     Eigen::VectorXd p = z;
+    Eigen::VectorXd ap;
     double rz = r.dot(z);
     bool ok = false;
     for (int it = 0; it < max_cg_iterations; ++it) {
@@ -37,7 +55,7 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
         ok = true;
         break;
       }
-      const Eigen::VectorXd ap = a * p;
+      ap.noalias() = a * p;
       const double pap = p.dot(ap);
       ++cg_iterations_;
       // Negative curvature: A is not positive definite. Refactorizing cannot
@@ -48,15 +66,19 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
       const double alpha = rz / pap;
       x += alpha * p;
       r -= alpha * ap;
-      z = ldlt_.solve(r);
+      z = llt.solve(r);
       const double rz_new = r.dot(z);
       p = z + (rz_new / rz) * p;
       rz = rz_new;
     }
-    if (ok || r.norm() <= tolerance * bnorm) return x.allFinite();
+    if (ok || r.norm() <= tolerance * bnorm) {
+      last_residual_ = r.norm() / bnorm;
+      return x.allFinite();
+    }
   }
   if (!factorize(a)) return false;
-  x = ldlt_.solve(b);
+  x = llt.solve(b);
+  last_residual_ = 0;
   return x.allFinite();
 }
 

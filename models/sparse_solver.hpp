@@ -2,15 +2,25 @@
 /// @file A symmetric sparse solver that reuses its factorization (shared by the
 /// physical models' Newton and implicit integrators).
 ///
-/// A fresh sparse Cholesky of a 100×100 sheet costs about 1.5 s here (DESIGN.md),
-/// one solve with the factor about 25 ms. Consecutive matrices of a warm-started
-/// Newton iteration or of small time steps differ little, so solve() first runs
+/// The factorization is CHOLMOD's supernodal Cholesky (SuiteSparse, AMD
+/// ordering, dense supernodes through BLAS). Measured on the real 100×100
+/// matrices (29,700 unknowns, 1.48M nonzeros, spring-dihedral and spring-bend):
+/// factor 250–390 ms and solve 13 ms, against 1.7–2.9 s and 26–33 ms for
+/// Eigen's SimplicialLDLT. Consecutive matrices of a warm-started Newton
+/// iteration or of small time steps differ little, so solve() first runs
 /// conjugate gradients on the new matrix preconditioned by the *old* factor; only
 /// when that does not converge within a few iterations (or meets negative
 /// curvature) does it refactorize. The symbolic analysis is done once per
 /// sparsity pattern.
+///
+/// Cholesky (LLᵀ) rather than LDLᵀ: every caller only needs to know whether the
+/// matrix is positive definite, and regularizes when it is not (the static
+/// Newton raises its Levenberg–Marquardt shift, Newmark falls back to the
+/// projected Hessian, BDF2's matrix is positive definite by construction); a
+/// Cholesky that meets a non-positive pivot answers exactly that.
 
-#include <Eigen/SparseCholesky>
+#include <memory>
+
 #include <Eigen/SparseCore>
 
 namespace pageturn {
@@ -18,6 +28,11 @@ namespace pageturn {
 class ReusedFactorSolver {
  public:
   using Matrix = Eigen::SparseMatrix<double>;
+
+  ReusedFactorSolver();
+  ~ReusedFactorSolver();
+  ReusedFactorSolver(const ReusedFactorSolver&) = delete;
+  ReusedFactorSolver& operator=(const ReusedFactorSolver&) = delete;
 
   /// Solves A x = b for symmetric A (full storage; the factor reads the lower
   /// triangle). @p x is an initial guess on entry. Returns false when A could not
@@ -29,6 +44,7 @@ class ReusedFactorSolver {
 
   /// Drops the factor (e.g. after a reset); the next solve factorizes.
   void invalidate() { have_factor_ = false; }
+  bool has_factor() const { return have_factor_; }
 
   int factorizations() const { return factorizations_; }
   int cg_iterations() const { return cg_iterations_; }
@@ -36,14 +52,18 @@ class ReusedFactorSolver {
   double tolerance = 1e-10;
   /// Preconditioned CG iterations allowed before refactorizing.
   int max_cg_iterations = 12;
+  /// Relative residual ‖b − A x‖/‖b‖ of the last successful solve.
+  double last_residual() const { return last_residual_; }
 
  private:
+  struct Factor;
   bool factorize(const Matrix& a);
-  Eigen::SimplicialLDLT<Matrix> ldlt_;
+  std::unique_ptr<Factor> factor_;
   bool analyzed_ = false;
   bool have_factor_ = false;
   Eigen::Index nonzeros_ = -1, size_ = -1;
   int factorizations_ = 0, cg_iterations_ = 0;
+  double last_residual_ = 0;
 };
 
 }  // namespace pageturn
