@@ -113,7 +113,7 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> args(argv + 1, argv + argc);
-    const cli::Args flags(args, {}, {"models", "grid", "lattices", "threads", "paper"});
+    const cli::Args flags(args, {}, {"models", "grid", "lattices", "threads", "paper", "band"});
     std::vector<std::string> models;
     if (auto m = flags.get("models")) {
       models = split(*m, ',');
@@ -143,10 +143,12 @@ int main(int argc, char** argv) {
     std::printf("| model | lattice | poses | file KiB | max error mm | RMS error mm | precompute s | serve us/pose | worst at (x, y) | unsolved |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& model : models) {
-      for (const auto& lattice : lattices) {
+      for (auto lattice : lattices) {
+        lattice = with_default_band(model, lattice);
+        if (auto b = flags.get("band")) lattice = with_band(lattice, *b);
         const Row r = measure(model, options, lattice, threads, dir);
-        std::printf("| %s | %dx%d | %d | %.0f | %.3f | %.3f | %.2f | %.2f | (%.3f, %.3f) | %d |\n",
-                    model.c_str(), lattice.along, lattice.across, r.poses, r.bytes / 1024.0,
+        std::printf("| %s | %dx%d band %g,%g | %d | %.0f | %.3f | %.3f | %.2f | %.2f | (%.3f, %.3f) | %d |\n",
+                    model.c_str(), lattice.along, lattice.across, lattice.below, lattice.above, r.poses, r.bytes / 1024.0,
                     r.max_mm, r.rms_mm, r.precompute_s, r.interp_us, r.worst_at.x, r.worst_at.y,
                     r.skipped);
         std::fflush(stdout);

@@ -81,12 +81,12 @@ void check_string(std::string_view what, std::string_view s) {
                " printable characters without spaces");
 }
 
-/// y_lo and y_hi of the lens at angle φ (see lattice_point()).
-void lens_bounds(const Sheet& sheet, double phi, double& lo, double& hi) {
+/// y_lo and y_hi of the lattice's band at angle φ (see lens_point()).
+void lens_bounds(const Sheet& sheet, const Lattice& l, double phi, double& lo, double& hi) {
   const double w = sheet.width, h = sheet.height;
   const double s = std::sin(phi);
-  hi = w * std::max(s, 0.0);
-  lo = h - std::sqrt(h * h + w * w * s * s);
+  hi = l.above * w * std::max(s, 0.0);
+  lo = l.below * (h - std::sqrt(h * h + w * w * s * s));
 }
 
 }  // namespace
@@ -95,11 +95,14 @@ void lens_bounds(const Sheet& sheet, double phi, double& lo, double& hi) {
 
 void validate(const Lattice& l) {
   if (l.along < kMinLatticeAlong || l.along > kMaxLatticeAlong || l.across < kMinLatticeAcross ||
-      l.across > kMaxLatticeAcross)
+      l.across > kMaxLatticeAcross || !(l.below > 0 && l.below <= 1) ||
+      !(l.above > 0 && l.above <= 1))
     fail_input("lattice must be AxB with " + std::to_string(kMinLatticeAlong) + " <= A <= " +
                std::to_string(kMaxLatticeAlong) + " and " + std::to_string(kMinLatticeAcross) +
-               " <= B <= " + std::to_string(kMaxLatticeAcross) + ", got " +
-               std::to_string(l.along) + "x" + std::to_string(l.across));
+               " <= B <= " + std::to_string(kMaxLatticeAcross) +
+               " and its band's fractions in (0, 1], got " + std::to_string(l.along) + "x" +
+               std::to_string(l.across) + " band " + format_number(l.below) + "," +
+               format_number(l.above));
 }
 
 int edge_line(const Lattice& l) {
@@ -108,7 +111,7 @@ int edge_line(const Lattice& l) {
 
 Vec2 lens_point(const Sheet& sheet, const Lattice& l, double phi, double v) {
   double lo, hi;
-  lens_bounds(sheet, phi, lo, hi);
+  lens_bounds(sheet, l, phi, lo, hi);
   const double v0 = static_cast<double>(edge_line(l)) / (l.across - 1);
   const double y = v <= v0 ? lo * (1.0 - v / v0) : hi * (v - v0) / (1.0 - v0);
   return {sheet.width * std::cos(phi), y};
@@ -128,7 +131,7 @@ Vec2 lattice_point(const Sheet& sheet, const Lattice& l, int a, int b) {
 Vec2 lattice_coords(const Sheet& sheet, const Lattice& l, Vec2 p) {
   const double phi = std::acos(std::clamp(p.x / sheet.width, -1.0, 1.0));
   double lo, hi;
-  lens_bounds(sheet, phi, lo, hi);
+  lens_bounds(sheet, l, phi, lo, hi);
   const double v0 = static_cast<double>(edge_line(l)) / (l.across - 1);
   double v = v0;
   if (p.y < 0 && lo < -1e-15) v = v0 * (1.0 - std::min(p.y / lo, 1.0));
@@ -225,6 +228,9 @@ std::string key_difference(const CacheKey& f, const CacheKey& e) {
                 std::string(support_name(e.support)));
   if (f.lattice.along != e.lattice.along || f.lattice.across != e.lattice.across)
     return diff("lattice", lat(f.lattice), lat(e.lattice));
+  if (f.lattice.below != e.lattice.below || f.lattice.above != e.lattice.above)
+    return diff("lattice band", num(f.lattice.below) + "," + num(f.lattice.above),
+                num(e.lattice.below) + "," + num(e.lattice.above));
   if (f.solver_option != e.solver_option)
     return diff("solver option", f.solver_option, e.solver_option);
   if (f.tolerance_option != e.tolerance_option)
@@ -255,6 +261,9 @@ std::string file_name(const CacheKey& k) {
          std::to_string(k.grid.nx) + "x" + std::to_string(k.grid.ny) + "_" + k.paper + "_" +
          std::string(spine_name(k.spine)) + "-" + std::string(support_name(k.support)) + options +
          "_" + std::to_string(k.lattice.along) + "x" + std::to_string(k.lattice.across) +
+         (k.lattice.whole_lens() ? std::string()
+                                 : "_band" + format_number(k.lattice.below) + "-" +
+                                       format_number(k.lattice.above)) +
          std::string(kFileExtension);
 }
 
@@ -333,6 +342,8 @@ std::vector<std::uint8_t> encode_header(const CacheKey& k) {
   put_f64(out, k.stiffness_scale);
   put_u32(out, static_cast<std::uint32_t>(k.max_iterations));
   put_u32(out, 0);
+  put_f64(out, k.lattice.below);
+  put_f64(out, k.lattice.above);
   for (const std::string* s : {&k.model, &k.paper, &k.solver, &k.solver_option, &k.version}) {
     put_u16(out, static_cast<std::uint16_t>(s->size()));
     out.insert(out.end(), s->begin(), s->end());
@@ -448,6 +459,8 @@ CacheKey parse_header(std::span<const std::uint8_t> bytes) {
   if (iterations > 1u << 30 || get_u32(p + 140) != 0)
     refuse(Damage::bad_header, "header: max iterations out of range");
   k.max_iterations = static_cast<int>(iterations);
+  k.lattice.below = get_f64(p + 144);
+  k.lattice.above = get_f64(p + 152);
   std::size_t at = kFixedHeaderBytes;
   for (std::string* s : {&k.model, &k.paper, &k.solver, &k.solver_option, &k.version}) {
     if (at + 2 > header_bytes - 8) refuse(Damage::bad_header, "the key's strings overrun the header");

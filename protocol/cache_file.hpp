@@ -29,10 +29,11 @@ namespace pageturn::cache {
 inline constexpr std::array<std::uint8_t, 8> kFileMagic = {'P', 'T', 'C', 'A', 'C', 'H', 'E', 0};
 /// "PTBK" at byte 0 of every block.
 inline constexpr std::array<std::uint8_t, 4> kBlockMagic = {'P', 'T', 'B', 'K'};
-/// 2: every pose carries a status word (converged or not); 1 had none.
-inline constexpr std::uint16_t kFormatVersion = 2;
+/// 3: the lattice's band (Lattice::below, above) is in the header; 2 had the whole
+/// lens only; 1 had no pose status.
+inline constexpr std::uint16_t kFormatVersion = 3;
 /// Bytes of the header's fixed part, before the strings.
-inline constexpr std::size_t kFixedHeaderBytes = 144;
+inline constexpr std::size_t kFixedHeaderBytes = 160;
 /// Longest string of the key (model, paper, solver, solver option, version), in bytes.
 inline constexpr std::size_t kMaxKeyString = 64;
 /// Lattice bounds: A (along the turn) and B (across it).
@@ -42,16 +43,35 @@ inline constexpr int kMinLatticeAcross = 3, kMaxLatticeAcross = 256;
 inline constexpr std::string_view kFileExtension = ".ptcache";
 
 /// The lattice of pointer positions, in "lens coordinates" (see lattice_point()):
-/// A points along the turn (φ from 0 to π) by B points across it (v from 0 to 1).
-/// One block, one sweep line, per b.
+/// A points along the turn (φ from 0 to π) by B points across it (v from 0 to 1),
+/// over the band of the lens between `below` × its lower arc and `above` × its
+/// upper arc. One block, one sweep line, per b.
 struct Lattice {
   int along = 32;   ///< A
   int across = 8;   ///< B
+  /// The band's edges as fractions of the lens' lower and upper arcs' distance
+  /// from the bottom edge, in (0, 1]; 1 and 1: the whole lens (the geometric
+  /// models reach all of it). A pointer outside the band is served the pose at
+  /// the nearest point of its edge.
+  double below = 1.0;
+  double above = 1.0;
   int point_count() const { return along * across; }
+  bool whole_lens() const { return below == 1.0 && above == 1.0; }
   bool operator==(const Lattice&) const = default;
 };
 
-/// Throws InvalidInput unless kMin… ≤ A, B ≤ kMax….
+/// The band physical models are precomputed on (pageturn precompute's default for
+/// them). An elastic sheet held by its spine cannot reach the lens' outer arcs:
+/// on the upper arc the corner is as far from the spine's foot as at rest, which
+/// only a sharp fold through the foot allows, and below the bottom edge the lifted
+/// corner would be farther from the spine's head than the page is wide (the 3D
+/// tearing limit |C − A|² = |P − A|² + z² ≤ W² + H² fails for z > 0 on the lower
+/// arc). fem-shell, the reference model, converges on every point of lines at
+/// 0.1 of the lower arc and up to 0.5 of the upper arc at 9x13, and fails on most
+/// points at 0.75 and beyond (README, "Turn cache").
+inline constexpr double kPhysicalBandBelow = 0.1, kPhysicalBandAbove = 0.5;
+
+/// Throws InvalidInput unless kMin… ≤ A, B ≤ kMax… and the band is in (0, 1].
 void validate(const Lattice& lattice);
 
 /// The lattice's lens coordinates. The reachable region of the bottom corner (the
@@ -62,7 +82,8 @@ void validate(const Lattice& lattice);
 /// coordinates (φ, v), φ ∈ [0, π], v ∈ [0, 1], is x = W cos φ and
 ///   y = y_lo(φ) (1 − v/v₀)              for v ≤ v₀ (below the bottom edge),
 ///   y = y_hi(φ) (v − v₀)/(1 − v₀)       for v ≥ v₀ (above it),
-///   y_hi = W sin φ,  y_lo = H − √(H² + W² sin² φ),  v₀ = b₀/(B − 1),
+///   y_hi = above · W sin φ,  y_lo = below · (H − √(H² + W² sin² φ)),
+///   v₀ = b₀/(B − 1),
 /// so φ = 0 is the corner at rest (W, 0), φ = π the turned corner (−W, 0), v = 1
 /// the upper arc (the survey's "mapped position of the mouse"), v = 0 the lower
 /// one, and lattice line b₀ = edge_line() is the book's bottom edge y = 0: the
@@ -78,7 +99,7 @@ int edge_line(const Lattice& lattice);
 Vec2 lattice_point(const Sheet& sheet, const Lattice& lattice, int a, int b);
 /// Continuous lattice coordinates (a, b) ∈ [0, A−1] × [0, B−1] of a point of the
 /// lens (a pointer after constrain_corner), the inverse of lattice_point(); a point
-/// outside the lens is clamped onto it.
+/// outside the lattice's band is clamped onto it (the same φ, the nearest y).
 Vec2 lattice_coords(const Sheet& sheet, const Lattice& lattice, Vec2 planar);
 
 /// Everything a cache file was made for. Two files with different keys are not

@@ -204,7 +204,8 @@ std::unique_ptr<PageModel> CacheStore::make_model(std::string_view model,
 
 std::string CacheStore::precompute_command(std::string_view model,
                                            const ModelOptions& options) const {
-  return pageturn::precompute_command(model, options, kDefaultLattice, dir_);
+  return pageturn::precompute_command(model, options, with_default_band(model, kDefaultLattice),
+                                     dir_);
 }
 
 std::vector<std::string> CacheStore::models() const {

@@ -118,6 +118,30 @@ cache::Lattice parse_lattice(std::string_view text) {
   return l;
 }
 
+}  // namespace
+
+cache::Lattice with_default_band(std::string_view model, cache::Lattice lattice) {
+  const bool physical = !is_live_model(model);
+  lattice.below = physical ? cache::kPhysicalBandBelow : 1.0;
+  lattice.above = physical ? cache::kPhysicalBandAbove : 1.0;
+  return lattice;
+}
+
+cache::Lattice with_band(cache::Lattice lattice, std::string_view text) {
+  const auto comma = text.find(',');
+  if (comma == std::string_view::npos)
+    fail_input("--band: expected LO,HI (fractions of the lens' lower and upper arcs in (0, 1]), "
+               "got '" + std::string(text) + "'");
+  lattice.below = cli::parse_double("--band", text.substr(0, comma));
+  lattice.above = cli::parse_double("--band", text.substr(comma + 1));
+  if (!(lattice.below > 0 && lattice.below <= 1 && lattice.above > 0 && lattice.above <= 1))
+    fail_input("--band: both fractions must be in (0, 1], got '" + std::string(text) + "'");
+  cache::validate(lattice);
+  return lattice;
+}
+
+namespace {
+
 /// The progress display: a bar with the time left on a terminal, a line every
 /// 10 % (or 10 s) otherwise.
 class Progress {
@@ -415,6 +439,10 @@ std::string precompute_command(std::string_view model, const ModelOptions& o,
   if (o.tolerance != 0) cmd += " --tol " + cache::format_number(o.tolerance);
   if (o.max_iterations != 0) cmd += " --max-iterations " + std::to_string(o.max_iterations);
   cmd += " --lattice " + std::to_string(lattice.along) + "x" + std::to_string(lattice.across);
+  const cache::Lattice usual = with_default_band(model, lattice);
+  if (lattice.below != usual.below || lattice.above != usual.above)
+    cmd += " --band " + cache::format_number(lattice.below) + "," +
+           cache::format_number(lattice.above);
   cmd += " --cache-dir " + (cache_dir.empty() ? std::string("DIR") : cache_dir.string());
   return cmd;
 }
@@ -547,7 +575,7 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
 
 int run_precompute(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"keep-going"},
-                       {"model", "page", "grid", "paper", "spine", "support", "lattice", "threads",
+                       {"model", "page", "grid", "paper", "spine", "support", "lattice", "band", "threads",
                         "cache-dir", "pose-delay-ms", "solver", "dt", "tol", "max-iterations"});
   PrecomputeRequest req;
   const auto model = args.get("model");
@@ -555,6 +583,8 @@ int run_precompute(const std::vector<std::string>& argv) {
   req.model = *model;
   req.options = cli::model_options(args);
   if (auto v = args.get("lattice")) req.lattice = parse_lattice(*v);
+  req.lattice = with_default_band(req.model, req.lattice);
+  if (auto v = args.get("band")) req.lattice = with_band(req.lattice, *v);
   if (auto v = args.get("threads")) req.threads = cli::parse_int("--threads", *v, 1, 256);
   const auto dir = args.get("cache-dir");
   if (!dir || dir->empty()) fail_input("precompute needs --cache-dir DIR");

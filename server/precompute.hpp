@@ -32,6 +32,15 @@ namespace pageturn {
 /// (README, "Turn cache").
 inline constexpr cache::Lattice kDefaultLattice{32, 8};
 
+/// @p lattice with the band @p model is precomputed on unless told otherwise: the
+/// whole lens for the geometric models (they reach all of it), the band
+/// cache::kPhysicalBandBelow/Above for the physical ones (protocol/cache_file.hpp
+/// says why).
+cache::Lattice with_default_band(std::string_view model, cache::Lattice lattice);
+
+/// Parses --band "LO,HI" (fractions in (0, 1]) into @p lattice. @throws InvalidInput.
+cache::Lattice with_band(cache::Lattice lattice, std::string_view text);
+
 /// This build's version, recorded in every cache key.
 std::string_view pageturn_version();
 
@@ -72,7 +81,7 @@ std::vector<std::uint8_t> compute_cache_file(const cache::CacheKey& key, int thr
 struct PrecomputeRequest {
   std::string model;
   ModelOptions options;
-  cache::Lattice lattice = kDefaultLattice;
+  cache::Lattice lattice = kDefaultLattice;  ///< with its band (with_default_band)
   int threads = 0;  ///< 0: every core
   std::filesystem::path cache_dir;
   int pose_delay_ms = 0;  ///< testing aid: sleep after each pose (to interrupt a run)

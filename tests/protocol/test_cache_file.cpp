@@ -129,6 +129,65 @@ TEST(CacheLattice, CoordsInvertPoints) {
   EXPECT_LE(far.x, l.along - 1.0);
 }
 
+TEST(CacheLattice, BandScalesTheArcsAndClampsPointersOntoItsEdges) {
+  const Sheet sheet;
+  const Lattice whole{17, 6}, band{17, 6, kPhysicalBandBelow, kPhysicalBandAbove};
+  const int b0 = edge_line(band);
+  for (int a = 1; a + 1 < band.along; ++a)
+    for (int b = 0; b < band.across; ++b) {
+      const Vec2 p = lattice_point(sheet, band, a, b), q = lattice_point(sheet, whole, a, b);
+      EXPECT_EQ(p.x, q.x);
+      EXPECT_NEAR(p.y, (b < b0 ? band.below : band.above) * q.y, 1e-15) << a << "," << b;
+    }
+  // The band's edges are inside the lens, and a pointer beyond an edge has the
+  // edge's coordinates (the same φ), so it is served the edge's pose.
+  for (int a = 1; a + 1 < band.along; ++a) {
+    const Vec2 top = lattice_point(sheet, band, a, band.across - 1);
+    const Vec2 bottom = lattice_point(sheet, band, a, 0);
+    EXPECT_LT(norm(top), sheet.width - 1e-6);
+    EXPECT_LT(norm(bottom - Vec2{0, sheet.height}), std::hypot(sheet.width, sheet.height) - 1e-9);
+    const Vec2 above = lattice_coords(sheet, band, top + Vec2{0, 0.01});
+    const Vec2 below = lattice_coords(sheet, band, bottom - Vec2{0, 0.001});
+    EXPECT_NEAR(above.x, a, 1e-9);
+    EXPECT_DOUBLE_EQ(above.y, band.across - 1);
+    EXPECT_NEAR(below.x, a, 1e-9);
+    EXPECT_DOUBLE_EQ(below.y, 0.0);
+    EXPECT_NEAR(lattice_coords(sheet, band, Vec2{top.x, 0.5 * top.y}).y,
+                b0 + 0.5 * (band.across - 1 - b0), 1e-9);  // inside: inverted exactly
+  }
+  // A band outside (0, 1] is refused.
+  for (Lattice bad : {Lattice{8, 3, 0.0, 0.5}, Lattice{8, 3, 0.1, 1.5}, Lattice{8, 3, -0.1, 0.5},
+                      Lattice{8, 3, std::nan(""), 0.5}, Lattice{8, 3, 0.1, std::nan("")}})
+    EXPECT_THROW(validate(bad), InvalidInput);
+  EXPECT_NO_THROW(validate(band));
+}
+
+TEST(CacheFile, TheBandIsPartOfTheKeyAndTheName) {
+  const CacheKey k = small_key({3, 4}, {5, 3, 0.1, 0.5});
+  const auto bytes = file_for(k);
+  const CacheFile file(bytes);
+  EXPECT_EQ(file.key().lattice.below, 0.1);
+  EXPECT_EQ(file.key().lattice.above, 0.5);
+  EXPECT_EQ(file_name(k), "spring-basic_0.15x0.22_3x4_office80_hinged-stack_5x3_band0.1-0.5.ptcache");
+  CacheKey whole = k;
+  whole.lattice.above = 1.0;
+  try {
+    CacheFile other(bytes, whole);
+    FAIL() << "accepted a table of another band";
+  } catch (const CacheFileError& e) {
+    EXPECT_EQ(e.damage(), Damage::wrong_key);
+    EXPECT_NE(std::string(e.what()).find("lattice band is 0.1,0.5, expected 0.1,1"),
+              std::string::npos)
+        << e.what();
+  }
+  // A forged band (checksum resealed) outside (0, 1] is a bad header.
+  auto forged = bytes;
+  const double zero = 0.0;
+  std::memcpy(forged.data() + 152, &zero, 8);
+  reseal_header(forged);
+  EXPECT_EQ(damage_of(forged), Damage::bad_header);
+}
+
 TEST(CacheChecksum, Fnv1a64KnownValues) {
   auto h = [](std::string_view s) {
     return fnv1a64({reinterpret_cast<const std::uint8_t*>(s.data()), s.size()});
@@ -285,7 +344,9 @@ TEST(CacheFileDamage, WrongVersion) {
   try {
     CacheFile file(f);
   } catch (const CacheFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("reads version " + std::to_string(kFormatVersion)),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -74,6 +74,30 @@ TEST(CacheStore, ServesAValidFileAndAnswersLatticePointsExactly) {
     }
 }
 
+TEST(CacheStore, APointerBeyondTheBandIsServedTheBandsEdge) {
+  // A table on a band (a physical model's default): a pointer between the band's
+  // upper edge and the lens' upper arc gets the pose at the edge, with the target
+  // saying where the corner went, never an extrapolation.
+  TempDir dir;
+  const auto key = write_cache(dir.path(), "cone", options(), {12, 5, 0.1, 0.5});
+  const CacheStore store(dir.path());
+  auto model = store.make_model("cone", options());
+  ASSERT_TRUE(model);
+  Pose beyond, edge;
+  int checked = 0;
+  for (int a = 1; a + 1 < key.lattice.along; ++a) {
+    const Vec2 top = cache::lattice_point(key.sheet, key.lattice, a, key.lattice.across - 1);
+    model->pose({top.x, top.y + 0.02, Corner::bottom}, beyond);
+    model->pose({top.x, top.y, Corner::bottom}, edge);
+    EXPECT_LT(max_error(beyond.vertices, edge.vertices), 1e-12) << a;
+    EXPECT_LT(max_error(edge.vertices, store.tables()[0]->file().vertices(a, key.lattice.across - 1)),
+              1e-8);
+    EXPECT_LT(norm(beyond.target.position - edge.target.position), 1e-12);
+    ++checked;
+  }
+  EXPECT_EQ(checked, key.lattice.along - 2);
+}
+
 TEST(CacheStore, PoseHasTheLiveModelsTargetProgressAndMirror) {
   TempDir dir;
   write_cache(dir.path(), "cone", options(), {24, 6});

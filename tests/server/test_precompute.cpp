@@ -222,10 +222,29 @@ TEST(Precompute, RefusesBadInput) {
   EXPECT_EQ(run({"--model", "cone", "--lattice", "32", "--cache-dir", d}, log), 2);
   EXPECT_EQ(run({"--model", "cone", "--threads", "0", "--cache-dir", d}, log), 2);
   EXPECT_EQ(run({"--model", "cone", "--grid", "1x1", "--cache-dir", d}, log), 2);
+  for (const char* band : {"0,0.5", "0.1,1.5", "0.1", "a,b", "0.1,nan", "-1,0.5"})
+    EXPECT_EQ(run({"--model", "cone", "--band", band, "--cache-dir", d}, log), 2) << band;
   const std::string text = read_text(log);
   EXPECT_NE(text.find("unknown model"), std::string::npos) << text;
   EXPECT_NE(text.find("--cache-dir"), std::string::npos) << text;
   EXPECT_NE(text.find("lattice"), std::string::npos) << text;
+  EXPECT_NE(text.find("--band"), std::string::npos) << text;
+}
+
+TEST(Precompute, PhysicalModelsTakeTheirBandUnlessTold) {
+  const cache::Lattice physical = with_default_band("fem-shell", {16, 4});
+  EXPECT_EQ(physical.below, cache::kPhysicalBandBelow);
+  EXPECT_EQ(physical.above, cache::kPhysicalBandAbove);
+  EXPECT_TRUE(with_default_band("cone", {16, 4}).whole_lens());
+  EXPECT_EQ(with_band({16, 4}, "0.2,0.75").above, 0.75);
+  ModelOptions o;
+  // The default band is not spelled out; another one is.
+  EXPECT_EQ(precompute_command("fem-shell", o, physical, "c").find("--band"), std::string::npos);
+  EXPECT_NE(precompute_command("fem-shell", o, with_band(physical, "0.2,0.75"), "c")
+                .find(" --band 0.2,0.75 "),
+            std::string::npos);
+  EXPECT_NE(precompute_command("cone", o, physical, "c").find(" --band 0.1,0.5 "),
+            std::string::npos);
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ trap 'rm -rf "$dir"' EXIT
 export PAGETURN_BIN=$bin GRID=5x5 LATTICE=4x3
 "$root/scripts/precompute-demo" "$dir/cache" 2> "$dir/first.log"
 for model in spring-basic spring-bend spring-dihedral fem-shell; do
-  f="$dir/cache/${model}_0.15x0.22_5x5_office80_hinged-stack_4x3.ptcache"
+  f="$dir/cache/${model}_0.15x0.22_5x5_office80_hinged-stack_4x3_band0.1-0.5.ptcache"
   if [[ ! -s "$f" ]]; then
     echo "FAIL: no cache file for $model"; cat "$dir/first.log"; exit 1
   fi
