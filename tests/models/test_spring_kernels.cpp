@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <random>
+#include <string>
 
 #include <Eigen/Dense>
 
@@ -260,6 +262,51 @@ TEST(DihedralKernels, FlatHingeHasZeroAngleAndFoldedHasPi) {
   EXPECT_LT(dihedral_angle(a, b, c, Vector3d(0.5, -1, 0.5)), 0.0);
 }
 
+/// Central-difference check of a system's gradient and exact Hessian on its
+/// free dofs at @p x; returns the number of dofs checked.
+int check_system(const SpringSystem& sys, const VectorXd& x, double step = 1e-8) {
+  VectorXd g;
+  sys.gradient(x, g);
+  VectorXd gr;
+  sys.gather(g, gr);
+  EXPECT_GT(gr.norm(), 0.0);
+  const auto& fv = sys.free_vertices();
+  const double gmax = gr.lpNorm<Eigen::Infinity>();
+  SpringSystem copy = sys;
+  copy.assemble(x, 0, 0, 1);
+  const Eigen::MatrixXd h(copy.matrix());
+  EXPECT_GT(h.norm(), 0.0);
+  const double hmax = h.lpNorm<Eigen::Infinity>();
+  int compared = 0;
+  for (std::size_t f = 0; f < fv.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Index i = 3 * fv[f] + c;
+      VectorXd xp = x, xm = x;
+      xp(i) += step;
+      xm(i) -= step;
+      EXPECT_NEAR(gr(3 * f + c), (sys.energy(xp) - sys.energy(xm)) / (2 * step), 1e-5 * gmax)
+          << "dof " << 3 * f + c;
+      VectorXd gp, gm, gpr, gmr;
+      sys.gradient(xp, gp);
+      sys.gradient(xm, gm);
+      sys.gather(gp, gpr);
+      sys.gather(gm, gmr);
+      const VectorXd col = (gpr - gmr) / (2 * step);
+      for (Eigen::Index k = 0; k < col.size(); ++k)
+        EXPECT_NEAR(h(k, 3 * f + c), col(k), 1e-5 * hmax) << "entry " << k << "," << 3 * f + c;
+      ++compared;
+    }
+  return compared;
+}
+
+/// "model" or "model/survey" (the survey integrator's sheet: for spring-bend
+/// the elements differ, see spring_bend.hpp).
+std::unique_ptr<PageModel> model_of(const std::string& param, ModelOptions o) {
+  const auto slash = param.find('/');
+  if (slash != std::string::npos) o.solver = param.substr(slash + 1);
+  return make_model(param.substr(0, slash), o);
+}
+
 /// The assembled energy, gradient and Hessian of each model's whole sheet.
 class SpringSystemFd : public ::testing::TestWithParam<std::string> {};
 
@@ -269,7 +316,7 @@ TEST_P(SpringSystemFd, GradientAndHessianMatchFiniteDifferences) {
   o.grid = {4, 5};
   o.spine = Spine::clamped;
   o.support = Support::stack;
-  auto model = make_model(GetParam(), o);
+  auto model = model_of(GetParam(), o);
   auto* m = dynamic_cast<SpringModel*>(model.get());
   ASSERT_NE(m, nullptr);
   const SpringSystem& sys = m->system(false);
@@ -279,48 +326,57 @@ TEST_P(SpringSystemFd, GradientAndHessianMatchFiniteDifferences) {
     VectorXd x = m->positions();
     for (Eigen::Index i = 0; i < x.size(); ++i)
       if (!sys.is_fixed(static_cast<int>(i / 3))) x(i) += n(rng);
-    VectorXd g;
-    sys.gradient(x, g);
-    VectorXd gr;
-    sys.gather(g, gr);
-    ASSERT_GT(gr.norm(), 0.0);
-    // FD over the free dofs.
-    const auto& fv = sys.free_vertices();
-    double gmax = gr.lpNorm<Eigen::Infinity>();
-    SpringSystem copy = sys;
-    copy.assemble(x, 0, 0, 1);
-    const Eigen::MatrixXd h(copy.matrix());
-    ASSERT_GT(h.norm(), 0.0);
-    double hmax = h.lpNorm<Eigen::Infinity>();
-    int compared = 0;
-    for (std::size_t f = 0; f < fv.size(); ++f)
-      for (int c = 0; c < 3; ++c) {
-        const Eigen::Index i = 3 * fv[f] + c;
-        const double step = 1e-8;
-        VectorXd xp = x, xm = x;
-        xp(i) += step;
-        xm(i) -= step;
-        EXPECT_NEAR(gr(3 * f + c), (sys.energy(xp) - sys.energy(xm)) / (2 * step), 1e-5 * gmax);
-        VectorXd gp, gm, gpr, gmr;
-        sys.gradient(xp, gp);
-        sys.gradient(xm, gm);
-        sys.gather(gp, gpr);
-        sys.gather(gm, gmr);
-        const VectorXd col = (gpr - gmr) / (2 * step);
-        for (Eigen::Index k = 0; k < col.size(); ++k)
-          EXPECT_NEAR(h(k, 3 * f + c), col(k), 1e-5 * hmax);
-        ++compared;
-      }
-    EXPECT_EQ(compared, sys.free_dofs());
+    EXPECT_EQ(check_system(sys, x), sys.free_dofs());
   }
 }
 
+// Every sheet on the configurations where a kink or a degenerate element would
+// show: flat, folded over by ~170° along a column, and with one cell collapsed
+// to a near-zero area.
+TEST_P(SpringSystemFd, MatchAtFlatFoldedAndDegenerate) {
+  ModelOptions o;
+  o.sheet = {0.05, 0.06};
+  o.grid = {5, 5};
+  o.spine = Spine::clamped;
+  o.support = Support::none;
+  auto model = model_of(GetParam(), o);
+  auto* m = dynamic_cast<SpringModel*>(model.get());
+  ASSERT_NE(m, nullptr);
+  const SpringSystem& sys = m->system(false);
+  const VectorXd flat = m->positions();
+  VectorXd folded = flat;
+  // Columns i ≥ 2 (x ≥ 0.025) folded back over the sheet about the line x = 0.025.
+  const double xf = 0.025, angle = 170.0 * 3.14159265358979 / 180.0;
+  for (int v = 0; v < 25; ++v) {
+    const double dx = flat(3 * v) - xf;
+    if (dx <= 1e-12) continue;
+    folded(3 * v) = xf + dx * std::cos(angle);
+    folded(3 * v + 2) = dx * std::sin(angle);
+  }
+  VectorXd degenerate = flat;
+  // Vertex (2, 2) moved to within 1e-4 of an edge length of (2, 1): a
+  // near-zero-length edge between two near-zero-area cells.
+  degenerate.segment<3>(3 * 12) = flat.segment<3>(3 * 7) + 1e-4 * (flat.segment<3>(3 * 12) - flat.segment<3>(3 * 7));
+  degenerate(3 * 12 + 2) += 1e-6;
+  int checked = 0;
+  for (VectorXd x : {flat, folded, degenerate}) {
+    // Stretched by 1e-6 in the plane, so that spring-bend's one-sided springs
+    // are off their kinks at the rest length (the tension-only springs' C¹ one
+    // for both solvers, the survey's bend springs' C⁰ one; there no difference
+    // quotient holds); still flat and folded.
+    for (int v : sys.free_vertices()) x.segment<2>(3 * v) *= 1 + 1e-6;
+    checked += check_system(sys, x, 1e-9);
+  }
+  EXPECT_EQ(checked, 3 * sys.free_dofs());
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, SpringSystemFd,
-                         ::testing::Values("spring-basic", "spring-bend", "spring-dihedral"),
+                         ::testing::Values("spring-basic", "spring-bend", "spring-bend/survey",
+                                           "spring-dihedral"),
                          [](const auto& info) {
                            std::string s = info.param;
                            for (char& ch : s)
-                             if (ch == '-') ch = '_';
+                             if (ch == '-' || ch == '/') ch = '_';
                            return s;
                          });
 

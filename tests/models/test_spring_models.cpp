@@ -3,9 +3,11 @@
 // driven corner, warm starts, divergence handling and a stability sweep.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <tuple>
 
 #include "models/elastica.hpp"
 #include "models/error.hpp"
@@ -71,18 +73,20 @@ TEST(SpringModels, FactoryBuildsAllThreeAndRejectsBadOptions) {
   }
 }
 
-// The heavy elastica (κ ≈ 1 … 50) at the default grid: spring-dihedral's sag
-// along the middle row within 3% of the page width.
-class DihedralCantilever : public ::testing::TestWithParam<double> {};
+// The heavy elastica (κ ≈ 1 … 50) at the default grid: the sag of
+// spring-dihedral and spring-bend (fast solver) along the middle row within 3%
+// of the page width.
+class SpringCantilever : public ::testing::TestWithParam<std::tuple<const char*, double>> {};
 
-TEST_P(DihedralCantilever, SagMatchesHeavyElastica) {
-  const ModelOptions o = cantilever(GetParam());
-  auto m = make_model("spring-dihedral", o);
+TEST_P(SpringCantilever, SagMatchesHeavyElastica) {
+  const auto [name, width] = GetParam();
+  const ModelOptions o = cantilever(width);
+  auto m = make_model(name, o);
   Pose p;
   m->pose_free(p);
   ASSERT_TRUE(all_finite(p));
   const double err = middle_row_error(p, o);
-  std::printf("spring-dihedral W=%.3f kappa=%.1f: middle-row sag error %.2f%% of W, %d iterations\n",
+  std::printf("%s W=%.3f kappa=%.1f: middle-row sag error %.2f%% of W, %d iterations\n", name,
               o.sheet.width, kappa_of(o), 100 * err, p.iterations);
   EXPECT_LT(err, 0.03);
   // It does sag: the tip is well below the clamp.
@@ -90,7 +94,15 @@ TEST_P(DihedralCantilever, SagMatchesHeavyElastica) {
 }
 
 // κ = 1.0, 2.4, 8.1, 19, 50.
-INSTANTIATE_TEST_SUITE_P(Kappa, DihedralCantilever, ::testing::Values(0.075, 0.1, 0.15, 0.2, 0.275));
+INSTANTIATE_TEST_SUITE_P(Kappa, SpringCantilever,
+                         ::testing::Combine(::testing::Values("spring-dihedral", "spring-bend"),
+                                            ::testing::Values(0.075, 0.1, 0.15, 0.2, 0.275)),
+                         [](const auto& info) {
+                           std::string s = std::get<0>(info.param);
+                           for (char& ch : s)
+                             if (ch == '-') ch = '_';
+                           return s + "_W" + std::to_string(int(std::lround(1000 * std::get<1>(info.param))));
+                         });
 
 TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
   // κ ≈ 2.4 with 8, 16 and 32 columns: the sag error falls as the grid is
@@ -110,6 +122,87 @@ TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
     // No twist: the tip row is level across the width.
     EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z, 1e-3 * o.sheet.width);
   }
+}
+
+TEST(SpringModels, BendCantileverConvergesUnderRefinement) {
+  // spring-bend (fast solver) at κ ≈ 2.4 and 50 with 8, 16 and 32 columns:
+  // the sag error falls as the grid is refined (measured: 1.14, 0.40, 0.11% of
+  // W at κ ≈ 2.4; 2.03, 0.57, 0.17% at κ ≈ 50).
+  for (double width : {0.1, 0.275}) {
+    double previous = 1.0;
+    for (int nx : {8, 16, 32}) {
+      const ModelOptions o = cantilever(width, {nx, 24});
+      auto m = make_model("spring-bend", o);
+      Pose p;
+      m->pose_free(p);
+      ASSERT_TRUE(all_finite(p));
+      const double err = middle_row_error(p, o);
+      std::printf("spring-bend %dx24 kappa=%.1f: middle-row sag error %.3f%% of W, %d iterations\n", nx,
+                  kappa_of(o), 100 * err, p.iterations);
+      EXPECT_LT(err, previous);
+      previous = err;
+      EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z, 1e-3 * o.sheet.width);
+    }
+  }
+}
+
+TEST(SpringModels, BendFastSheetIsAtRestWhenFlat) {
+  // The fast solver's spring-bend sheet carries its bend springs' push at rest
+  // in prestress springs (spring_bend.hpp): the flat sheet feels gravity and
+  // nothing else, to rounding (each bend spring pushes with ~10³ vertex
+  // weights, cancelled by its prestress springs).
+  ModelOptions o = cantilever(0.15, {16, 24});
+  auto model = make_model("spring-bend", o);
+  auto* m = dynamic_cast<SpringModel*>(model.get());
+  const SpringSystem& sys = m->system(false);
+  Eigen::VectorXd g;
+  sys.gradient(m->positions(), g);
+  double in_plane = 0, vertical = 0;
+  for (int v : sys.free_vertices()) {
+    const double w = sys.parts().mass[v] * sys.parts().gravity;
+    in_plane = std::max({in_plane, std::abs(g(3 * v)), std::abs(g(3 * v + 1))});
+    vertical = std::max(vertical, std::abs(g(3 * v + 2) - w));
+  }
+  const double w = sys.parts().mass[sys.free_vertices().back()] * sys.parts().gravity;
+  std::printf("spring-bend flat: largest elastic force %.1e N (a corner vertex weighs %.1e N)\n",
+              std::max(in_plane, vertical), w);
+  EXPECT_LT(in_plane, 1e-5 * w);
+  EXPECT_LT(vertical, 1e-5 * w);
+  // The survey's sheet (eqs. 10–11) is at rest when flat as well: no spring is loaded.
+  o.solver = "survey";
+  auto survey = make_model("spring-bend", o);
+  auto* ms = dynamic_cast<SpringModel*>(survey.get());
+  ms->system(false).gradient(ms->positions(), g);
+  double worst = 0;
+  for (int v : ms->system(false).free_vertices())
+    worst = std::max({worst, std::abs(g(3 * v)), std::abs(g(3 * v + 1))});
+  EXPECT_LT(worst, 1e-5 * w);
+}
+
+TEST(SpringModels, SurveyBdf2AndNewtonReachTheSameRest) {
+  // spring-bend's BDF2 on eqs. 9–15 run to rest and the fast solver on the
+  // prestressed sheet (spring_bend.hpp) land on the same cantilever: the two
+  // sheets differ only where a bend spring is nearly straight. Measured 0.78%
+  // of W apart on this coarse grid (each is 4–5% of W from the elastica here;
+  // BDF2 does not come to rest on finer grids within minutes).
+  ModelOptions o = cantilever(0.1, {5, 5});
+  o.sheet.height = 0.1;
+  auto fast = make_model("spring-bend", o);
+  o.solver = "survey";
+  o.tolerance = 1e-2;
+  o.max_iterations = 200'000;
+  auto survey = make_model("spring-bend", o);
+  EXPECT_EQ(survey->solver(), "bdf2");
+  Pose a, b;
+  fast->pose_free(a);
+  survey->pose_free(b);
+  ASSERT_TRUE(all_finite(a));
+  ASSERT_TRUE(all_finite(b));
+  const double worst = test::max_distance(a.vertices, b.vertices);
+  std::printf("spring-bend 5x5: BDF2 %d steps vs Newton %d iterations, max distance %.2e m\n",
+              b.iterations, a.iterations, worst);
+  EXPECT_LT(worst, 1e-2 * o.sheet.width);
+  EXPECT_LT(a.vertices.back().z, -0.1 * o.sheet.width);  // it sagged
 }
 
 TEST(SpringModels, SpringBasicCantileverMeasured) {
