@@ -126,11 +126,37 @@ void FemShell::pose_bottom(const Target& target, Pose& out) {
     step *= 0.5;
     if (step < 0.125) {
       shell_->restore(before);
+      if (!survey_ && settle_dynamically(goal, iterations)) break;
       throw SolveError("fem-shell (" + solver() + "): " + r.message + " after " +
                        std::to_string(iterations) + " iterations; the page keeps its last pose");
     }
   }
   write(out, iterations);
+}
+
+/// Past a limit point of the static path (late in the turn the page's upper part
+/// stops standing and flops over) no static equilibrium is near the last one, and
+/// Newton's continuation cannot reach the other branch. The page's own dynamics
+/// can: the damped Newmark integrator of the survey's solver, the corner moved
+/// toward the goal at most max_substep per step, run until the page is at rest
+/// within the survey tolerance, then polished to this solver's tolerance by the
+/// static Newton from there. On failure the page is restored to @p before's pose.
+bool FemShell::settle_dynamically(const Eigen::Vector3d& goal, int& iterations) {
+  const auto before = shell_->snapshot();
+  fem::SolveSettings dynamic = settings_;
+  dynamic.force_tolerance = kSurveyTolerance * shell_->node_weight();
+  dynamic.speed_tolerance = kSurveyTolerance;
+  dynamic.max_iterations = kSurveyBudget;
+  dynamic.time_step = kSurveyTimeStep;
+  shell_->set_prescribed(corner_, goal);
+  fem::SolveReport r = shell_->solve_dynamic(dynamic);
+  iterations += r.iterations;
+  if (r.converged) {
+    r = shell_->solve_static(settings_);
+    iterations += r.iterations;
+  }
+  if (!r.converged) shell_->restore(before);
+  return r.converged;
 }
 
 void FemShell::pose_free(Pose& out) {

@@ -70,6 +70,7 @@ class FemShell : public PageModel {
 
  private:
   fem::SolveReport solve();
+  bool settle_dynamically(const Eigen::Vector3d& goal, int& iterations);
   void write(Pose& out, int iterations) const;
 
   std::unique_ptr<fem::ShellSolver> shell_;
