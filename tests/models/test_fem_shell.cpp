@@ -142,6 +142,33 @@ TEST(FemShell, AWholeTurnIsFiniteAttachedAndEndsFlatOnTheLeft) {
     }
 }
 
+TEST(FemShell, ASweepPastThePagesFlopConverges) {
+  // The turn cache's sweep along the upper edge of its band (y = 0.5 W sin φ, 32
+  // points, 9 × 13): late in the turn the page's upper part flops over, a limit
+  // point of the static path that Newton's continuation cannot pass; the model
+  // settles there with its damped dynamics. Every pose converges, and the flop is
+  // crossed: one step moves some vertex much farther than a rigid turn would.
+  ModelOptions o;
+  o.grid = {9, 13};
+  const double W = o.sheet.width;
+  auto m = make_model("fem-shell", o);
+  Pose pose;
+  std::vector<Vec3> last;
+  double largest_step = 0;
+  const int points = 32;
+  for (int k = 0; k < points; ++k) {
+    const double phi = M_PI * k / (points - 1);
+    ASSERT_NO_THROW(m->pose(Pointer{W * std::cos(phi), 0.5 * W * std::sin(phi), Corner::bottom}, pose))
+        << "point " << k;
+    ASSERT_TRUE(finite(pose));
+    if (!last.empty())
+      for (std::size_t i = 0; i < last.size(); ++i)
+        largest_step = std::max(largest_step, norm(pose.vertices[i] - last[i]));
+    last = pose.vertices;
+  }
+  EXPECT_GT(largest_step, 3 * W * M_PI / (points - 1));
+}
+
 TEST(FemShell, TopCornerIsTheBottomCornerMirrored) {
   const ModelOptions o = turning(7, 9);
   auto bottom = make_model("fem-shell", o);
