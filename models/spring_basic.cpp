@@ -15,16 +15,19 @@ SpringBasic::SpringBasic(const ModelOptions& options)
   // so a strip pulled along x or y has stiffness E·t per unit width.
   const LatticeSprings mem = membrane_lattice(p, h);
   // Bend springs: the plate's D11 = D, D12 = νD on bonds of double length,
-  // k̃ = lattice/4, stores ½ k̃ L² κ_n². A Hooke spring of length L on an arc of
-  // curvature κ is shortened by δ = L − 2/κ sin(κL/2) ≈ L³κ²/24 and stores
-  // ½ k_b δ² = ½ k_b L⁶ κ⁴ / 576; equal at κ = κ_ref when
-  //   k_b = 576 k̃ / (L⁴ κ_ref²).
+  // k̃ = lattice/4, stores ½ k̃ L² κ_n². A bend spring's middle vertex is a
+  // vertex of the sheet, so on a bend of curvature κ the spring spans the
+  // two-segment polyline turned by φ = κ h = κ L/2 at its middle, and its chord
+  // is shortened by δ = L (1 − cos(φ/2)) ≈ L φ²/8 = L³κ²/32 (not the arc's
+  // L³κ²/24: that made the springs store 9/16 of the intended energy). It
+  // stores ½ k_b δ² = ½ k_b L⁶ κ⁴ / 1024; equal to the plate at κ = κ_ref when
+  //   k_b = 1024 k̃ / (L⁴ κ_ref²).
   // (At κ < κ_ref the spring is softer than the plate, at κ > κ_ref stiffer:
   // Provot's sheet has no bending stiffness at the flat state, §4.2's point.)
   const LatticeSprings bend = bending_lattice(p, h);
   const double kref = reference_curvature();
   auto provot_k = [kref](double ktilde, double len) {
-    return 576.0 * ktilde / (std::pow(len, 4) * kref * kref);
+    return 1024.0 * ktilde / (std::pow(len, 4) * kref * kref);
   };
 
   // Eq. 5: D = −K_d ṗ with K_d = 2 ω1 m_ij, critical damping of the page's
