@@ -345,31 +345,37 @@ TEST(SpringModels, DivergenceIsReportedAndTheModelResets) {
 }
 
 TEST(SpringModels, StabilitySweepConvergesOrReportsCleanly) {
-  // Every integrator × time step × stiffness on a small grid, with a budget so
-  // the sweep stays fast: each run either comes to rest or throws SolveError,
-  // and never leaves a non-finite state. The table is printed for the README.
+  // Every integrator × time step × stiffness on a small grid, and the fast
+  // solver × stiffness, with a budget so the sweep stays fast: each run either
+  // comes to rest or throws SolveError with the model reset to the state it
+  // had (here the flat sheet), and never leaves a non-finite state. The table
+  // is printed; tests/models/spring_stability_sweep runs the larger grids.
   std::printf("%-16s %-8s %-6s %s\n", "model/solver", "dt", "E x", "result");
-  int runs = 0;
+  int runs = 0, rested = 0;
   for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
-    for (double dt : {0.001, 0.01, 0.1}) {
+    for (double dt : {0.0, 0.001, 0.01, 0.1}) {  // 0: the fast solver
       for (double scale : {0.1, 10.0}) {
         ModelOptions o = cantilever(0.1, {5, 5});
         o.sheet.height = 0.1;
-        o.solver = "survey";
+        o.solver = dt > 0 ? "survey" : "fast";
         o.time_step = dt;
         o.stiffness_scale = scale;
         o.max_iterations = 3000;
         auto model = make_model(name, o);
         auto* m = dynamic_cast<SpringModel*>(model.get());
+        const Eigen::VectorXd before = m->positions();
         Pose p;
         std::string result;
         try {
           m->pose_free(p);
           EXPECT_TRUE(all_finite(p));
-          result = "rest after " + std::to_string(p.iterations) + " steps";
+          result = "rest after " + std::to_string(p.iterations) + (dt > 0 ? " steps" : " iterations");
+          ++rested;
         } catch (const SolveError& e) {
           result = std::string("SolveError: ") + e.what();
           if (result.size() > 90) result.resize(90);
+          EXPECT_EQ((m->positions() - before).norm(), 0.0) << name << " not reset";
+          EXPECT_TRUE(p.vertices.empty());
         }
         EXPECT_TRUE(m->positions().allFinite());
         std::printf("%-16s %-8g %-6g %s\n", name, dt, scale, result.c_str());
@@ -377,7 +383,8 @@ TEST(SpringModels, StabilitySweepConvergesOrReportsCleanly) {
       }
     }
   }
-  EXPECT_EQ(runs, 18);
+  EXPECT_EQ(runs, 24);
+  EXPECT_GE(rested, 6);  // at least the fast solver's six
 }
 
 TEST(SpringModels, AbruptPointerJumpAcrossThePage) {
