@@ -1,15 +1,27 @@
 // Benchmarks of the three mass-spring models (Google Benchmark).
-//   <model>/<nx>x<ny>         the fast static Newton solver: time per pose on a
-//                             warm-started sweep of the corner, Newton
-//                             iterations per pose, time per iteration;
-//   <model>-survey/<nx>x<ny>  the survey's integrator: time per time step.
+//   <model>/<nx>x<ny>         the fast static Newton solver: a drag of the corner
+//                             across the page in lattice steps of 0.01 W (the
+//                             small pointer moves the viewer sends), each pose
+//                             warm-started from the previous one: CPU time per
+//                             pose (median and mean), Newton iterations per pose,
+//                             factorizations;
+//   <model>-survey/<nx>x<ny>  the survey's integrator in motion: the clamped
+//                             cantilever falling from flat under gravity, each
+//                             time step timed on its own: CPU ms per step
+//                             (median and mean), factorizations, CG iterations.
 // Each case prints the survey's Table 1 figure and the DESIGN.md target beside
-// its own in the label.
+// its own in the label. Times are CPU time of the process (CHOLMOD runs on the
+// serial OpenBLAS), so other processes on the machine affect them little.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
 #include <memory>
+#include <numeric>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "models/error.hpp"
 #include "models/model.hpp"
@@ -18,114 +30,132 @@
 namespace pageturn {
 namespace {
 
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+
 const char* table1(int nx) {
   return nx >= 100 ? "Table 1: 6.4 s/iteration x ~30 per pose at 100x100"
                    : "Table 1: 0.016 s/iteration x ~400 per pose at 10x10";
 }
 
-void fast_pose(benchmark::State& state, const std::string& name, Grid grid) {
-  // 10x10 and 16x24: the warm-started drag of the corner across the page
-  // (lattice step 0.01 W), time and Newton iterations per pose. 100x100: a full
-  // pose is minutes here (every iteration that cannot reuse the factor pays a
-  // fresh 1.5 s factorization), so the case runs a budget of Newton iterations
-  // on the clamped cantilever and reports the time per iteration; per pose is
-  // that times the iterations per pose measured at 16x24 (README).
+void fast_pose(benchmark::State& state, const std::string& name, Grid grid, int poses_per_run) {
   ModelOptions o;
   o.grid = grid;
-  const bool big = grid.nx >= 100;
-  if (big) {
-    o.spine = Spine::clamped;
-    o.support = Support::none;
-    o.max_iterations = 4;
-  } else {
-    o.max_iterations = 2000;
-  }
+  o.max_iterations = 2000;
   auto model = make_model(name, o);
   auto* m = dynamic_cast<SpringModel*>(model.get());
   Pose pose;
   const double w = o.sheet.width;
   double x = 0.95 * w;
-  if (!big) {
-    try {
-      model->pose_free(pose);  // at rest on the stack, not timed
-      model->pose(Pointer{x, 0.01, Corner::bottom}, pose);  // first lift, not timed
-    } catch (const SolveError& e) {
-      state.SkipWithError(e.what());
-      return;
-    }
+  try {
+    model->pose_free(pose);  // at rest on the stack, not timed
+    model->pose(Pointer{x, 0.01, Corner::bottom}, pose);  // first lift, not timed
+  } catch (const SolveError& e) {
+    state.SkipWithError(e.what());
+    return;
   }
-  long iterations = 0, poses = 0, failures = 0;
+  std::vector<double> ms;
+  long iterations = 0, failures = 0;
   const int f0 = m->linear_solver().factorizations();
+  const int cg0 = m->linear_solver().cg_iterations();
   for (auto _ : state) {
-    if (big) {
-      try {
-        model->pose_free(pose);
-        iterations += pose.iterations;
-      } catch (const SolveError&) {
-        iterations += o.max_iterations;  // the budget ran out: that many iterations
-      }
-      state.PauseTiming();
-      m->reset();
-      state.ResumeTiming();
-    } else {
+    for (int k = 0; k < poses_per_run; ++k) {
       x -= 0.01 * w;  // the next lattice pose of a turn, warm-started
       if (x < -w) x = 0.95 * w;
+      const double t0 = cpu_seconds();
       try {
         model->pose(Pointer{x, 0.01, Corner::bottom}, pose);
         iterations += pose.iterations;
       } catch (const SolveError&) {
         ++failures;
       }
+      ms.push_back(1e3 * (cpu_seconds() - t0));
+      benchmark::DoNotOptimize(pose.vertices.data());
     }
-    ++poses;
-    benchmark::DoNotOptimize(pose.vertices.data());
   }
-  if (!big)
-    state.counters["iterations_per_pose"] =
-        benchmark::Counter(double(iterations) / std::max(1L, poses - failures));
-  state.counters["s_per_iteration"] =
-      benchmark::Counter(double(iterations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["failed_poses"] = benchmark::Counter(double(failures));
-  state.counters["factorizations"] = benchmark::Counter(double(m->linear_solver().factorizations() - f0));
-  state.SetLabel(std::string(table1(o.grid.nx)) +
-                 (big ? "; time is per 4 Newton iterations; target <= 100 ms per pose"
-                      : "; target <= 100 ms per pose at 100x100"));
+  const double poses = double(ms.size());
+  const double ok = std::max(1.0, poses - double(failures));
+  const double med = median(ms);
+  state.counters["median_ms_per_pose"] = med;
+  state.counters["mean_ms_per_pose"] = mean(ms);
+  state.counters["iterations_per_pose"] = double(iterations) / ok;
+  state.counters["ms_per_iteration"] =
+      iterations > 0 ? std::accumulate(ms.begin(), ms.end(), 0.0) / double(iterations) : 0.0;
+  state.counters["poses"] = poses;
+  state.counters["failed_poses"] = double(failures);
+  state.counters["factorizations"] = double(m->linear_solver().factorizations() - f0);
+  state.counters["cg_per_pose"] = double(m->linear_solver().cg_iterations() - cg0) / poses;
+  const bool big = grid.nx >= 100;
+  state.SetLabel(std::string(table1(grid.nx)) + "; target <= 100 ms per pose at 100x100" +
+                 (big ? (med <= 100 ? ": met (median)" : ": missed (median)") : ""));
 }
 
-void survey_step(benchmark::State& state, const std::string& name, Grid grid) {
+void survey_step(benchmark::State& state, const std::string& name, Grid grid, int steps) {
   ModelOptions o;
   o.grid = grid;
   o.solver = "survey";
   o.spine = Spine::clamped;
   o.support = Support::none;
-  const bool big = o.grid.nx >= 100;
-  const int steps = big ? 4 : 50;
   o.max_iterations = steps;
+  // BDF2 at its default 20 ms diverges at 100x100 in this fall (strain 0.81 at
+  // step 7; spring-bend's one-sided springs, not the solver): 5 ms there.
+  const bool bdf2_small_step = name == "spring-bend" && grid.nx >= 100;
+  if (bdf2_small_step) o.time_step = 0.005;
   auto model = make_model(name, o);
   auto* m = dynamic_cast<SpringModel*>(model.get());
   Pose pose;
-  long total = 0;
+  std::vector<double> ms;
+  std::string error;
+  double last = 0;
+  m->set_step_observer([&] {
+    const double now = cpu_seconds();
+    ms.push_back(1e3 * (now - last));
+    last = now;
+  });
   const int f0 = m->linear_solver().factorizations();
+  const int cg0 = m->linear_solver().cg_iterations();
   for (auto _ : state) {
+    last = cpu_seconds();
     try {
       model->pose_free(pose);  // rarely at rest within the budget
-      total += pose.iterations;
-    } catch (const SolveError&) {
-      total += steps;  // the budget ran out (or diverged): that many steps
+    } catch (const SolveError& e) {
+      // the budget of steps ran out (or it diverged: reported below)
+      if (int(ms.size()) < steps) error = e.what();
     }
     state.PauseTiming();
     m->reset();
     state.ResumeTiming();
   }
-  state.counters["s_per_step"] =
-      benchmark::Counter(double(total), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["dt"] = benchmark::Counter(m->time_step());
-  state.counters["factorizations"] = benchmark::Counter(double(m->linear_solver().factorizations() - f0));
-  state.counters["steps"] = benchmark::Counter(double(total));
+  const double med = median(ms);
+  const double n = std::max<double>(1.0, double(ms.size()));
+  state.counters["median_ms_per_step"] = med;
+  state.counters["mean_ms_per_step"] = mean(ms);
+  state.counters["steps"] = double(ms.size());
+  state.counters["dt"] = m->time_step();
+  state.counters["factorizations"] = double(m->linear_solver().factorizations() - f0);
+  state.counters["cg_per_step"] = double(m->linear_solver().cg_iterations() - cg0) / n;
   const bool explicit_step = name == "spring-basic";
-  state.SetLabel(std::string(table1(o.grid.nx)) + "; target at 100x100 <= " +
-                 (explicit_step ? "5 ms per explicit step" : "50 ms per implicit step") +
-                 (explicit_step ? "" : "; a reset() before each run: the first step factorizes"));
+  const double target = explicit_step ? 5 : 50;
+  std::string label = std::string(table1(grid.nx)) + "; target at 100x100 <= " +
+                      (explicit_step ? "5 ms per explicit step" : "50 ms per implicit step");
+  if (grid.nx >= 100) label += med <= target ? ": met (median)" : ": missed (median)";
+  if (bdf2_small_step) label += "; dt 5 ms (20 ms diverges at 100x100)";
+  if (!error.empty()) label += "; stopped early: " + error;
+  state.SetLabel(label);
 }
 
 }  // namespace
@@ -137,14 +167,20 @@ static void register_all() {
     for (auto [nx, ny] : {std::pair{10, 10}, std::pair{16, 24}, std::pair{100, 100}}) {
       const std::string grid = std::to_string(nx) + "x" + std::to_string(ny);
       const pageturn::Grid g{nx, ny};
-      benchmark::RegisterBenchmark((std::string(name) + "/" + grid).c_str(),
-                                   [name, g](benchmark::State& s) { pageturn::fast_pose(s, name, g); })
+      const bool big = nx >= 100;
+      // Poses of the drag and steps of the fall: enough for a median.
+      const int poses = big ? 20 : 30;
+      const int steps = big ? (std::string(name) == "spring-basic" ? 400 : 40) : 200;
+      benchmark::RegisterBenchmark(
+          (std::string(name) + "/" + grid).c_str(),
+          [name, g, poses](benchmark::State& s) { pageturn::fast_pose(s, name, g, poses); })
           ->Unit(benchmark::kMillisecond)
-          ->Iterations(nx >= 100 ? 1 : 10);
-      benchmark::RegisterBenchmark((std::string(name) + "-survey/" + grid).c_str(),
-                                   [name, g](benchmark::State& s) { pageturn::survey_step(s, name, g); })
+          ->Iterations(1);
+      benchmark::RegisterBenchmark(
+          (std::string(name) + "-survey/" + grid).c_str(),
+          [name, g, steps](benchmark::State& s) { pageturn::survey_step(s, name, g, steps); })
           ->Unit(benchmark::kMillisecond)
-          ->Iterations(nx >= 100 ? 1 : 5);
+          ->Iterations(1);
     }
   }
 }

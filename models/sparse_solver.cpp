@@ -1,10 +1,16 @@
 #include "models/sparse_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/CholmodSupport>
 
 namespace pageturn {
+
+namespace {
+/// CG iterations per solve that a fresh factor of a nearby matrix needs anyway.
+constexpr int kBaselineIterations = 2;
+}  // namespace
 
 struct ReusedFactorSolver::Factor {
   Factor() {
@@ -29,6 +35,7 @@ bool ReusedFactorSolver::factorize(const Matrix& a) {
   }
   llt.factorize(a);
   ++factorizations_;
+  excess_ = 0;
   have_factor_ = llt.info() == Eigen::Success;
   return have_factor_;
 }
@@ -41,7 +48,8 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
     return true;
   }
   auto& llt = factor_->llt;
-  if (have_factor_ && a.rows() == size_ && a.nonZeros() == nonzeros_) {
+  const bool stale = refactor_after > 0 && excess_ > refactor_after;
+  if (have_factor_ && !stale && a.rows() == size_ && a.nonZeros() == nonzeros_) {
     // Preconditioned CG with the previous factor as the preconditioner.
     if (x.size() != b.size() || !x.allFinite()) x = Eigen::VectorXd::Zero(b.size());
     Eigen::VectorXd r = b - a * x;
@@ -49,9 +57,14 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
     Eigen::VectorXd p = z;
     Eigen::VectorXd ap;
     double rz = r.dot(z);
+    auto converged = [&] {
+      return r.norm() <= tolerance * bnorm ||
+             (absolute_tolerance > 0 && r.lpNorm<Eigen::Infinity>() <= absolute_tolerance);
+    };
     bool ok = false;
-    for (int it = 0; it < max_cg_iterations; ++it) {
-      if (r.norm() <= tolerance * bnorm) {
+    int it = 0;
+    for (; it < max_cg_iterations; ++it) {
+      if (converged()) {
         ok = true;
         break;
       }
@@ -71,7 +84,8 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
       p = z + (rz_new / rz) * p;
       rz = rz_new;
     }
-    if (ok || r.norm() <= tolerance * bnorm) {
+    excess_ += std::max(0, it - kBaselineIterations);
+    if (ok || converged()) {
       last_residual_ = r.norm() / bnorm;
       return x.allFinite();
     }

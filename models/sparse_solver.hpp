@@ -48,11 +48,23 @@ class ReusedFactorSolver {
 
   int factorizations() const { return factorizations_; }
   int cg_iterations() const { return cg_iterations_; }
-  /// Relative residual target of the preconditioned CG.
+  /// Relative residual target of the preconditioned CG: ‖b − A x‖₂ ≤ tolerance ‖b‖₂.
   double tolerance = 1e-10;
+  /// Absolute target, also enough: ‖b − A x‖∞ ≤ absolute_tolerance (in the
+  /// units of b; the callers use a force or impulse small against a vertex's
+  /// weight). 0: off.
+  double absolute_tolerance = 0;
   /// Preconditioned CG iterations allowed before refactorizing.
   int max_cg_iterations = 12;
-  /// Relative residual ‖b − A x‖/‖b‖ of the last successful solve.
+  /// Refactorize when it pays (ski rental): the CG iterations beyond
+  /// kBaselineIterations per solve, summed since the last factorization, are
+  /// what the stale factor has cost; once they pass this (a factorization's
+  /// cost in back-substitutions: ~25 at 100×100, 300 ms / 13 ms), the next
+  /// solve factorizes its matrix first. At most twice the cost of the best
+  /// refactoring schedule in hindsight. 0: only when CG fails.
+  int refactor_after = 25;
+  /// Relative residual ‖b − A x‖₂/‖b‖₂ of the last successful solve (0 after a
+  /// fresh factorization, where it is rounding).
   double last_residual() const { return last_residual_; }
 
  private:
@@ -63,6 +75,7 @@ class ReusedFactorSolver {
   bool have_factor_ = false;
   Eigen::Index nonzeros_ = -1, size_ = -1;
   int factorizations_ = 0, cg_iterations_ = 0;
+  int excess_ = 0;  ///< CG iterations past the baseline since the last factorization
   double last_residual_ = 0;
 };
 

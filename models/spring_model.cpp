@@ -18,6 +18,9 @@ namespace {
 
 /// Corner speed of the integrators' drive, m/s (a brisk page turn).
 constexpr double kCornerSpeed = 0.5;
+/// BDF2's contact band (SpringSystem::set_contact_band): a hundredth of a
+/// paper's thickness, m.
+constexpr double kBdf2ContactBand = 1e-6;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -448,28 +451,53 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
 
 int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to) {
   const double dt = dt_;
-  // A time step's linear system needs Δv to a relative 1e-6, not to rounding:
-  // with that, the preconditioned CG on the factor of an earlier step's matrix
-  // usually converges in a few iterations, so steps rarely refactorize.
-  solver_.tolerance = 1e-6;
-  solver_.max_cg_iterations = 30;
   const auto& parts = sys.parts();
+  // How exactly a time step's linear system is solved (preconditioned CG on
+  // the factor of an earlier step's matrix, sparse_solver.hpp), in the units
+  // that decide whether the sheet is at rest: a residual force below
+  // kStepForce = 0.1 tol of the lightest vertex's weight (the tolerance Newmark's
+  // Newton iteration of a step already had). BDF2's system is an impulse
+  // balance (⅔Δh × forces): its residual must be below ⅔Δh kStepForce, so that
+  // the step is that of the exact solve under a force perturbation ten times
+  // smaller than what counts as at rest. Tighter (it was a relative 1e-6 of the
+  // right-hand side) only cost CG iterations: at 100×100 each is a ~13 ms
+  // back-substitution.
+  double min_weight = std::numeric_limits<double>::infinity();
+  for (int v : sys.free_vertices()) min_weight = std::min(min_weight, parts.mass[v] * parts.gravity);
+  const double step_force = std::max(0.1 * tol_, 1e-9) * min_weight;
+  solver_.tolerance = 1e-12;
+  solver_.absolute_tolerance = (2 * dt / 3) * step_force;
+  solver_.max_cg_iterations = 10;  // then refactorize (at 100×100 BDF2: 490 ms per step against 850 with 30)
   const Eigen::VectorXd& m = sys.mass_dofs();
-  // Corner ramp: path length (sampled) at kCornerSpeed.
+  // Corner ramp: along the path at constant speed in arc length (sampled; the
+  // path's parameter is not arc length: the heuristic height rises steeply at
+  // the edge of the page, so equal steps of it put most of the lift in the
+  // first step), at kCornerSpeed.
   int ramp = 0;
+  constexpr int kPathSamples = 256;
+  std::vector<double> path_length(kPathSamples + 1, 0.0);  // cumulative, at t = k / kPathSamples
   if (held) {
     double len = 0;
     Vec3 prev = from;
-    for (int k = 1; k <= 32; ++k) {
-      const Vec3 q = corner_on_path(from, to, k / 32.0);
+    for (int k = 1; k <= kPathSamples; ++k) {
+      const Vec3 q = corner_on_path(from, to, double(k) / kPathSamples);
       len += norm(q - prev);
+      path_length[k] = len;
       prev = q;
     }
-    ramp = static_cast<int>(std::ceil(len / kCornerSpeed / dt));
+    // At most one grid spacing per step: a step cannot follow a corner that
+    // jumps past its neighbours (at 100×100 and Δh = 20 ms, 0.5 m/s is 7
+    // spacings per step and BDF2 met a strain of 7 in the first step). Coarser
+    // grids (spacing ≥ 1 cm at 20 ms, ≥ 2.5 mm at 5 ms) keep 0.5 m/s.
+    const Spacing h = grid_spacing(sheet(), grid());
+    const double speed = std::min(kCornerSpeed, std::min(h.hx, h.hy) / dt);
+    ramp = static_cast<int>(std::ceil(len / speed / dt));
   }
   const double ke_cap = 10.0 * weight_ * (sheet().width + sheet().height);
   const double e_eps = 1e-9 * weight_ * sheet().width;
   Eigen::VectorXd g, fd, gr, fr, rhs, dv, w, tmp, x_prev, v_prev, acc, xp, vp, ap;
+  Eigen::VectorXd x_back1, x_back2;  // Newmark: the positions one and two steps back
+  int history = 0;
   bool have_prev = false;
   double em_prev = std::numeric_limits<double>::infinity();
   int rising = 0;
@@ -495,7 +523,16 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
   auto move_corner = [&](int n) {
     if (!held) return;
     const double s = ramp > 0 ? std::min(1.0, double(n) / ramp) : 1.0;
-    const Vec3 c = s >= 1.0 ? to : corner_on_path(from, to, s);
+    double t = 1.0;
+    if (s < 1.0) {
+      // The path parameter t at which the arc length is s times the whole.
+      const double target = s * path_length.back();
+      const auto k = std::lower_bound(path_length.begin() + 1, path_length.end(), target) -
+                     path_length.begin();
+      const double l0 = path_length[k - 1], l1 = path_length[k];
+      t = (double(k - 1) + (l1 > l0 ? (target - l0) / (l1 - l0) : 1.0)) / kPathSamples;
+    }
+    const Vec3 c = t >= 1.0 ? to : corner_on_path(from, to, t);
     const Eigen::Vector3d old = x_.segment<3>(3 * corner_);
     set_corner(true, c);
     v_.segment<3>(3 * corner_) = (x_.segment<3>(3 * corner_) - old) / dt;
@@ -546,14 +583,18 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
         sys.gather(x_, xr);
         sys.gather(v_, vr);
         if (!have_prev) {
+          sys.set_contact_band(kBdf2ContactBand);
           sys.assemble(x_, 1.0, dt, dt * dt, true);
+          sys.set_contact_band(0);
           hessian_times(1.0, dt, dt * dt, vr, hw);
           rhs = dt * (fr - dt * hw);
         } else {
           Eigen::VectorXd xpr, vpr;
           sys.gather(x_prev, xpr);
           sys.gather(v_prev, vpr);
+          sys.set_contact_band(kBdf2ContactBand);
           sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9, true);
+          sys.set_contact_band(0);
           w = (xr - xpr) / 3 + (2 * dt / 3) * vr;
           hessian_times(1.0, 2 * dt / 3, 4 * dt * dt / 9, w, hw);
           rhs = mr.cwiseProduct(vr - vpr) / 3 + (2 * dt / 3) * (fr - hw);
@@ -588,14 +629,46 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
         // Average-acceleration Newmark (§4.3.2, β = ¼, γ = ½), solved by Newton:
         //   a'(p') = 4/Δh² (p' − p − Δh v) − a,  v' = v + Δh/2 (a + a'),
         //   R(p') = M a' − F(p', v') = 0,  ∂R/∂p' = 4/Δh² M + 2/Δh C + H.
+        //
+        // Newton's starting point: the quadratic extrapolation 3p − 3p₋₁ + p₋₂
+        // of the last three positions of this run (p + Δh v for the first two
+        // steps), not the Taylor predictor p + Δh v + ½Δh² a: on the stiff
+        // membrane the acceleration term moves each vertex by its own ½Δh² a,
+        // which stretches springs (at 100×100 the first step's residual was 10⁶
+        // vertex weights from it, and every step took 6 Newton iterations);
+        // a smooth path's extrapolation keeps lengths to third order (residual
+        // 15–30 weights, 3 iterations). Same equations, same tolerance.
+        //
+        // The Jacobian is the positive definite one of the projected Hessian
+        // (SpringSystem::assemble(project)): measured at 100×100, Newton takes
+        // as many iterations with it as with the exact Hessian (a hinge's
+        // dropped term is θ ∇²θ, θ ~ h κ small on a fine grid), the assembly is
+        // 15 instead of 48 ms, and no indefinite first attempt is wasted.
+        //
+        // Inexact Newton (Eisenstat & Walker 1996, choice 2): the k-th linear
+        // solve only to a relative η_k = 0.9 (‖R_k‖/‖R_{k−1}‖)², safeguarded by
+        // 0.9 η_{k−1}² when that is above 0.1, in [1e-8, 0.02] (η₀ = 0.02), or to
+        // half the step's tolerance outright: early iterations do not pay for
+        // digits the next linearization discards. (η_max 0.5: 5 Newton
+        // iterations per step instead of 3, 20% slower at 100×100; 0.02 best.)
         xp = x_;
         vp = v_;
         ap = acc;
         move_corner(n);
-        for (int v : fv)
-          x_.segment<3>(3 * v) += dt * vp.segment<3>(3 * v) + 0.5 * dt * dt * ap.segment<3>(3 * v);
+        if (history >= 2) {
+          for (int v : fv)
+            x_.segment<3>(3 * v) =
+                3 * xp.segment<3>(3 * v) - 3 * x_back1.segment<3>(3 * v) + x_back2.segment<3>(3 * v);
+        } else {
+          for (int v : fv) x_.segment<3>(3 * v) += dt * vp.segment<3>(3 * v);
+        }
+        x_back2.swap(x_back1);
+        x_back1 = xp;
+        ++history;
         Eigen::VectorXd anew = acc, r;
-        for (int k = 0; k < 12; ++k) {
+        constexpr double eta_max = 0.02;
+        double res_prev = -1, eta = eta_max;
+        for (int k = 0; k < 20; ++k) {
           for (int v : fv) {
             anew.segment<3>(3 * v) = 4 / (dt * dt) *
                                          (x_.segment<3>(3 * v) - xp.segment<3>(3 * v) -
@@ -608,15 +681,20 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
           sys.damping_force(v_, fd);
           Eigen::VectorXd full = m.cwiseProduct(anew) + g - fd;
           if (!full.allFinite()) fail("non-finite Newmark residual");
-          if (sys.relative_residual(full) <= std::max(0.1 * tol_, 1e-9)) break;
-          sys.gather(full, r);
-          sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0);
-          dv.setZero(r.size());
-          if (!solver_.solve(sys.matrix(), -r, dv)) {
-            sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, true);
-            dv.setZero(r.size());
-            if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
+          const double res = sys.relative_residual(full);
+          if (res <= std::max(0.1 * tol_, 1e-9)) break;
+          if (res_prev > 0) {
+            double e = 0.9 * (res / res_prev) * (res / res_prev);
+            if (0.9 * eta * eta > 0.1) e = std::max(e, 0.9 * eta * eta);
+            eta = std::clamp(e, 1e-8, eta_max);
           }
+          res_prev = res;
+          solver_.tolerance = eta;
+          solver_.absolute_tolerance = 0.5 * step_force;
+          sys.gather(full, r);
+          sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, true);
+          dv.setZero(r.size());
+          if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
           sys.scatter_add(dv, x_);
         }
         acc = anew;
@@ -630,6 +708,7 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
            std::to_string(parts.strain_bound) + " at step " + std::to_string(n));
     const double ke = 0.5 * v_.dot(m.cwiseProduct(v_));
     if (ke > ke_cap) fail("kinetic energy past its bound at step " + std::to_string(n));
+    if (step_observer_) step_observer_();
   }
   fail("not at rest to tolerance " + std::to_string(tol_) + " after " + std::to_string(budget_) +
        " steps of " + std::to_string(dt) + " s");

@@ -46,8 +46,10 @@
 /// after resetting the state to the last pose that converged (rest at start).
 /// A pose is only written on success, and it is always finite.
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -82,6 +84,9 @@ class SpringModel : public PageModel {
   const ReusedFactorSolver& linear_solver() const { return solver_; }
   /// The stock after ModelOptions::stiffness_scale.
   const PaperStock& stock() const { return stock_; }
+  /// Called after every time step of the survey integrator (benchmarks time the
+  /// steps one by one with it); empty: none.
+  void set_step_observer(std::function<void()> f) { step_observer_ = std::move(f); }
 
  protected:
   SpringModel(const ModelOptions& options, Integrator survey);
@@ -115,6 +120,7 @@ class SpringModel : public PageModel {
   std::unique_ptr<SpringSystem> held_, free_;
   Eigen::VectorXd rest_, x_, v_, x_good_, v_good_;
   ReusedFactorSolver solver_;
+  std::function<void()> step_observer_;
   double weight_ = 0;  ///< the page's total weight, N
   /// Gravity level the current state is at rest under (0 flat at rest, 1 after
   /// any pose): the static solver's load continuation starts from it.

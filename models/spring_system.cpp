@@ -198,16 +198,21 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
         // implicit step does not jump when a one-sided spring switches (which
         // would make every step refactorize): a tension-only spring keeps its
         // Hooke stiffness in compression, a bend spring its quartic's slope
-        // without the onset spike (spring_kernels.hpp); transverse terms ≥ 0.
+        // without the onset spike (spring_kernels.hpp) and, in extension, the
+        // slope at the onset (s = 1): on a nearly flat sheet the bend springs
+        // sit at l ≈ l0 and switch on and off from step to step, and with 0 in
+        // extension a factor was stale one step later (BDF2 at 30×30 and
+        // 100×100: 400 factorizations in 400 steps). Transverse terms ≥ 0.
         // The forces stay exact, so the equilibrium is unchanged; only the
         // step's linearization is stiffer (more implicit damping).
         if (s.law == SpringLaw::tension_only) {
           sc.d2 = s.membrane ? s.k * membrane_scale_ : s.k;
         } else if (s.law == SpringLaw::arc_bend) {
-          sc.d2 = l < s.rest ? -s.k * bend_quartic().slope(l / s.rest) / s.rest : 0.0;
+          sc.d2 = -s.k * bend_quartic().slope(std::min(l / s.rest, 1.0)) / s.rest;
         }
         sc.d2 = std::max(sc.d2, 0.0);
         sc.d1 = std::max(sc.d1, 0.0);
+
       }
       if (sc.d1 == 0.0 && sc.d2 == 0.0) continue;
       Eigen::Matrix3d k;
@@ -260,7 +265,10 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
     double diag[3] = {m_coef * parts_.mass[v] + c_coef * parts_.absolute_damping[v],
                       m_coef * parts_.mass[v] + c_coef * parts_.absolute_damping[v],
                       m_coef * parts_.mass[v] + c_coef * parts_.absolute_damping[v]};
-    if (k_coef != 0.0 && parts_.support && x(3 * v + 2) < 0) diag[2] += k_coef * parts_.support_stiffness;
+    // The support's stiffness where the penalty acts (z < 0), or within the
+    // contact band above it (set_contact_band).
+    if (k_coef != 0.0 && parts_.support && x(3 * v + 2) < contact_band_)
+      diag[2] += k_coef * parts_.support_stiffness;
     for (int c = 0; c < 3; ++c) val[blk.col[c] + c] += diag[c];
   }
   if (!pinned_z_.empty()) {

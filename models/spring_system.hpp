@@ -127,6 +127,16 @@ class SpringSystem {
   /// and column, k_c on the diagonal), so the Newton step there is 0. Empty: off.
   void set_pinned_z(std::vector<char> mask) { pinned_z_ = std::move(mask); }
   bool pinned_z(int v) const { return !pinned_z_.empty() && pinned_z_[v] != 0; }
+  /// assemble() adds the support's stiffness k_c for z below @p band (m), not
+  /// only where the penalty acts (z < 0): for the one linear solve of a BDF2
+  /// step. A sheet lying on the stack sinks ~1e-9 m under its own weight and
+  /// its vertices cross z = 0 from step to step; k_c toggling on their
+  /// diagonals made each step's factor stale one step later (30×30 on the
+  /// stack: 401 factorizations in 400 steps, the matrix moved 8% per step;
+  /// with a 1 µm band: 99). Forces stay exact; a vertex within the band steps
+  /// as if the stack were under it. Not for Newton iterations (Newmark): there a
+  /// vertex inside the band would need ~band/(weight/k_c) iterations to settle.
+  void set_contact_band(double band) { contact_band_ = band; }
   const Matrix& matrix() const { return a_; }
 
   /// Largest strain (l − l0)/l0 over the stretch-type springs (not bend
@@ -158,6 +168,7 @@ class SpringSystem {
   double gravity_scale_ = 1;
   double membrane_scale_ = 1;
   std::vector<char> pinned_z_;
+  double contact_band_ = 0;
   std::vector<char> fixed_;
   std::vector<int> free_index_;     ///< vertex → free number or −1
   std::vector<int> free_vertices_;  ///< free number → vertex
