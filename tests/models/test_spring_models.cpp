@@ -294,6 +294,33 @@ TEST(SpringModels, DihedralFastSolverFollowsADragAcrossThePage) {
               double(iterations) / (n + 1));
 }
 
+TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
+  // spring-bend's Newton on the prestressed sheet (spring_bend.hpp) through a
+  // drag from the outer edge to past the spine, 10×10 (it converged on none of
+  // these poses on eqs. 10–11 as they stand): every pose converges, warm
+  // started, with the corner on its target and nothing below the stack.
+  ModelOptions o;
+  o.grid = {10, 10};
+  auto model = make_model("spring-bend", o);
+  const double w = o.sheet.width;
+  const int n = 10;
+  Pose p;
+  long iterations = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double x = w * (1.0 - 2.2 * k / n);
+    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
+    ASSERT_TRUE(all_finite(p));
+    iterations += p.iterations;
+    EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
+    for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+  }
+  double mean_x = 0;
+  for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
+  EXPECT_LT(mean_x, -0.3 * w);
+  std::printf("spring-bend 10x10 drag: %d poses, %.1f Newton iterations per pose\n", n + 1,
+              double(iterations) / (n + 1));
+}
+
 TEST(SpringModels, HingedOnTheStackLiesFlat) {
   ModelOptions o;
   o.grid = {6, 8};
