@@ -82,7 +82,20 @@ ModelOptions with_grid(ModelOptions o, Grid grid) {
 }  // namespace
 
 CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
-    : PageModel(with_grid(cache::model_options(table->key()), grid)), table_(std::move(table)) {}
+    : PageModel(with_grid(cache::model_options(table->key()), grid)), table_(std::move(table)) {
+  const Grid from = table_->key().grid, to = this->grid();
+  auto taps = [](int n_from, int n_to) {
+    std::vector<Tap> out(static_cast<std::size_t>(n_to));
+    for (int i = 0; i < n_to; ++i) {
+      const double f = static_cast<double>(i) * (n_from - 1) / (n_to - 1);
+      const int first = std::min(static_cast<int>(f), n_from - 2);
+      out[static_cast<std::size_t>(i)] = {first, f - first};
+    }
+    return out;
+  };
+  columns_ = taps(from.nx, to.nx);
+  rows_ = taps(from.ny, to.ny);
+}
 
 void CachedModel::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
@@ -97,18 +110,17 @@ void CachedModel::pose_bottom(const Target& target, Pose& out) {
   // the material coordinates (u, v) of the session's grid.
   table_->interpolate(target.planar, scratch_, &out.target.position);
   out.vertices.resize(static_cast<std::size_t>(to.vertex_count()));
-  for (int j = 0; j < to.ny; ++j) {
-    const double fy = static_cast<double>(j) * (from.ny - 1) / (to.ny - 1);
-    const int j0 = std::min(static_cast<int>(fy), from.ny - 2);
-    const double t = fy - j0;
-    for (int i = 0; i < to.nx; ++i) {
-      const double fx = static_cast<double>(i) * (from.nx - 1) / (to.nx - 1);
-      const int i0 = std::min(static_cast<int>(fx), from.nx - 2);
-      const double s = fx - i0;
-      auto at = [&](int a, int b) { return scratch_[static_cast<std::size_t>(b) * from.nx + a]; };
-      out.vertices[static_cast<std::size_t>(j) * to.nx + i] =
-          (1 - s) * (1 - t) * at(i0, j0) + s * (1 - t) * at(i0 + 1, j0) +
-          (1 - s) * t * at(i0, j0 + 1) + s * t * at(i0 + 1, j0 + 1);
+  Vec3* dst = out.vertices.data();
+  for (const Tap& row : rows_) {
+    const Vec3* lower = scratch_.data() + static_cast<std::size_t>(row.first) * from.nx;
+    const Vec3* upper = lower + from.nx;
+    const double t = row.weight;
+    for (const Tap& column : columns_) {
+      const int i0 = column.first;
+      const double s = column.weight;
+      const Vec3 below = lower[i0] + s * (lower[i0 + 1] - lower[i0]);
+      const Vec3 above = upper[i0] + s * (upper[i0 + 1] - upper[i0]);
+      *dst++ = below + t * (above - below);
     }
   }
 }

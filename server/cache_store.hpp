@@ -73,6 +73,14 @@ class CachedModel final : public PageModel {
  private:
   std::shared_ptr<const CacheTable> table_;
   std::vector<Vec3> scratch_;  // the table's grid, before resampling
+  /// Resampling onto another grid: per column of the session's grid the table's
+  /// column i0 to its left and the weight s of i0 + 1; per row j0 and t. Made
+  /// once (a division per vertex was a sixth of the server's CPU under load).
+  struct Tap {
+    int first;
+    double weight;
+  };
+  std::vector<Tap> columns_, rows_;
 };
 
 /// Every cache file (*.ptcache) of a directory.
