@@ -55,7 +55,10 @@ const char* table1(int nx) {
 void fast_pose(benchmark::State& state, const std::string& name, Grid grid, int poses_per_run) {
   ModelOptions o;
   o.grid = grid;
-  o.max_iterations = 2000;
+  // 100x100: a budget of 200 Newton iterations per pose (each is ~0.1-0.5 s
+  // there; spring-bend's Newton does not converge and would spend the default
+  // 2000 on every pose).
+  o.max_iterations = grid.nx >= 100 ? 200 : 2000;
   auto model = make_model(name, o);
   auto* m = dynamic_cast<SpringModel*>(model.get());
   Pose pose;
@@ -65,7 +68,7 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid, int 
     model->pose_free(pose);  // at rest on the stack, not timed
     model->pose(Pointer{x, 0.01, Corner::bottom}, pose);  // first lift, not timed
   } catch (const SolveError& e) {
-    state.SkipWithError(e.what());
+    state.SkipWithError((std::string("the untimed first lift failed: ") + e.what()).c_str());
     return;
   }
   std::vector<double> ms;
@@ -169,7 +172,7 @@ static void register_all() {
       const pageturn::Grid g{nx, ny};
       const bool big = nx >= 100;
       // Poses of the drag and steps of the fall: enough for a median.
-      const int poses = big ? 20 : 30;
+      const int poses = big ? 5 : 30;
       const int steps = big ? (std::string(name) == "spring-basic" ? 400 : 40) : 200;
       benchmark::RegisterBenchmark(
           (std::string(name) + "/" + grid).c_str(),

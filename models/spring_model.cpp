@@ -21,6 +21,10 @@ constexpr double kCornerSpeed = 0.5;
 /// BDF2's contact band (SpringSystem::set_contact_band): a hundredth of a
 /// paper's thickness, m.
 constexpr double kBdf2ContactBand = 1e-6;
+/// The static solver's direct attempt (solve_static): for corner moves up to
+/// kDirectMove·W from a warm pose, at most kDirectBudget Newton iterations.
+constexpr double kDirectMove = 0.05;
+constexpr int kDirectBudget = 12;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -127,6 +131,7 @@ void SpringModel::reset() {
   x_good_ = x_;
   v_good_ = v_;
   gravity_level_ = gravity_level_good_ = 0;
+  last_move_.setZero();
   solver_.invalidate();
 }
 
@@ -144,6 +149,7 @@ void SpringModel::fail(const std::string& why) {
   x_ = x_good_;
   v_ = v_good_;
   gravity_level_ = gravity_level_good_;
+  last_move_.setZero();
   for (auto* sys : {held_.get(), free_.get()}) {
     sys->set_gravity_scale(1.0);
     sys->set_membrane_scale(1.0);
@@ -293,9 +299,13 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     }
     return true;
   };
-  // Every pose takes the stiffness path: measured on a drag across the page at
-  // 16×24, a pose at the physical stiffness straight away took 2–3× the Newton
-  // iterations of the path through the softened membrane (the crawl above).
+  // A pose that is not a small move from a warm one takes the stiffness path:
+  // measured on a drag across the page at 16×24, a pose at the physical
+  // stiffness straight away took 2–3× the Newton iterations of the path
+  // through the softened membrane (the crawl above). A small move first tries
+  // Newton straight to the target (below): on the 16×24 drag in 0.01 W steps
+  // with the secant predictor and inexact Newton, 10 iterations per pose
+  // instead of 29 (median CPU time 157 → 40 ms per pose).
   bool warm = g0 >= 1.0;
   x_ = start;
   sys.set_gravity_scale(g0);
@@ -315,6 +325,40 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       sys.set_gravity_scale(g0);
     }
   }
+  if (warm && held) {
+    // A small move from a warm pose (the viewer's pointer messages are a few
+    // millimetres apart): first Newton straight to the target at the physical
+    // stiffness, with a short budget, from the better (lower energy) of the
+    // warm pose and its secant extrapolation along the last move; only if that
+    // does not converge, the stiffness path below from the warm pose.
+    const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
+    const Eigen::Vector3d move(to.x - c.x(), to.y - c.y(), to.z - c.z());
+    if (move.norm() <= kDirectMove * sheet().width) {
+      sys.set_gravity_scale(1.0);
+      sys.set_membrane_scale(1.0);
+      set_corner(true, to);
+      if (last_move_.norm() > 0 && x_before_.size() == x_.size() &&
+          move.dot(last_move_) > 0.9 * move.norm() * last_move_.norm()) {
+        Eigen::VectorXd pred = x_ + (move.norm() / last_move_.norm()) * (x_ - x_before_);
+        for (int v = 0; v < sys.vertex_count(); ++v)
+          if (sys.is_fixed(v)) pred.segment<3>(3 * v) = x_.segment<3>(3 * v);
+        if (options().support == Support::stack)
+          for (int v : sys.free_vertices()) pred(3 * v + 2) = std::max(pred(3 * v + 2), 0.0);
+        if (pred.allFinite() && sys.energy(pred) < sys.energy(x_)) x_ = pred;
+      }
+      int used = 0;
+      const bool ok = newton(sys, tol_, std::min(kDirectBudget, budget_), used, true);
+      iterations += used;
+      if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) {
+        x_before_ = start;
+        last_move_ = move;
+        gravity_level_ = 1.0;
+        return iterations;
+      }
+      x_ = start;
+      sys.set_gravity_scale(g0);
+    }
+  }
   bool ok = true;
   for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
     sys.set_membrane_scale(std::min(m, 1.0));
@@ -328,10 +372,18 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   if (sys.max_strain(x_) > sys.parts().strain_bound)
     fail("strain past " + std::to_string(sys.parts().strain_bound));
   gravity_level_ = 1.0;
+  if (held) {
+    const Eigen::Vector3d c = start.segment<3>(3 * corner_);
+    x_before_ = start;
+    last_move_ = Eigen::Vector3d(to.x - c.x(), to.y - c.y(), to.z - c.z());
+  } else {
+    last_move_.setZero();
+  }
   return iterations;
 }
 
-bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations) {
+bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations,
+                         bool inexact) {
   // Levenberg–Marquardt trust region on the total energy with the exact
   // Hessian: solve (H + μM) p = −∇E, take p if the energy falls, and adapt μ by
   // the ratio ρ of actual to predicted decrease. μ = 0 is Newton's step
@@ -378,6 +430,17 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     }
     return r;
   };
+  // With @p inexact, inexact Newton (Eisenstat & Walker 1996, choice 2, as in
+  // Newmark's iteration): the linear solve to a relative η_k = 0.9
+  // (r_k/r_{k−1})², safeguarded, in [1e-10, kEtaMax], or until the linear
+  // residual is a tenth of the pose's tolerance (in vertex weights) outright.
+  // Else to a relative 1e-10. Only the direct attempt of a small move is
+  // inexact: on spring-bend's kinked energy (one-sided springs) inexact steps
+  // lost the 10×10 drag's last pose (2000 iterations without converging).
+  constexpr double kEtaMax = 0.05;
+  double min_weight = std::numeric_limits<double>::infinity();
+  for (int v : fv) min_weight = std::min(min_weight, mass[v] * gravity);
+  double r_prev = -1, eta = kEtaMax;
   for (int it = 0; it <= budget; ++it) {
     if (!std::isfinite(e) || !g.allFinite()) fail("non-finite energy or force");
     // Release contacts the sheet pulls up from the stack.
@@ -390,16 +453,29 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     }
     if (it == budget) break;
     iterations = it + 1;
+    if (r_prev > 0) {
+      double en = 0.9 * (r / r_prev) * (r / r_prev);
+      if (0.9 * eta * eta > 0.1) en = std::max(en, 0.9 * eta * eta);
+      eta = std::clamp(en, 1e-10, kEtaMax);
+    }
+    r_prev = r;
+    solver_.tolerance = inexact ? eta : 1e-10;
+    solver_.absolute_tolerance = inexact ? 0.1 * tol * min_weight : 0.0;
     sys.gather(g, gr);
     for (std::size_t f = 0; f < fv.size(); ++f)
       if (contact[fv[f]]) gr(3 * f + 2) = 0;
     sys.set_pinned_z(contact);
     bool ok = false;
+    // One assembly per iteration; a raised μ only shifts the diagonal.
+    sys.assemble(x_, mu, 0.0, 1.0);
     for (int attempt = 0; attempt < 24 && !ok; ++attempt) {
-      sys.assemble(x_, mu, 0.0, 1.0);
       p.setZero(gr.size());
       ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
-      if (!ok) mu = std::max(mu0, 10 * mu);
+      if (!ok) {
+        const double raised = std::max(mu0, 10 * mu);
+        sys.add_mass_shift(raised - mu);
+        mu = raised;
+      }
     }
     if (!ok) break;
     double maxd = 0;

@@ -104,7 +104,8 @@ class SpringModel : public PageModel {
   int solve_static(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   /// Newton to @p tol within @p budget iterations; false when it did not get
   /// there (state left where it stopped). Throws only on non-finite values.
-  bool newton(SpringSystem& sys, double tol, int budget, int& iterations);
+  /// @p inexact: Eisenstat–Walker forcing of the linear solves (see the .cpp).
+  bool newton(SpringSystem& sys, double tol, int budget, int& iterations, bool inexact = false);
   int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   void set_corner(bool held, const Vec3& p);
   Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
@@ -125,6 +126,10 @@ class SpringModel : public PageModel {
   /// Gravity level the current state is at rest under (0 flat at rest, 1 after
   /// any pose): the static solver's load continuation starts from it.
   double gravity_level_ = 0, gravity_level_good_ = 0;
+  /// The static solver's last pose: the state it started from and the corner's
+  /// move, for the secant predictor of the next small move.
+  Eigen::VectorXd x_before_;
+  Eigen::Vector3d last_move_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace pageturn

@@ -290,6 +290,16 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
   }
 }
 
+void SpringSystem::add_mass_shift(double m_coef) {
+  double* val = a_.valuePtr();
+  for (std::size_t f = 0; f < free_vertices_.size(); ++f) {
+    const int v = free_vertices_[f];
+    const auto& blk = blocks_[diag_slots_[f]];
+    const int dofs = pinned_z(v) ? 2 : 3;
+    for (int c = 0; c < dofs; ++c) val[blk.col[c] + c] += m_coef * parts_.mass[v];
+  }
+}
+
 double SpringSystem::max_strain(const Eigen::VectorXd& x) const {
   double m = 0;
   for (const auto& s : parts_.springs) {

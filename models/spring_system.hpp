@@ -138,6 +138,10 @@ class SpringSystem {
   /// vertex inside the band would need ~band/(weight/k_c) iterations to settle.
   void set_contact_band(double band) { contact_band_ = band; }
   const Matrix& matrix() const { return a_; }
+  /// Adds @p m_coef · M to the assembled matrix (the diagonal of the free dofs,
+  /// except z dofs pinned by set_pinned_z, whose rows stay decoupled): a
+  /// Levenberg–Marquardt shift raised without assembling again.
+  void add_mass_shift(double m_coef);
 
   /// Largest strain (l − l0)/l0 over the stretch-type springs (not bend
   /// springs) and, for area terms, |A/A0 − 1|.
