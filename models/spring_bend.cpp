@@ -160,7 +160,11 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
       parts.springs.push_back(s);
     }
   }
-  init(std::move(parts), 0.020);  // Δh = 20 ms, the survey's (§6.1)
+  // Δh = 10 ms: the survey used 20 ms (§6.1), at which BDF2 reported strain
+  // past its bound on abrupt pointer jumps at 16×24 (stability sweep,
+  // tests/models/spring_stability_sweep: 4 of 8 jumps at E ×1 and ×10, none
+  // at 10 ms or 1 ms; one linearized step turns a flap too far).
+  init(std::move(parts), 0.010);
 }
 
 }  // namespace pageturn
