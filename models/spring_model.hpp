@@ -25,12 +25,14 @@
 ///   height), so an abrupt jump across the page becomes a turn over the spine,
 ///   never a straight line through it. The static solver takes that path in
 ///   substeps of at most 0.1 W (continuation), the integrators move the corner at
-///   0.5 m/s.
+///   0.5 m/s along it (constant speed in arc length), at most one grid spacing
+///   per time step.
 ///
 /// Solvers (ModelOptions::solver):
 /// - "fast": static Newton on the total potential energy, the equilibrium the
-///   integrators settle to. Sparse LDLᵀ reused across iterations and poses as a
-///   CG preconditioner (sparse_solver.hpp), Levenberg–Marquardt shift μM when
+///   integrators settle to. Sparse Cholesky (CHOLMOD) reused across iterations
+///   and poses as a CG preconditioner (sparse_solver.hpp), Levenberg–Marquardt
+///   shift μM when
 ///   the Hessian is indefinite (a backward-Euler-like step of size 1/√μ), and an
 ///   Armijo backtracking line search on the energy. Warm-started.
 /// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
