@@ -1,5 +1,7 @@
 #include "models/sparse_solver.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,6 +12,28 @@ namespace pageturn {
 namespace {
 /// CG iterations per solve that a fresh factor of a nearby matrix needs anyway.
 constexpr int kBaselineIterations = 2;
+
+/// Keeps CHOLMOD on the calling thread. CHOLMOD 3 (SuiteSparse 5.12, Debian 12)
+/// runs loops of its supernodal factorization in OpenMP teams of a fixed
+/// CHOLMOD_OMP_NUM_THREADS = 4 threads, whatever the machine, and libgomp's
+/// idle team threads spin. Every caller here already runs one solver per core
+/// (the precompute sweeps a lattice line per core), so on this 2-core machine
+/// the demo precompute ran 8 threads on 2 cores: 112 s user + 19.5 s system CPU
+/// for 74 s wall on 2 threads, against 78 + 2.5 s for 81 s wall on one. An
+/// OpenMP max-active-levels of 0 makes every parallel region the calling thread
+/// meets inactive, run by that thread alone (OpenMP 5.0 §2.6.1, whatever its
+/// num_threads clause); it is a per-thread setting in libgomp, so it is set once
+/// per thread. Looked up at run time: the OpenMP runtime is whichever CHOLMOD
+/// was linked with (none: nothing to do), not something this build links.
+void keep_cholmod_on_this_thread() {
+  thread_local bool done = false;
+  if (done) return;
+  done = true;
+  using SetLevels = void (*)(int);
+  static const auto set_levels =
+      reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+  if (set_levels != nullptr) set_levels(0);
+}
 }  // namespace
 
 struct ReusedFactorSolver::Factor {
@@ -41,6 +65,7 @@ bool ReusedFactorSolver::factorize(const Matrix& a) {
 }
 
 bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  keep_cholmod_on_this_thread();
   const double bnorm = b.norm();
   if (bnorm == 0.0) {
     x.setZero(b.size());

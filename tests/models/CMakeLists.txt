@@ -13,6 +13,9 @@ pageturn_add_test(test_fem_element
 pageturn_add_test(test_fem_shell
   SOURCES test_fem_shell.cpp test_fem_references.cpp
   LIBS pageturn::models)
+pageturn_add_test(test_sparse_solver
+  SOURCES test_sparse_solver.cpp
+  LIBS pageturn::models)
 pageturn_add_test(test_spring_kernels
   SOURCES test_spring_kernels.cpp
   LIBS pageturn::models)
