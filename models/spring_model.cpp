@@ -25,6 +25,10 @@ constexpr double kBdf2ContactBand = 1e-6;
 /// kDirectMove·W from a warm pose, at most kDirectBudget Newton iterations.
 constexpr double kDirectMove = 0.05;
 constexpr int kDirectBudget = 12;
+/// coarse_lift(): grids of at least kCoarseLiftVertices vertices solve a large
+/// move on a grid kCoarseFactor times coarser first.
+constexpr int kCoarseLiftVertices = 2500;
+constexpr int kCoarseFactor = 8;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -133,6 +137,7 @@ void SpringModel::reset() {
   gravity_level_ = gravity_level_good_ = 0;
   last_move_.setZero();
   solver_.invalidate();
+  if (coarse_) dynamic_cast<SpringModel&>(*coarse_).reset();
 }
 
 std::string SpringModel::solver() const {
@@ -359,6 +364,17 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       sys.set_gravity_scale(g0);
     }
   }
+  if (warm && held) {
+    if (coarse_lift(sys, to, iterations)) {
+      const Eigen::Vector3d c = start.segment<3>(3 * corner_);
+      x_before_ = start;
+      last_move_ = Eigen::Vector3d(to.x - c.x(), to.y - c.y(), to.z - c.z());
+      gravity_level_ = 1.0;
+      return iterations;
+    }
+    x_ = start;
+    sys.set_gravity_scale(g0);
+  }
   bool ok = true;
   for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
     sys.set_membrane_scale(std::min(m, 1.0));
@@ -382,15 +398,74 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   return iterations;
 }
 
+bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations) {
+  // Nested iteration: the static solver's active set of contacts with the
+  // stack moves by about one vertex per Newton iteration (the lift-off line
+  // of a sheet raised at its corner advances a column at a time: each
+  // linearization frees the vertex next to the lifted ones and pins the rest,
+  // and a plate's reactions alternate in sign along a row of supports), so the
+  // first lift from the flat sheet at 100×100 did not converge in 200
+  // iterations, through any continuation. The same pose on a grid 8× coarser
+  // costs a few ms and puts the lift-off line within a coarse spacing of its
+  // place; its bilinear interpolation is the fine grid's starting point.
+  const Grid& g = grid();
+  if (g.vertex_count() < kCoarseLiftVertices) return false;
+  const int budget = std::min(150, budget_ - iterations);
+  if (budget <= 0) return false;
+  if (!coarse_) {
+    ModelOptions o = options();
+    o.grid = {std::max(3, (g.nx - 1 + kCoarseFactor - 1) / kCoarseFactor + 1),
+              std::max(3, (g.ny - 1 + kCoarseFactor - 1) / kCoarseFactor + 1)};
+    o.max_iterations = 0;
+    coarse_ = make_model(name(), o);
+  }
+  auto& coarse = dynamic_cast<SpringModel&>(*coarse_);
+  Pose scratch;
+  try {
+    coarse.run(true, to, scratch);
+  } catch (const SolveError&) {
+    return false;
+  }
+  const Grid& cg = coarse.grid();
+  const Eigen::VectorXd& xc = coarse.positions();
+  const bool stack = options().support == Support::stack;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const int v = j * g.nx + i;
+      if (sys.is_fixed(v)) continue;
+      const double s = double(i) / (g.nx - 1) * (cg.nx - 1), t = double(j) / (g.ny - 1) * (cg.ny - 1);
+      const int i0 = std::min(int(s), cg.nx - 2), j0 = std::min(int(t), cg.ny - 2);
+      const double a = s - i0, b = t - j0;
+      auto c = [&](int di, int dj) { return xc.segment<3>(3 * ((j0 + dj) * cg.nx + i0 + di)); };
+      x_.segment<3>(3 * v) = (1 - b) * ((1 - a) * c(0, 0) + a * c(1, 0)) + b * ((1 - a) * c(0, 1) + a * c(1, 1));
+      if (stack) x_(3 * v + 2) = std::max(x_(3 * v + 2), 0.0);
+    }
+  sys.set_gravity_scale(1.0);
+  sys.set_membrane_scale(1.0);
+  set_corner(true, to);
+  int used = 0;
+  const bool ok = newton(sys, tol_, budget, used, true);
+  iterations += used;
+  return ok && sys.max_strain(x_) <= sys.parts().strain_bound;
+}
+
 bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations,
                          bool inexact) {
   // Levenberg–Marquardt trust region on the total energy with the exact
   // Hessian: solve (H + μM) p = −∇E, take p if the energy falls, and adapt μ by
   // the ratio ρ of actual to predicted decrease. μ = 0 is Newton's step
   // (quadratic convergence at the end); a large μ is a short backward-Euler-like
-  // step of size 1/√μ, which is how an indefinite Hessian (the bending of a
-  // buckled sheet is non-convex) is regularized: the exact Hessian, geometric
-  // stiffness included, is kept rather than projected. A step is also capped at
+  // step of size 1/√μ. The exact Hessian, geometric stiffness included, is
+  // the first choice (the projected one throughout took 5× the iterations per
+  // pose on the 10×10 and 16×24 drags, and spring-bend's first lift failed);
+  // where H + μM is not positive definite (the bending of a buckled sheet is
+  // non-convex, a compressed membrane spring's transverse stiffness −T/l is
+  // large), that iteration uses the projected Hessian of
+  // SpringSystem::assemble(project) + μM instead, and μ is raised only if
+  // that fails too. Raising μ tenfold per attempt on the exact Hessian, as
+  // before, ended at 100×100 at μ ≈ 1e12 (μ·m ≈ 1e6 N/m, the membrane's own
+  // stiffness) and 0.3 mm steps; with the fallback the 16×24 spring-dihedral
+  // drag takes 31 instead of 67 ms per pose. A step is also capped at
   // kStaticSubstep·W of vertex travel.
   //
   // Contact with the stack (support): the penalty's kink at z = 0 stalls Newton
@@ -471,6 +546,11 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     for (int attempt = 0; attempt < 24 && !ok; ++attempt) {
       p.setZero(gr.size());
       ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
+      if (!ok && attempt == 0 ) {
+        // Indefinite: the projected (PSD) Hessian + μM for this iteration.
+        sys.assemble(x_, mu, 0.0, 1.0, true);
+        continue;
+      }
       if (!ok) {
         const double raised = std::max(mu0, 10 * mu);
         sys.add_mass_shift(raised - mu);

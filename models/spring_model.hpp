@@ -108,6 +108,10 @@ class SpringModel : public PageModel {
   /// there (state left where it stopped). Throws only on non-finite values.
   /// @p inexact: Eisenstat–Walker forcing of the linear solves (see the .cpp).
   bool newton(SpringSystem& sys, double tol, int budget, int& iterations, bool inexact = false);
+  /// A large move at a fine grid: the same pose solved on a coarse grid,
+  /// prolonged, then Newton at this grid (see the .cpp). False: not applicable
+  /// or did not converge (state restored by the caller).
+  bool coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations);
   int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   void set_corner(bool held, const Vec3& p);
   Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
@@ -124,6 +128,8 @@ class SpringModel : public PageModel {
   Eigen::VectorXd rest_, x_, v_, x_good_, v_good_;
   ReusedFactorSolver solver_;
   std::function<void()> step_observer_;
+  /// The coarse model of coarse_lift() (same kind and options), created on use.
+  std::unique_ptr<PageModel> coarse_;
   double weight_ = 0;  ///< the page's total weight, N
   /// Gravity level the current state is at rest under (0 flat at rest, 1 after
   /// any pose): the static solver's load continuation starts from it.
