@@ -25,6 +25,12 @@ constexpr double kBdf2ContactBand = 1e-6;
 /// kDirectMove·W from a warm pose, at most kDirectBudget Newton iterations.
 constexpr double kDirectMove = 0.05;
 constexpr int kDirectBudget = 12;
+/// The direct attempt's budget on grids of at least kCoarseLiftVertices: at
+/// 100×100 the lift-off line of the contacts moves ~6 columns per 0.01 W
+/// pointer step and the direct attempt needs 10–17 iterations; with 12 most
+/// poses fell back to the coarse lift (another 20–45), spring-dihedral's drag
+/// 16.3 → 7.95 s median per pose with 30.
+constexpr int kDirectBudgetFine = 30;
 /// coarse_lift(): grids of at least kCoarseLiftVertices vertices solve a large
 /// move on a grid kCoarseFactor times coarser first.
 constexpr int kCoarseLiftVertices = 2500;
@@ -352,7 +358,9 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
         if (pred.allFinite() && sys.energy(pred) < sys.energy(x_)) x_ = pred;
       }
       int used = 0;
-      const bool ok = newton(sys, tol_, std::min(kDirectBudget, budget_), used, true);
+      const int direct =
+          grid().vertex_count() >= kCoarseLiftVertices ? kDirectBudgetFine : kDirectBudget;
+      const bool ok = newton(sys, tol_, std::min(direct, budget_), used, true);
       iterations += used;
       if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) {
         x_before_ = start;
