@@ -34,7 +34,9 @@ constexpr int kDirectBudgetFine = 30;
 /// coarse_lift(): grids of at least kCoarseLiftVertices vertices solve a large
 /// move on a grid kCoarseFactor times coarser first.
 constexpr int kCoarseLiftVertices = 2500;
-constexpr int kCoarseFactor = 8;
+/// 4 rather than 8 (a 26×26 coarse model at 100×100): spring-dihedral's drag
+/// there 24.6 → 19 iterations per pose (76 → 59 factorizations in 5 poses).
+constexpr int kCoarseFactor = 4;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -413,8 +415,8 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
   // linearization frees the vertex next to the lifted ones and pins the rest,
   // and a plate's reactions alternate in sign along a row of supports), so the
   // first lift from the flat sheet at 100×100 did not converge in 200
-  // iterations, through any continuation. The same pose on a grid 8× coarser
-  // costs a few ms and puts the lift-off line within a coarse spacing of its
+  // iterations, through any continuation. The same pose on a grid 4× coarser
+  // costs little and puts the lift-off line within a coarse spacing of its
   // place; its bilinear interpolation is the fine grid's starting point.
   const Grid& g = grid();
   if (g.vertex_count() < kCoarseLiftVertices) return false;
