@@ -145,7 +145,7 @@ void SpringModel::reset() {
   gravity_level_ = gravity_level_good_ = 0;
   last_move_.setZero();
   solver_.invalidate();
-  if (coarse_) dynamic_cast<SpringModel&>(*coarse_).reset();
+  if (coarse_) coarse_->reset();
 }
 
 std::string SpringModel::solver() const {
@@ -246,6 +246,19 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   const Eigen::VectorXd start = x_;
   const double g0 = gravity_level_;
   int iterations = 0;
+  // A converged pose, by whichever path: at rest under full gravity, and the
+  // corner's move from the start remembered for the next pose's secant predictor.
+  auto settled = [&] {
+    gravity_level_ = 1.0;
+    if (held) {
+      const Eigen::Vector3d c = start.segment<3>(3 * corner_);
+      x_before_ = start;
+      last_move_ = Eigen::Vector3d(to.x - c.x(), to.y - c.y(), to.z - c.z());
+    } else {
+      last_move_.setZero();
+    }
+    return iterations;
+  };
   auto continuation = [&](double tol_final, int per_step) -> bool {
     const double w = sheet().width;
     const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
@@ -364,24 +377,13 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
           grid().vertex_count() >= kCoarseLiftVertices ? kDirectBudgetFine : kDirectBudget;
       const bool ok = newton(sys, tol_, std::min(direct, budget_), used, true);
       iterations += used;
-      if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) {
-        x_before_ = start;
-        last_move_ = move;
-        gravity_level_ = 1.0;
-        return iterations;
-      }
+      if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) return settled();
       x_ = start;
       sys.set_gravity_scale(g0);
     }
   }
   if (warm && held) {
-    if (coarse_lift(sys, to, iterations)) {
-      const Eigen::Vector3d c = start.segment<3>(3 * corner_);
-      x_before_ = start;
-      last_move_ = Eigen::Vector3d(to.x - c.x(), to.y - c.y(), to.z - c.z());
-      gravity_level_ = 1.0;
-      return iterations;
-    }
+    if (coarse_lift(sys, to, iterations)) return settled();
     x_ = start;
     sys.set_gravity_scale(g0);
   }
@@ -397,15 +399,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
          std::to_string(iterations) + " iterations");
   if (sys.max_strain(x_) > sys.parts().strain_bound)
     fail("strain past " + std::to_string(sys.parts().strain_bound));
-  gravity_level_ = 1.0;
-  if (held) {
-    const Eigen::Vector3d c = start.segment<3>(3 * corner_);
-    x_before_ = start;
-    last_move_ = Eigen::Vector3d(to.x - c.x(), to.y - c.y(), to.z - c.z());
-  } else {
-    last_move_.setZero();
-  }
-  return iterations;
+  return settled();
 }
 
 bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations) {
@@ -427,9 +421,9 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
     o.grid = {std::max(3, (g.nx - 1 + kCoarseFactor - 1) / kCoarseFactor + 1),
               std::max(3, (g.ny - 1 + kCoarseFactor - 1) / kCoarseFactor + 1)};
     o.max_iterations = 0;
-    coarse_ = make_model(name(), o);
+    coarse_.reset(&dynamic_cast<SpringModel&>(*make_model(name(), o).release()));
   }
-  auto& coarse = dynamic_cast<SpringModel&>(*coarse_);
+  SpringModel& coarse = *coarse_;
   Pose scratch;
   try {
     coarse.run(true, to, scratch);
@@ -556,7 +550,7 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     for (int attempt = 0; attempt < 24 && !ok; ++attempt) {
       p.setZero(gr.size());
       ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
-      if (!ok && attempt == 0 ) {
+      if (!ok && attempt == 0) {
         // Indefinite: the projected (PSD) Hessian + μM for this iteration.
         sys.assemble(x_, mu, 0.0, 1.0, true);
         continue;

@@ -32,9 +32,10 @@
 /// - "fast": static Newton on the total potential energy, the equilibrium the
 ///   integrators settle to. Sparse Cholesky (CHOLMOD) reused across iterations
 ///   and poses as a CG preconditioner (sparse_solver.hpp), Levenberg–Marquardt
-///   shift μM when
-///   the Hessian is indefinite (a backward-Euler-like step of size 1/√μ), and an
-///   Armijo backtracking line search on the energy. Warm-started.
+///   shift μM (a backward-Euler-like step of size 1/√μ), the projected Hessian
+///   for an iteration where H + μM is indefinite, and acceptance by the ratio of
+///   actual to predicted energy decrease; on grids of 2,500 vertices or more a
+///   large move is first solved on a 4× coarser grid. Warm-started.
 /// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
 ///   Newmark), run until at rest.
 /// At rest: every free vertex's residual force ≤ tol × its weight (and for the
@@ -129,7 +130,7 @@ class SpringModel : public PageModel {
   ReusedFactorSolver solver_;
   std::function<void()> step_observer_;
   /// The coarse model of coarse_lift() (same kind and options), created on use.
-  std::unique_ptr<PageModel> coarse_;
+  std::unique_ptr<SpringModel> coarse_;
   double weight_ = 0;  ///< the page's total weight, N
   /// Gravity level the current state is at rest under (0 flat at rest, 1 after
   /// any pose): the static solver's load continuation starts from it.
