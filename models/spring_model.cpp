@@ -464,9 +464,11 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
   // pose on the 10×10 and 16×24 drags, and spring-bend's first lift failed);
   // where H + μM is not positive definite (the bending of a buckled sheet is
   // non-convex, a compressed membrane spring's transverse stiffness −T/l is
-  // large), that iteration uses the projected Hessian of
-  // SpringSystem::assemble(project) + μM instead, and μ is raised only if
-  // that fails too. Raising μ tenfold per attempt on the exact Hessian, as
+  // large), that iteration uses the projected Hessian
+  // (SpringSystem::Linearization::psd) + μM instead, and μ is raised only if
+  // that fails too. Not the integrators' smooth_psd: it prices a slack
+  // tension-only spring as a stretched one, and with it spring-bend's Newton
+  // lost 4 of the stability sweep's 36 abrupt jumps (with psd: none). Raising μ tenfold per attempt on the exact Hessian, as
   // before, ended at 100×100 at μ ≈ 1e12 (μ·m ≈ 1e6 N/m, the membrane's own
   // stiffness) and 0.3 mm steps; with the fallback the 16×24 spring-dihedral
   // drag takes 31 instead of 67 ms per pose. A step is also capped at
@@ -552,7 +554,7 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
       ok = solver_.solve(sys.matrix(), -gr, p) && p.dot(gr) < 0;
       if (!ok && attempt == 0) {
         // Indefinite: the projected (PSD) Hessian + μM for this iteration.
-        sys.assemble(x_, mu, 0.0, 1.0, true);
+        sys.assemble(x_, mu, 0.0, 1.0, SpringSystem::Linearization::psd);
         continue;
       }
       if (!ok) {
@@ -744,7 +746,7 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
         sys.gather(v_, vr);
         if (!have_prev) {
           sys.set_contact_band(kBdf2ContactBand);
-          sys.assemble(x_, 1.0, dt, dt * dt, true);
+          sys.assemble(x_, 1.0, dt, dt * dt, SpringSystem::Linearization::smooth_psd);
           sys.set_contact_band(0);
           hessian_times(1.0, dt, dt * dt, vr, hw);
           rhs = dt * (fr - dt * hw);
@@ -753,14 +755,15 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
           sys.gather(x_prev, xpr);
           sys.gather(v_prev, vpr);
           sys.set_contact_band(kBdf2ContactBand);
-          sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9, true);
+          sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9,
+                       SpringSystem::Linearization::smooth_psd);
           sys.set_contact_band(0);
           w = (xr - xpr) / 3 + (2 * dt / 3) * vr;
           hessian_times(1.0, 2 * dt / 3, 4 * dt * dt / 9, w, hw);
           rhs = mr.cwiseProduct(vr - vpr) / 3 + (2 * dt / 3) * (fr - hw);
         }
         // The Jacobian is the smooth positive semi-definite one of
-        // SpringSystem::assemble(project): the exact one is indefinite under
+        // SpringSystem::Linearization::smooth_psd: the exact one is indefinite under
         // compression (a compressed bend spring's transverse term) and jumps
         // whenever a one-sided spring switches, which made every 100×100 step
         // refactorize (4.8 s/step); the forces F' are exact, so the rest state
@@ -800,7 +803,7 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
         // 15–30 weights, 3 iterations). Same equations, same tolerance.
         //
         // The Jacobian is the positive definite one of the projected Hessian
-        // (SpringSystem::assemble(project)): measured at 100×100, Newton takes
+        // (SpringSystem::Linearization::smooth_psd): measured at 100×100, Newton takes
         // as many iterations with it as with the exact Hessian (a hinge's
         // dropped term is θ ∇²θ, θ ~ h κ small on a fine grid), the assembly is
         // 15 instead of 48 ms, and no indefinite first attempt is wasted.
@@ -852,7 +855,7 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
           solver_.tolerance = eta;
           solver_.absolute_tolerance = 0.5 * step_force;
           sys.gather(full, r);
-          sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, true);
+          sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, SpringSystem::Linearization::smooth_psd);
           dv.setZero(r.size());
           if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
           sys.scatter_add(dv, x_);

@@ -172,7 +172,8 @@ void SpringSystem::damping_force(const Eigen::VectorXd& v, Eigen::VectorXd& f) c
 }
 
 void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_coef,
-                            double k_coef, bool project) {
+                            double k_coef, Linearization lin) {
+  const bool project = lin != Linearization::exact;
   double* val = a_.valuePtr();
   std::fill(val, val + a_.nonZeros(), 0.0);
   auto scatter = [&](const int* slots, int nv, const auto& h, double coef) {
@@ -194,7 +195,8 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
       const double l = (xb - xa).norm();
       SpringScalar sc = law_of(s, l, membrane_scale_);
       if (project) {
-        // Smooth as well as positive semi-definite, so that the matrix of an
+        // psd: ψ'' and ψ'/l clamped at 0 (below). smooth_psd: smooth as well
+        // as positive semi-definite, so that the matrix of an
         // implicit step does not jump when a one-sided spring switches (which
         // would make every step refactorize): a tension-only spring keeps its
         // Hooke stiffness in compression, a bend spring its quartic's slope
@@ -205,10 +207,12 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
         // 100×100: 400 factorizations in 400 steps). Transverse terms ≥ 0.
         // The forces stay exact, so the equilibrium is unchanged; only the
         // step's linearization is stiffer (more implicit damping).
-        if (s.law == SpringLaw::tension_only) {
-          sc.d2 = s.membrane ? s.k * membrane_scale_ : s.k;
-        } else if (s.law == SpringLaw::arc_bend) {
-          sc.d2 = -s.k * bend_quartic().slope(std::min(l / s.rest, 1.0)) / s.rest;
+        if (lin == Linearization::smooth_psd) {
+          if (s.law == SpringLaw::tension_only) {
+            sc.d2 = s.membrane ? s.k * membrane_scale_ : s.k;
+          } else if (s.law == SpringLaw::arc_bend) {
+            sc.d2 = -s.k * bend_quartic().slope(std::min(l / s.rest, 1.0)) / s.rest;
+          }
         }
         sc.d2 = std::max(sc.d2, 0.0);
         sc.d1 = std::max(sc.d1, 0.0);

@@ -114,14 +114,28 @@ class SpringSystem {
   /// Damping force −C v (full 3N) for velocities @p v.
   void damping_force(const Eigen::VectorXd& v, Eigen::VectorXd& force) const;
 
-  /// Assembles, on the free dofs, A = m_coef·M + c_coef·C + k_coef·∇²E(x).
-  /// With @p project, each element's Hessian is replaced by a positive
-  /// semi-definite one (the projected Newton of ipc-toolkit): a spring's axial
-  /// ψ'' and transverse ψ'/l clamped at 0 (one-sided springs: a smooth axial
-  /// stiffness, see assemble()), a hinge's and a triangle's Gauss–Newton part
-  /// 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for K < 0).
+  /// Which element Hessians assemble() sums.
+  enum class Linearization : unsigned char {
+    /// ∇²E itself (indefinite where the sheet buckles or a spring is compressed).
+    exact,
+    /// Each element's Hessian replaced by a positive semi-definite one (the
+    /// projected Newton of ipc-toolkit): a spring's axial ψ'' and transverse
+    /// ψ'/l clamped at 0, a hinge's and a triangle's Gauss–Newton part
+    /// 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for K < 0). The static Newton's
+    /// fallback where the exact H + μM is indefinite.
+    psd,
+    /// As psd, and smooth in x where a one-sided spring switches: a
+    /// tension-only spring keeps its Hooke stiffness in compression, a bend
+    /// spring its quartic's slope in extension (see assemble()). For the
+    /// integrators' step matrices, which should not jump from step to step;
+    /// too stiff a model of the energy for Newton's steps (a slack spring
+    /// priced as a stretched one).
+    smooth_psd,
+  };
+  /// Assembles, on the free dofs, A = m_coef·M + c_coef·C + k_coef·H(x), H
+  /// the Hessian of the energy as @p lin says.
   void assemble(const Eigen::VectorXd& x, double m_coef, double c_coef, double k_coef,
-                bool project = false);
+                Linearization lin = Linearization::exact);
   /// Active contacts of the static solver: a vertex marked in @p mask has its z
   /// held at 0 (on the stack) by assemble(), which decouples its z dof (zero row
   /// and column, k_c on the diagonal), so the Newton step there is 0. Empty: off.

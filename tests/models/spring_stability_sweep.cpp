@@ -9,10 +9,12 @@
 //         non-finite, Newton, pd = matrix not positive definite)
 //   BAD   a contract violation: a non-finite pose or state, or a model not
 //         reset to its last valid pose after the error (exit status 1)
-// Usage: spring_stability_sweep [grids...] (e.g. 5x5 10x10 16x24 100x100;
-// default 5x5 10x10 16x24). Budgets: 3000 steps (5x5, 10x10), 600 (16x24),
+// Usage: spring_stability_sweep [grids...] [models...] (grids e.g. 5x5 10x10
+// 16x24 100x100, default 5x5 10x10 16x24; models spring-basic, spring-bend,
+// spring-dihedral, default all three). Budgets: 3000 steps (5x5, 10x10), 600 (16x24),
 // 3 (100x100: a few steps, to see whether the first steps stay sane); the
 // model's own budget for the default time step at 5x5.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -87,23 +89,31 @@ ModelOptions options(const std::string& solver, Grid grid, double dt, double sca
 }  // namespace
 
 int main(int argc, char** argv) {
+  const std::vector<std::string> all = {"spring-basic", "spring-bend", "spring-dihedral"};
   std::vector<Grid> grids;
+  std::vector<std::string> models;
   for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (std::find(all.begin(), all.end(), arg) != all.end()) {
+      models.push_back(arg);
+      continue;
+    }
     Grid g{};
-    if (std::sscanf(argv[a], "%dx%d", &g.nx, &g.ny) != 2) {
-      std::fprintf(stderr, "bad grid '%s' (want NXxNY)\n", argv[a]);
+    char tail = 0;
+    if (std::sscanf(argv[a], "%dx%d%c", &g.nx, &g.ny, &tail) != 2 || g.nx < 2 || g.ny < 2) {
+      std::fprintf(stderr, "bad argument '%s' (want a grid NXxNY or a model name)\n", argv[a]);
       return 2;
     }
     grids.push_back(g);
   }
   if (grids.empty()) grids = {{5, 5}, {10, 10}, {16, 24}};
-  const char* models[] = {"spring-basic", "spring-bend", "spring-dihedral"};
+  if (models.empty()) models = all;
   std::printf("%-16s %-14s %-7s %-9s %-5s %-12s %s\n", "model", "solver", "grid", "dt", "E x",
               "cantilever", "jumps x = +0.14, -0.14, +0.12, -0.05 (stack, hinged)");
   for (const Grid& g : grids) {
     const bool huge = g.nx * g.ny > 2000;
     const int budget = huge ? 3 : (g.nx * g.ny > 200 ? 600 : 3000);
-    for (const char* name : models) {
+    for (const std::string& name : models) {
       for (const std::string solver : {"survey", "fast"}) {
         // dt 0: the model's default (explicit Euler: its automatic step).
         const std::vector<double> dts =
@@ -143,7 +153,7 @@ int main(int argc, char** argv) {
               std::snprintf(dtcol, sizeof dtcol, "-");
             else
               std::snprintf(dtcol, sizeof dtcol, "%g%s", dt > 0 ? dt : m->time_step(), dt > 0 ? "" : "*");
-            std::printf("%-16s %-14s %-7s %-9s %-5g %-12s %s(%.0f s)\n", name,
+            std::printf("%-16s %-14s %-7s %-9s %-5g %-12s %s(%.0f s)\n", name.c_str(),
                         solver == "fast" ? "newton" : m->solver().c_str(), grid, dtcol, scale,
                         cant.c_str(), jumps.c_str(), secs);
             std::fflush(stdout);

@@ -442,5 +442,26 @@ TEST(SpringModels, AbruptPointerJumpAcrossThePage) {
   EXPECT_TRUE(all_finite(p));
 }
 
+TEST(SpringModels, BendNewtonSettlesEveryAbruptJump) {
+  // spring-bend's static Newton falls back to the projected Hessian where the
+  // exact one is indefinite; with the integrators' smooth projection instead
+  // (a slack tension-only spring priced as a stretched one) it lost these
+  // jumps at 5×5 (E ×0.1: the second, E ×1: the fourth; the stability sweep,
+  // spring_stability_sweep). Each must converge with the corner on its target.
+  for (const double scale : {0.1, 1.0}) {
+    ModelOptions o;
+    o.sheet = {0.15, 0.22};
+    o.grid = {5, 5};
+    o.stiffness_scale = scale;
+    auto model = make_model("spring-bend", o);
+    Pose p;
+    for (double x : {0.14, -0.14, 0.12, -0.05}) {
+      ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "E x" << scale << ", jump to x=" << x;
+      EXPECT_TRUE(all_finite(p));
+      EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pageturn
