@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "models/elastica.hpp"
 #include "models/error.hpp"
 #include "models/mesh.hpp"
 #include "models/pointer.hpp"
@@ -37,6 +38,10 @@ constexpr int kCoarseLiftVertices = 2500;
 /// 4 rather than 8 (a 26×26 coarse model at 100×100): spring-dihedral's drag
 /// there 24.6 → 19 iterations per pose (76 → 59 factorizations in 5 poses).
 constexpr int kCoarseFactor = 4;
+/// Newton iterations for the free cantilever from the heavy elastica
+/// (solve_static); past them, the continuation from flat. spring-basic takes
+/// 220–320 at 16×24 (its energy is quartic near flat: Newton crawls there).
+constexpr int kElasticaBudget = 1000;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -335,6 +340,27 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   bool warm = g0 >= 1.0;
   x_ = start;
   sys.set_gravity_scale(g0);
+  if (!warm && !held && options().spine == Spine::clamped && options().support == Support::none) {
+    // A cold free cantilever: Newton from the heavy elastica of the stock
+    // (models/elastica.hpp), each row bent along it from the clamp, instead of
+    // the load continuation from flat. spring-basic needs it: Provot's bend
+    // springs change length only to second order in the deflection, so the
+    // flat sheet's Hessian has no bending stiffness (singular under gravity)
+    // and the continuation from flat never converged at 16×24 (680 iterations,
+    // then failure). From the elastica every spring is already loaded and
+    // Newton converges; the others converge from it too, in fewer iterations.
+    // If it does not, the continuation below runs from flat as before.
+    if (cantilever_start(sys)) {
+      sys.set_gravity_scale(1.0);
+      sys.set_membrane_scale(1.0);
+      int used = 0;
+      const bool ok = newton(sys, tol_, std::min(kElasticaBudget, budget_), used);
+      iterations += used;
+      if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) return settled();
+    }
+    x_ = start;
+    sys.set_gravity_scale(g0);
+  }
   if (!warm && held && options().support == Support::stack) {
     // A cold start on the stack: first let gravity press the sheet onto the
     // stack with the corner where it lies (the active set holds it flat, a few
@@ -400,6 +426,36 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   if (sys.max_strain(x_) > sys.parts().strain_bound)
     fail("strain past " + std::to_string(sys.parts().strain_bound));
   return settled();
+}
+
+bool SpringModel::cantilever_start(const SpringSystem& sys) {
+  // The clamp is the last fixed column (column 0, or 1 for a model that clamps
+  // with two fixed columns); the strip beyond it, of length L, sags as the
+  // heavy elastica of κ = q L³ / D, q the sheet's weight per area.
+  const Grid& g = grid();
+  double clamp = 0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      if (sys.is_fixed(j * g.nx + i)) clamp = std::max(clamp, rest_(3 * (j * g.nx + i)));
+  const double length = sheet().width - clamp;
+  const double d = stock_.bending_stiffness();
+  if (!(length > 0) || !(d > 0)) return false;
+  const double kappa = stock_.grammage * sys.parts().gravity * length * length * length / d;
+  if (!std::isfinite(kappa) || kappa > 1e4) return false;
+  ElasticaShape e;
+  try {
+    e = heavy_elastica(kappa);
+  } catch (const InvalidInput&) {
+    return false;
+  }
+  for (int v = 0; v < g.vertex_count(); ++v) {
+    if (sys.is_fixed(v)) continue;
+    const double s = std::clamp((rest_(3 * v) - clamp) / length, 0.0, 1.0);
+    x_(3 * v) = clamp + length * e.x_at(s);
+    x_(3 * v + 1) = rest_(3 * v + 1);
+    x_(3 * v + 2) = rest_(3 * v + 2) + length * e.z_at(s);
+  }
+  return x_.allFinite();
 }
 
 bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations) {

@@ -221,6 +221,29 @@ TEST(SpringModels, SpringBasicCantileverMeasured) {
   EXPECT_LT(err, 0.15);
 }
 
+TEST(SpringModels, SpringBasicNewtonPosesTheFreeCantileverAtTheDefaultGrid) {
+  // From flat its Hessian is singular (no bending stiffness at the flat
+  // state) and the load continuation failed at 16×24; the static solver starts
+  // a cold free cantilever on the heavy elastica instead. The gentle and the
+  // strongly nonlinear end (κ ≈ 1 and 50): at rest, and the model's own error
+  // against the elastica, which explicit Euler measured (11.4% of W at κ ≈ 1,
+  // README), not a sheet that hangs down or stays flat.
+  for (const double w : {0.075, 0.275}) {
+    ModelOptions o = cantilever(w, {16, 24});
+    auto m = make_model("spring-basic", o);
+    Pose p;
+    ASSERT_NO_THROW(m->pose_free(p)) << "W=" << w;
+    ASSERT_TRUE(all_finite(p));
+    const double err = middle_row_error(p, o);
+    std::printf("spring-basic Newton W=%.3f kappa=%.1f grid 16x24: %d iterations, middle-row sag "
+                "error %.2f%% of W\n",
+                w, kappa_of(o), p.iterations, 100 * err);
+    EXPECT_LT(err, 0.35);
+    EXPECT_LT(p.vertices[12 * 16 + 15].z, -0.02 * w);  // the tip of a middle row sagged
+    EXPECT_GT(p.vertices[12 * 16 + 15].z, -w);
+  }
+}
+
 TEST(SpringModels, SurveyExplicitEulerAndNewtonReachTheSamePose) {
   ModelOptions o = cantilever(0.1, {6, 6});
   o.sheet.height = 0.1;
