@@ -340,17 +340,20 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   bool warm = g0 >= 1.0;
   x_ = start;
   sys.set_gravity_scale(g0);
-  if (!warm && !held && options().spine == Spine::clamped && options().support == Support::none) {
-    // A cold free cantilever: Newton from the heavy elastica of the stock
-    // (models/elastica.hpp), each row bent along it from the clamp, instead of
-    // the load continuation from flat. spring-basic needs it: Provot's bend
-    // springs change length only to second order in the deflection, so the
-    // flat sheet's Hessian has no bending stiffness (singular under gravity)
-    // and the continuation from flat never converged at 16×24 (680 iterations,
-    // then failure). From the elastica every spring is already loaded and
+  if (!warm && !held && options().support == Support::none) {
+    // A cold free sheet in the air: Newton from where beam theory puts it
+    // instead of the load continuation from flat. Clamped: the heavy elastica
+    // of the stock (models/elastica.hpp), each row bent along it from the
+    // clamp; hinged: hanging straight down from the spine (a free hinge
+    // carries no moment, so that is the equilibrium of any bending law).
+    // spring-basic needs it: Provot's bend springs change length only to
+    // second order in the deflection, so the flat sheet's Hessian has no
+    // bending stiffness (singular under gravity) and the continuation from
+    // flat never converged at 16×24 (680 iterations, then failure, clamped and
+    // hinged alike). From the elastica every spring is already loaded and
     // Newton converges; the others converge from it too, in fewer iterations.
     // If it does not, the continuation below runs from flat as before.
-    if (cantilever_start(sys)) {
+    if (free_start(sys)) {
       sys.set_gravity_scale(1.0);
       sys.set_membrane_scale(1.0);
       int used = 0;
@@ -428,16 +431,27 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   return settled();
 }
 
-bool SpringModel::cantilever_start(const SpringSystem& sys) {
-  // The clamp is the last fixed column (column 0, or 1 for a model that clamps
-  // with two fixed columns); the strip beyond it, of length L, sags as the
-  // heavy elastica of κ = q L³ / D, q the sheet's weight per area.
+bool SpringModel::free_start(const SpringSystem& sys) {
+  // The clamp or hinge is the last fixed column (column 0, or 1 for a model
+  // that clamps with two fixed columns); the strip beyond it has length L.
   const Grid& g = grid();
   double clamp = 0;
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i)
       if (sys.is_fixed(j * g.nx + i)) clamp = std::max(clamp, rest_(3 * (j * g.nx + i)));
   const double length = sheet().width - clamp;
+  if (options().spine == Spine::hinged) {
+    for (int v = 0; v < g.vertex_count(); ++v) {
+      if (sys.is_fixed(v)) continue;
+      const double along = std::max(0.0, rest_(3 * v) - clamp);
+      x_(3 * v) = clamp;
+      x_(3 * v + 1) = rest_(3 * v + 1);
+      x_(3 * v + 2) = rest_(3 * v + 2) - along;
+    }
+    return x_.allFinite();
+  }
+  // Clamped: it sags as the heavy elastica of κ = q L³ / D, q the sheet's
+  // weight per area.
   const double d = stock_.bending_stiffness();
   if (!(length > 0) || !(d > 0)) return false;
   const double kappa = stock_.grammage * sys.parts().gravity * length * length * length / d;

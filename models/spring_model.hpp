@@ -113,9 +113,11 @@ class SpringModel : public PageModel {
   /// prolonged, then Newton at this grid (see the .cpp). False: not applicable
   /// or did not converge (state restored by the caller).
   bool coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations);
-  /// Puts the free vertices on the heavy elastica of the stock (the clamped
-  /// cantilever's starting point, see the .cpp); false if it has none.
-  bool cantilever_start(const SpringSystem& sys);
+  /// Puts the free vertices where beam theory has a free sheet in the air:
+  /// on the stock's heavy elastica (clamped) or hanging straight down
+  /// (hinged). The static solver's starting point (see the .cpp); false if
+  /// there is none.
+  bool free_start(const SpringSystem& sys);
   int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   void set_corner(bool held, const Vec3& p);
   Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;

@@ -11,6 +11,7 @@
 
 #include "models/elastica.hpp"
 #include "models/error.hpp"
+#include "models/mesh.hpp"
 #include "models/model.hpp"
 #include "models/spring_model.hpp"
 #include "tests/models/pose_checks.hpp"
@@ -483,6 +484,28 @@ TEST(SpringModels, BendNewtonSettlesEveryAbruptJump) {
       EXPECT_TRUE(all_finite(p));
       EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
     }
+  }
+}
+
+TEST(SpringModels, FreeSheetHangsStraightDownFromAHingedSpine) {
+  // A free hinge carries no moment: the equilibrium of every bending law is
+  // the sheet hanging straight down from the spine, rows unstretched. From the
+  // flat sheet spring-basic's Newton failed to get there (no bending stiffness
+  // at flat); the static solver starts a cold free sheet hanging instead.
+  for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
+    ModelOptions o = cantilever(0.15, {16, 24});
+    o.spine = Spine::hinged;
+    auto m = make_model(name, o);
+    Pose p;
+    ASSERT_NO_THROW(m->pose_free(p)) << name;
+    ASSERT_TRUE(all_finite(p));
+    const auto rest = rest_positions(o.sheet, o.grid);
+    double worst = 0;
+    for (std::size_t v = 0; v < rest.size(); ++v)
+      worst = std::max(worst, norm(p.vertices[v] - Vec3{0, rest[v].y, -rest[v].x}));
+    std::printf("%s hinged, no support: %d iterations, farthest %.2e m from hanging straight down\n", name,
+                p.iterations, worst);
+    EXPECT_LT(worst, 1e-3 * o.sheet.width) << name;
   }
 }
 
