@@ -27,7 +27,9 @@ commands:
           exit status: 0 ok, 2 bad input, 3 the model did not converge
   precompute --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
           [--spine hinged|clamped] [--support stack|none] [--lattice AxB]
-          [--threads N] [--keep-going] --cache-dir DIR
+          [--band LO,HI] [--threads N] [--keep-going]
+          [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
+          --cache-dir DIR
   --help, --version
 )";
 
