@@ -63,6 +63,7 @@ double interpolate(const std::vector<double>& s, const std::vector<double>& v, d
 
 double ElasticaShape::x_at(double at) const { return interpolate(s, x, at); }
 double ElasticaShape::z_at(double at) const { return interpolate(s, z, at); }
+double ElasticaShape::phi_at(double at) const { return interpolate(s, phi, at); }
 
 ElasticaShape solve_elastica(const ElasticaLoad& load, int steps) {
   if (!std::isfinite(load.kappa) || !std::isfinite(load.alpha) || load.kappa < 0 ||

@@ -34,6 +34,8 @@ struct ElasticaShape {
   /// Linear interpolation of (x, z) at arc length s ∈ [0, s.back()].
   double x_at(double s) const;
   double z_at(double s) const;
+  /// Linear interpolation of the tangent's angle φ at arc length s.
+  double phi_at(double s) const;
   double tip_x() const { return x.back(); }
   double tip_z() const { return z.back(); }
 };

@@ -351,8 +351,9 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     // bending stiffness (singular under gravity) and the continuation from
     // flat never converged at 16×24 (680 iterations, then failure, clamped and
     // hinged alike). From the elastica every spring is already loaded and
-    // Newton converges; the others converge from it too, in fewer iterations.
-    // If it does not, the continuation below runs from flat as before.
+    // Newton converges. The clamped start is for such a sheet only (see
+    // free_start); hanging is the answer for all three. If Newton does not
+    // converge from there, the continuation below runs from flat as before.
     if (free_start(sys)) {
       sys.set_gravity_scale(1.0);
       sys.set_membrane_scale(1.0);
@@ -451,7 +452,11 @@ bool SpringModel::free_start(const SpringSystem& sys) {
     return x_.allFinite();
   }
   // Clamped: it sags as the heavy elastica of κ = q L³ / D, q the sheet's
-  // weight per area.
+  // weight per area. Only for a sheet whose flat state has no bending
+  // stiffness (spring-basic): the others converge from flat, spring-bend
+  // faster (30–100 iterations at 16×24 against 110–220 from the elastica: its
+  // one-sided springs).
+  if (!sys.flat_has_no_bending_stiffness(rest_)) return false;
   const double d = stock_.bending_stiffness();
   if (!(length > 0) || !(d > 0)) return false;
   const double kappa = stock_.grammage * sys.parts().gravity * length * length * length / d;
@@ -462,13 +467,34 @@ bool SpringModel::free_start(const SpringSystem& sys) {
   } catch (const InvalidInput&) {
     return false;
   }
-  for (int v = 0; v < g.vertex_count(); ++v) {
-    if (sys.is_fixed(v)) continue;
-    const double s = std::clamp((rest_(3 * v) - clamp) / length, 0.0, 1.0);
-    x_(3 * v) = clamp + length * e.x_at(s);
-    x_(3 * v + 1) = rest_(3 * v + 1);
-    x_(3 * v + 2) = rest_(3 * v + 2) + length * e.z_at(s);
+  // Each segment of a row keeps its rest length, turned to the elastica's
+  // tangent at its middle: sampling x(s), z(s) at the vertices instead puts
+  // them on chords shorter than their arcs (by h²φ'²/24, ~1e-5 here, ten times
+  // the membrane strain gravity causes), and spring-bend's tension-only
+  // springs then all start slack (its cantilever took 170–250 Newton
+  // iterations from there, 30–100 from flat). Every row alike (x of a
+  // column is the same in every row).
+  std::vector<double> bx(g.nx), bz(g.nx);
+  for (int i = 0; i < g.nx; ++i) {
+    const double x0 = rest_(3 * i);
+    if (x0 <= clamp || i == 0) {
+      bx[i] = x0;
+      bz[i] = 0;
+      continue;
+    }
+    const double xp = std::max(rest_(3 * (i - 1)), clamp), h = x0 - xp;
+    const double phi = e.phi_at(std::clamp((0.5 * (xp + x0) - clamp) / length, 0.0, 1.0));
+    bx[i] = bx[i - 1] + h * std::cos(phi);
+    bz[i] = bz[i - 1] - h * std::sin(phi);
   }
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const int v = j * g.nx + i;
+      if (sys.is_fixed(v)) continue;
+      x_(3 * v) = bx[i];
+      x_(3 * v + 1) = rest_(3 * v + 1);
+      x_(3 * v + 2) = rest_(3 * v + 2) + bz[i];
+    }
   return x_.allFinite();
 }
 

@@ -315,6 +315,15 @@ double SpringSystem::max_strain(const Eigen::VectorXd& x) const {
   return m;
 }
 
+bool SpringSystem::flat_has_no_bending_stiffness(const Eigen::VectorXd& x) const {
+  if (!parts_.hinges.empty()) return false;
+  // Under load: a tension beyond rounding (1e-9 of the force at 100% strain).
+  for (const auto& s : parts_.springs)
+    if (std::abs(law_of(s, (at(x, s.b) - at(x, s.a)).norm(), 1.0).d1) > 1e-9 * s.k * s.rest)
+      return false;
+  return true;
+}
+
 double SpringSystem::relative_residual(const Eigen::VectorXd& g) const {
   double r = 0;
   for (int v : free_vertices_) {

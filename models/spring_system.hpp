@@ -160,6 +160,11 @@ class SpringSystem {
   /// Largest strain (l − l0)/l0 over the stretch-type springs (not bend
   /// springs) and, for area terms, |A/A0 − 1|.
   double max_strain(const Eigen::VectorXd& x) const;
+  /// True when a flat sheet at @p x has no stiffness out of its plane: no
+  /// hinges, and no spring under load (a spring's only out-of-plane stiffness
+  /// at flat is its transverse ψ'/l). Provot's sheet (spring-basic), whose bend
+  /// springs change length only to second order in the deflection.
+  bool flat_has_no_bending_stiffness(const Eigen::VectorXd& x) const;
   /// Largest |∇E_i| / (m_i g) over free vertices: the residual in units of a
   /// vertex's own weight.
   double relative_residual(const Eigen::VectorXd& grad) const;

@@ -509,5 +509,18 @@ TEST(SpringModels, FreeSheetHangsStraightDownFromAHingedSpine) {
   }
 }
 
+TEST(SpringModels, OnlyProvotsFlatSheetHasNoBendingStiffness) {
+  // What picks the static solver's elastica start for a cold cantilever:
+  // spring-basic's bend springs are unloaded at rest (no stiffness out of the
+  // plane), spring-bend's fast sheet is prestressed, spring-dihedral has hinges.
+  for (const auto& [name, singular] : {std::pair{"spring-basic", true}, std::pair{"spring-bend", false},
+                                       std::pair{"spring-dihedral", false}}) {
+    auto model = make_model(name, cantilever(0.1, {8, 8}));
+    auto* m = dynamic_cast<SpringModel*>(model.get());
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->system(false).flat_has_no_bending_stiffness(m->positions()), singular) << name;
+  }
+}
+
 }  // namespace
 }  // namespace pageturn
