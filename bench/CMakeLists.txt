@@ -18,3 +18,8 @@ add_dependencies(pageturn_load pageturn)
 # Turn-cache accuracy table (interpolated vs direct solve, memory per lattice).
 add_executable(cache_accuracy cache_accuracy.cpp)
 target_link_libraries(cache_accuracy PRIVATE pageturn::cache pageturn::warnings)
+
+# Unit costs of a mass-spring step (gradient, assembly, factorization, solve) and
+# the floor they put under the 100x100 targets (not Google Benchmark: one state).
+add_executable(spring_step_costs spring_step_costs.cpp)
+target_link_libraries(spring_step_costs PRIVATE pageturn::models pageturn::warnings)

@@ -1,0 +1,140 @@
+// What one implicit step or Newton iteration of a mass-spring model is made of,
+// at a given grid (default 100x100): the unit costs, each the median of several
+// repetitions at the state of a cantilever a few steps into its fall from flat
+// (the survey integrator's own matrices), printed beside DESIGN.md's figures
+// and the floor they put under the 100x100 targets.
+//   spring_step_costs [MODEL] [NXxNY] [STEPS]   (default spring-dihedral 100x100 10)
+// CPU time of the process (CHOLMOD runs on this thread, sparse_solver.cpp).
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "models/error.hpp"
+#include "models/model.hpp"
+#include "models/sparse_solver.hpp"
+#include "models/spring_model.hpp"
+
+using namespace pageturn;
+
+namespace {
+
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
+/// Median CPU ms of @p reps calls of @p f.
+double median_ms(int reps, const std::function<void()>& f) {
+  std::vector<double> t;
+  for (int k = 0; k < reps; ++k) {
+    const double t0 = cpu_ms();
+    f();
+    t.push_back(cpu_ms() - t0);
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string name = argc > 1 ? argv[1] : "spring-dihedral";
+  Grid g{100, 100};
+  char tail = 0;
+  if (argc > 2 && (std::sscanf(argv[2], "%dx%d%c", &g.nx, &g.ny, &tail) != 2 || g.nx < 2 || g.ny < 2)) {
+    std::fprintf(stderr, "bad grid '%s' (want NXxNY)\n", argv[2]);
+    return 2;
+  }
+  const int steps = argc > 3 ? std::atoi(argv[3]) : 10;
+  if (steps < 1 || steps > 10000) {
+    std::fprintf(stderr, "bad step count (1..10000)\n");
+    return 2;
+  }
+  ModelOptions o;
+  o.grid = g;
+  o.solver = "survey";
+  o.spine = Spine::clamped;
+  o.support = Support::none;
+  o.max_iterations = steps;
+  std::unique_ptr<PageModel> model;
+  try {
+    model = make_model(name, o);
+  } catch (const InvalidInput& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  auto* m = dynamic_cast<SpringModel*>(model.get());
+  if (m == nullptr) {
+    std::fprintf(stderr, "%s is not a mass-spring model\n", name.c_str());
+    return 2;
+  }
+  int n = 0;
+  bool measured = false;
+  m->set_step_observer([&] {
+    if (++n != steps) return;
+    measured = true;
+    // The model's own system and state; assemble() only rewrites its matrix.
+    auto& sys = const_cast<SpringSystem&>(m->system(false));
+    const Eigen::VectorXd x = m->positions();
+    const double dt = m->time_step();
+    Eigen::VectorXd grad;
+    const double t_grad = median_ms(9, [&] { sys.gradient(x, grad); });
+    using L = SpringSystem::Linearization;
+    const double t_exact = median_ms(5, [&] { sys.assemble(x, 4 / (dt * dt), 2 / dt, 1.0, L::exact); });
+    const double t_psd = median_ms(5, [&] { sys.assemble(x, 4 / (dt * dt), 2 / dt, 1.0, L::psd); });
+    const double t_smooth =
+        median_ms(5, [&] { sys.assemble(x, 4 / (dt * dt), 2 / dt, 1.0, L::smooth_psd); });
+    const auto& a = sys.matrix();
+    const Eigen::VectorXd b = Eigen::VectorXd::Ones(a.rows());
+    Eigen::VectorXd y;
+    const double t_matvec = median_ms(9, [&] { y = a * b; });
+    ReusedFactorSolver solver;
+    Eigen::VectorXd sol;
+    const double t_first = median_ms(1, [&] { solver.solve(a, b, sol); });  // analysis + factor + solve
+    const double t_factor = median_ms(3, [&] {
+      solver.invalidate();
+      sol.setZero(b.size());
+      solver.solve(a, b, sol);
+    });
+    // With the factor of this very matrix: one back-substitution and the
+    // residual's matrix-vector product (CG converges at once).
+    const double t_solve = median_ms(9, [&] {
+      sol.setZero(b.size());
+      solver.solve(a, b, sol);
+    });
+    std::printf("%s %dx%d, %ld unknowns, %ld nonzeros, after %d steps of %g s\n", name.c_str(), g.nx,
+                g.ny, long(a.rows()), long(a.nonZeros()), steps, dt);
+    std::printf("  gradient (energy and forces)        %8.2f ms\n", t_grad);
+    std::printf("  assembly, exact Hessian             %8.2f ms\n", t_exact);
+    std::printf("  assembly, projected (psd)           %8.2f ms\n", t_psd);
+    std::printf("  assembly, smooth projected          %8.2f ms\n", t_smooth);
+    std::printf("  matrix-vector product               %8.2f ms\n", t_matvec);
+    std::printf("  analysis + factorization + solve    %8.2f ms\n", t_first);
+    std::printf("  factorization + solve               %8.2f ms   DESIGN.md: ~1.5 s (Eigen/CHOLMOD, 100x100)\n",
+                t_factor);
+    std::printf("  solve with the factor (+ residual)  %8.2f ms   DESIGN.md: ~25 ms\n", t_solve);
+    const double floor_step = t_smooth + t_grad + 2 * t_solve;
+    std::printf("  an implicit step with one assembly, one gradient, two solves and no new factor:\n"
+                "                                      %8.2f ms   target at 100x100: <= 50 ms per implicit step\n",
+                floor_step);
+    std::printf("  a Newton iteration with a new factor (exact assembly, gradient, factor):\n"
+                "                                      %8.2f ms   target at 100x100: <= 100 ms per pose\n",
+                t_exact + t_grad + t_factor);
+  });
+  Pose pose;
+  try {
+    model->pose_free(pose);
+  } catch (const SolveError&) {
+    // the step budget ran out mid-fall: expected (the measurement is done by then)
+  }
+  if (!measured) {
+    std::fprintf(stderr, "the fall stopped before step %d\n", steps);
+    return 1;
+  }
+  return 0;
+}
