@@ -3,7 +3,8 @@
 // repetitions at the state of a cantilever a few steps into its fall from flat
 // (the survey integrator's own matrices), printed beside DESIGN.md's figures
 // and the floor they put under the 100x100 targets.
-//   spring_step_costs [MODEL] [NXxNY] [STEPS]   (default spring-dihedral 100x100 10)
+//   spring_step_costs [MODEL] [NXxNY] [STEPS] [DT]
+//   (default spring-dihedral 100x100 10, the model's own time step)
 // CPU time of the process (CHOLMOD runs on this thread, sparse_solver.cpp).
 #include <algorithm>
 #include <cstdio>
@@ -51,8 +52,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int steps = argc > 3 ? std::atoi(argv[3]) : 10;
-  if (steps < 1 || steps > 10000) {
-    std::fprintf(stderr, "bad step count (1..10000)\n");
+  if (steps < 2 || steps > 10000) {
+    std::fprintf(stderr, "bad step count (2..10000)\n");
+    return 2;
+  }
+  const double dt = argc > 4 ? std::atof(argv[4]) : 0.0;
+  if (!(dt >= 0 && dt <= 1)) {
+    std::fprintf(stderr, "bad time step (0 for the model's default, else up to 1 s)\n");
     return 2;
   }
   ModelOptions o;
@@ -61,6 +67,7 @@ int main(int argc, char** argv) {
   o.spine = Spine::clamped;
   o.support = Support::none;
   o.max_iterations = steps;
+  o.time_step = dt;
   std::unique_ptr<PageModel> model;
   try {
     model = make_model(name, o);
@@ -75,21 +82,27 @@ int main(int argc, char** argv) {
   }
   int n = 0;
   bool measured = false;
+  ReusedFactorSolver::Matrix previous;  // the matrix of the step before
   m->set_step_observer([&] {
-    if (++n != steps) return;
+    if (++n < steps) {
+      if (n == steps - 1) previous = m->system(false).matrix();
+      return;
+    }
+    if (n != steps) return;
     measured = true;
-    // The model's own system and state; assemble() only rewrites its matrix.
+    // The model's own system and state; assemble() below only rewrites its
+    // matrix (with Newmark's coefficients: the cost is the same for any).
     auto& sys = const_cast<SpringSystem&>(m->system(false));
+    const ReusedFactorSolver::Matrix a = sys.matrix();  // this step's, as the integrator made it
     const Eigen::VectorXd x = m->positions();
-    const double dt = m->time_step();
+    const double h = m->time_step();
     Eigen::VectorXd grad;
     const double t_grad = median_ms(9, [&] { sys.gradient(x, grad); });
     using L = SpringSystem::Linearization;
-    const double t_exact = median_ms(5, [&] { sys.assemble(x, 4 / (dt * dt), 2 / dt, 1.0, L::exact); });
-    const double t_psd = median_ms(5, [&] { sys.assemble(x, 4 / (dt * dt), 2 / dt, 1.0, L::psd); });
+    const double t_exact = median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::exact); });
+    const double t_psd = median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::psd); });
     const double t_smooth =
-        median_ms(5, [&] { sys.assemble(x, 4 / (dt * dt), 2 / dt, 1.0, L::smooth_psd); });
-    const auto& a = sys.matrix();
+        median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::smooth_psd); });
     const Eigen::VectorXd b = Eigen::VectorXd::Ones(a.rows());
     Eigen::VectorXd y;
     const double t_matvec = median_ms(9, [&] { y = a * b; });
@@ -107,8 +120,22 @@ int main(int argc, char** argv) {
       sol.setZero(b.size());
       solver.solve(a, b, sol);
     });
+    // How good a factor one step old is: preconditioned CG iterations on this
+    // step's matrix to a relative residual of 1e-8 (right-hand side of ones).
+    int stale_cg = -1;
+    if (previous.rows() == a.rows() && previous.nonZeros() == a.nonZeros()) {
+      ReusedFactorSolver old;
+      Eigen::VectorXd tmp;
+      old.solve(previous, b, tmp);
+      old.tolerance = 1e-8;
+      old.max_cg_iterations = 500;
+      old.refactor_after = 0;
+      tmp.setZero(b.size());
+      const int cg0 = old.cg_iterations();
+      if (old.solve(a, b, tmp) && old.factorizations() == 1) stale_cg = old.cg_iterations() - cg0;
+    }
     std::printf("%s %dx%d, %ld unknowns, %ld nonzeros, after %d steps of %g s\n", name.c_str(), g.nx,
-                g.ny, long(a.rows()), long(a.nonZeros()), steps, dt);
+                g.ny, long(a.rows()), long(a.nonZeros()), steps, h);
     std::printf("  gradient (energy and forces)        %8.2f ms\n", t_grad);
     std::printf("  assembly, exact Hessian             %8.2f ms\n", t_exact);
     std::printf("  assembly, projected (psd)           %8.2f ms\n", t_psd);
@@ -117,9 +144,14 @@ int main(int argc, char** argv) {
     std::printf("  analysis + factorization + solve    %8.2f ms\n", t_first);
     std::printf("  factorization + solve               %8.2f ms   DESIGN.md: ~1.5 s (Eigen/CHOLMOD, 100x100)\n",
                 t_factor);
-    std::printf("  solve with the factor (+ residual)  %8.2f ms   DESIGN.md: ~25 ms\n", t_solve);
-    const double floor_step = t_smooth + t_grad + 2 * t_solve;
-    std::printf("  an implicit step with one assembly, one gradient, two solves and no new factor:\n"
+    std::printf("  solve with the factor of this matrix %7.2f ms   DESIGN.md: ~25 ms (one CG step: two\n"
+                "                                                 back-substitutions, two products)\n",
+                t_solve);
+    if (stale_cg >= 0)
+      std::printf("  CG iterations to 1e-8 with the factor of the step before: %d (%.0f ms at %.1f ms each)\n",
+                  stale_cg, stale_cg * (t_solve / 2), t_solve / 2);
+    const double floor_step = t_smooth + t_grad + t_solve;
+    std::printf("  an implicit step with one assembly, one gradient and one solve (two back-substitutions), no new factor:\n"
                 "                                      %8.2f ms   target at 100x100: <= 50 ms per implicit step\n",
                 floor_step);
     std::printf("  a Newton iteration with a new factor (exact assembly, gradient, factor):\n"
