@@ -151,7 +151,8 @@ int main(int argc, char** argv) {
       std::printf("  CG iterations to 1e-8 with the factor of the step before: %d (%.0f ms at %.1f ms each)\n",
                   stale_cg, stale_cg * (t_solve / 2), t_solve / 2);
     const double floor_step = t_smooth + t_grad + t_solve;
-    std::printf("  an implicit step with one assembly, one gradient and one solve (two back-substitutions), no new factor:\n"
+    std::printf("  an implicit step with one assembly, one gradient and one solve\n"
+                "  (two back-substitutions), no new factor:\n"
                 "                                      %8.2f ms   target at 100x100: <= 50 ms per implicit step\n",
                 floor_step);
     std::printf("  a Newton iteration with a new factor (exact assembly, gradient, factor):\n"

@@ -38,10 +38,10 @@ constexpr int kCoarseLiftVertices = 2500;
 /// 4 rather than 8 (a 26×26 coarse model at 100×100): spring-dihedral's drag
 /// there 24.6 → 19 iterations per pose (76 → 59 factorizations in 5 poses).
 constexpr int kCoarseFactor = 4;
-/// Newton iterations for the free cantilever from the heavy elastica
-/// (solve_static); past them, the continuation from flat. spring-basic takes
-/// 220–320 at 16×24 (its energy is quartic near flat: Newton crawls there).
-constexpr int kElasticaBudget = 1000;
+/// Newton iterations for a cold free sheet from free_start() (solve_static);
+/// past them, the continuation from flat. spring-basic's cantilever takes
+/// 170–360 at 16×24 (its energy is quartic near flat: Newton crawls there).
+constexpr int kFreeStartBudget = 1000;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -358,7 +358,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       sys.set_gravity_scale(1.0);
       sys.set_membrane_scale(1.0);
       int used = 0;
-      const bool ok = newton(sys, tol_, std::min(kElasticaBudget, budget_), used);
+      const bool ok = newton(sys, tol_, std::min(kFreeStartBudget, budget_), used);
       iterations += used;
       if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) return settled();
     }
@@ -564,7 +564,8 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
   // (SpringSystem::Linearization::psd) + μM instead, and μ is raised only if
   // that fails too. Not the integrators' smooth_psd: it prices a slack
   // tension-only spring as a stretched one, and with it spring-bend's Newton
-  // lost 4 of the stability sweep's 36 abrupt jumps (with psd: none). Raising μ tenfold per attempt on the exact Hessian, as
+  // lost 4 of the stability sweep's 36 abrupt jumps (with psd: none).
+  // Raising μ tenfold per attempt on the exact Hessian, as
   // before, ended at 100×100 at μ ≈ 1e12 (μ·m ≈ 1e6 N/m, the membrane's own
   // stiffness) and 0.3 mm steps; with the fallback the 16×24 spring-dihedral
   // drag takes 31 instead of 67 ms per pose. A step is also capped at

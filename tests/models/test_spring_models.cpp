@@ -480,7 +480,8 @@ TEST(SpringModels, BendNewtonSettlesEveryAbruptJump) {
     auto model = make_model("spring-bend", o);
     Pose p;
     for (double x : {0.14, -0.14, 0.12, -0.05}) {
-      ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "E x" << scale << ", jump to x=" << x;
+      ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p))
+          << "E x" << scale << ", jump to x=" << x;
       EXPECT_TRUE(all_finite(p));
       EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
     }
