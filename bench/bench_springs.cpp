@@ -16,13 +16,13 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <memory>
 #include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "bench/spring_bench.hpp"
 #include "models/error.hpp"
 #include "models/model.hpp"
 #include "models/spring_model.hpp"
@@ -30,18 +30,8 @@
 namespace pageturn {
 namespace {
 
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::cpu_seconds;
+using bench::median;
 
 double mean(const std::vector<double>& v) {
   return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
@@ -108,12 +98,7 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid, int 
 }
 
 void survey_step(benchmark::State& state, const std::string& name, Grid grid, int steps) {
-  ModelOptions o;
-  o.grid = grid;
-  o.solver = "survey";
-  o.spine = Spine::clamped;
-  o.support = Support::none;
-  o.max_iterations = steps;
+  ModelOptions o = bench::survey_fall(grid, steps);
   // BDF2 at its default 20 ms diverges at 100x100 in this fall (strain 0.81 at
   // step 7; spring-bend's one-sided springs, not the solver): 5 ms there.
   const bool bdf2_small_step = name == "spring-bend" && grid.nx >= 100;

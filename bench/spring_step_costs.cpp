@@ -9,11 +9,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "bench/spring_bench.hpp"
 #include "models/error.hpp"
 #include "models/model.hpp"
 #include "models/sparse_solver.hpp"
@@ -23,22 +23,15 @@ using namespace pageturn;
 
 namespace {
 
-double cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
-}
-
 /// Median CPU ms of @p reps calls of @p f.
 double median_ms(int reps, const std::function<void()>& f) {
   std::vector<double> t;
   for (int k = 0; k < reps; ++k) {
-    const double t0 = cpu_ms();
+    const double t0 = bench::cpu_seconds();
     f();
-    t.push_back(cpu_ms() - t0);
+    t.push_back(1e3 * (bench::cpu_seconds() - t0));
   }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return bench::median(t);
 }
 
 }  // namespace
@@ -61,12 +54,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bad time step (0 for the model's default, else up to 1 s)\n");
     return 2;
   }
-  ModelOptions o;
-  o.grid = g;
-  o.solver = "survey";
-  o.spine = Spine::clamped;
-  o.support = Support::none;
-  o.max_iterations = steps;
+  ModelOptions o = bench::survey_fall(g, steps);
   o.time_step = dt;
   std::unique_ptr<PageModel> model;
   try {

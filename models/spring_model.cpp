@@ -264,6 +264,11 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     }
     return iterations;
   };
+  // An attempt that did not converge: back to the state the pose started from.
+  auto restore = [&] {
+    x_ = start;
+    sys.set_gravity_scale(g0);
+  };
   auto continuation = [&](double tol_final, int per_step) -> bool {
     const double w = sheet().width;
     const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
@@ -342,28 +347,15 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   sys.set_gravity_scale(g0);
   if (!warm && !held && options().support == Support::none) {
     // A cold free sheet in the air: Newton from where beam theory puts it
-    // instead of the load continuation from flat. Clamped: the heavy elastica
-    // of the stock (models/elastica.hpp), each row bent along it from the
-    // clamp; hinged: hanging straight down from the spine (a free hinge
-    // carries no moment, so that is the equilibrium of any bending law).
-    // spring-basic needs it: Provot's bend springs change length only to
-    // second order in the deflection, so the flat sheet's Hessian has no
-    // bending stiffness (singular under gravity) and the continuation from
-    // flat never converged at 16×24 (680 iterations, then failure, clamped and
-    // hinged alike). From the elastica every spring is already loaded and
-    // Newton converges. The clamped start is for such a sheet only (see
-    // free_start); hanging is the answer for all three. If Newton does not
-    // converge from there, the continuation below runs from flat as before.
-    if (free_start(sys)) {
-      sys.set_gravity_scale(1.0);
-      sys.set_membrane_scale(1.0);
-      int used = 0;
-      const bool ok = newton(sys, tol_, std::min(kFreeStartBudget, budget_), used);
-      iterations += used;
-      if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) return settled();
-    }
-    x_ = start;
-    sys.set_gravity_scale(g0);
+    // (free_start: hanging from a hinge, or on the elastica for a sheet with
+    // no bending stiffness when flat), not the load continuation from flat,
+    // which never converged for spring-basic (680 iterations at 16×24, then
+    // failure). If Newton does not converge from there, the continuation
+    // below runs from flat as before.
+    if (free_start(sys) &&
+        newton_at_full_load(sys, std::min(kFreeStartBudget, budget_), false, iterations))
+      return settled();
+    restore();
   }
   if (!warm && held && options().support == Support::stack) {
     // A cold start on the stack: first let gravity press the sheet onto the
@@ -377,8 +369,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       warm = true;
       iterations += used;
     } else {
-      x_ = start;
-      sys.set_gravity_scale(g0);
+      restore();
     }
   }
   if (warm && held) {
@@ -402,20 +393,15 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
           for (int v : sys.free_vertices()) pred(3 * v + 2) = std::max(pred(3 * v + 2), 0.0);
         if (pred.allFinite() && sys.energy(pred) < sys.energy(x_)) x_ = pred;
       }
-      int used = 0;
       const int direct =
           grid().vertex_count() >= kCoarseLiftVertices ? kDirectBudgetFine : kDirectBudget;
-      const bool ok = newton(sys, tol_, std::min(direct, budget_), used, true);
-      iterations += used;
-      if (ok && sys.max_strain(x_) <= sys.parts().strain_bound) return settled();
-      x_ = start;
-      sys.set_gravity_scale(g0);
+      if (newton_at_full_load(sys, std::min(direct, budget_), true, iterations)) return settled();
+      restore();
     }
   }
   if (warm && held) {
     if (coarse_lift(sys, to, iterations)) return settled();
-    x_ = start;
-    sys.set_gravity_scale(g0);
+    restore();
   }
   bool ok = true;
   for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
@@ -435,57 +421,58 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
 bool SpringModel::free_start(const SpringSystem& sys) {
   // The clamp or hinge is the last fixed column (column 0, or 1 for a model
   // that clamps with two fixed columns); the strip beyond it has length L.
+  // Every row takes the same profile (bx, bz) over the columns (a column's
+  // rest x is the same in every row).
   const Grid& g = grid();
   double clamp = 0;
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i)
-      if (sys.is_fixed(j * g.nx + i)) clamp = std::max(clamp, rest_(3 * (j * g.nx + i)));
+  for (int v = 0; v < g.vertex_count(); ++v)
+    if (sys.is_fixed(v)) clamp = std::max(clamp, rest_(3 * v));
   const double length = sheet().width - clamp;
-  if (options().spine == Spine::hinged) {
-    for (int v = 0; v < g.vertex_count(); ++v) {
-      if (sys.is_fixed(v)) continue;
-      const double along = std::max(0.0, rest_(3 * v) - clamp);
-      x_(3 * v) = clamp;
-      x_(3 * v + 1) = rest_(3 * v + 1);
-      x_(3 * v + 2) = rest_(3 * v + 2) - along;
-    }
-    return x_.allFinite();
-  }
-  // Clamped: it sags as the heavy elastica of κ = q L³ / D, q the sheet's
-  // weight per area. Only for a sheet whose flat state has no bending
-  // stiffness (spring-basic): the others converge from flat, spring-bend
-  // faster (30–100 iterations at 16×24 against 110–220 from the elastica: its
-  // one-sided springs).
-  if (!sys.flat_has_no_bending_stiffness(rest_)) return false;
-  const double d = stock_.bending_stiffness();
-  if (!(length > 0) || !(d > 0)) return false;
-  const double kappa = stock_.grammage * sys.parts().gravity * length * length * length / d;
-  if (!std::isfinite(kappa) || kappa > 1e4) return false;
-  ElasticaShape e;
-  try {
-    e = heavy_elastica(kappa);
-  } catch (const InvalidInput&) {
-    return false;
-  }
-  // Each segment of a row keeps its rest length, turned to the elastica's
-  // tangent at its middle: sampling x(s), z(s) at the vertices instead puts
-  // them on chords shorter than their arcs (by h²φ'²/24, ~1e-5 here, ten times
-  // the membrane strain gravity causes), and spring-bend's tension-only
-  // springs then all start slack (its cantilever took 170–250 Newton
-  // iterations from there, 30–100 from flat). Every row alike (x of a
-  // column is the same in every row).
   std::vector<double> bx(g.nx), bz(g.nx);
-  for (int i = 0; i < g.nx; ++i) {
-    const double x0 = rest_(3 * i);
-    if (x0 <= clamp || i == 0) {
-      bx[i] = x0;
-      bz[i] = 0;
-      continue;
+  if (options().spine == Spine::hinged) {
+    // Hanging straight down: a free hinge carries no moment, so this is the
+    // equilibrium of any bending law.
+    for (int i = 0; i < g.nx; ++i) {
+      bx[i] = std::min(rest_(3 * i), clamp);
+      bz[i] = -std::max(0.0, rest_(3 * i) - clamp);
     }
-    const double xp = std::max(rest_(3 * (i - 1)), clamp), h = x0 - xp;
-    const double phi = e.phi_at(std::clamp((0.5 * (xp + x0) - clamp) / length, 0.0, 1.0));
-    bx[i] = bx[i - 1] + h * std::cos(phi);
-    bz[i] = bz[i - 1] - h * std::sin(phi);
+  } else {
+    // Clamped: it sags as the heavy elastica of κ = q L³ / D, q the sheet's
+    // weight per area. Only for a sheet whose flat state has no bending
+    // stiffness (spring-basic: Provot's bend springs change length only to
+    // second order in the deflection, so its flat Hessian is singular under
+    // gravity): the others converge from flat, spring-bend faster (30–100
+    // iterations at 16×24 against 110–220 from the elastica: its one-sided
+    // springs).
+    if (!sys.flat_has_no_bending_stiffness(rest_)) return false;
+    const double d = stock_.bending_stiffness();
+    if (!(length > 0) || !(d > 0)) return false;
+    const double kappa = stock_.grammage * sys.parts().gravity * length * length * length / d;
+    if (!std::isfinite(kappa) || kappa > 1e4) return false;
+    ElasticaShape e;
+    try {
+      e = heavy_elastica(kappa);
+    } catch (const InvalidInput&) {
+      return false;
+    }
+    // Each segment of a row keeps its rest length, turned to the elastica's
+    // tangent at its middle: sampling x(s), z(s) at the vertices instead puts
+    // them on chords shorter than their arcs (by h²φ'²/24, ~1e-5 here, ten
+    // times the membrane strain gravity causes), and spring-bend's
+    // tension-only springs then all start slack (its cantilever took 170–250
+    // Newton iterations from there, 30–100 from flat).
+    for (int i = 0; i < g.nx; ++i) {
+      const double x0 = rest_(3 * i);
+      if (x0 <= clamp || i == 0) {
+        bx[i] = x0;
+        bz[i] = 0;
+        continue;
+      }
+      const double xp = std::max(rest_(3 * (i - 1)), clamp), h = x0 - xp;
+      const double phi = e.phi_at(std::clamp((0.5 * (xp + x0) - clamp) / length, 0.0, 1.0));
+      bx[i] = bx[i - 1] + h * std::cos(phi);
+      bz[i] = bz[i - 1] - h * std::sin(phi);
+    }
   }
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
@@ -517,7 +504,9 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
     o.grid = {std::max(3, (g.nx - 1 + kCoarseFactor - 1) / kCoarseFactor + 1),
               std::max(3, (g.ny - 1 + kCoarseFactor - 1) / kCoarseFactor + 1)};
     o.max_iterations = 0;
-    coarse_.reset(&dynamic_cast<SpringModel&>(*make_model(name(), o).release()));
+    std::unique_ptr<PageModel> made = make_model(name(), o);
+    if (dynamic_cast<SpringModel*>(made.get()) == nullptr) return false;
+    coarse_.reset(static_cast<SpringModel*>(made.release()));
   }
   SpringModel& coarse = *coarse_;
   Pose scratch;
@@ -540,11 +529,16 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
       x_.segment<3>(3 * v) = (1 - b) * ((1 - a) * c(0, 0) + a * c(1, 0)) + b * ((1 - a) * c(0, 1) + a * c(1, 1));
       if (stack) x_(3 * v + 2) = std::max(x_(3 * v + 2), 0.0);
     }
+  set_corner(true, to);
+  return newton_at_full_load(sys, budget, true, iterations);
+}
+
+bool SpringModel::newton_at_full_load(SpringSystem& sys, int budget, bool inexact,
+                                      int& iterations) {
   sys.set_gravity_scale(1.0);
   sys.set_membrane_scale(1.0);
-  set_corner(true, to);
   int used = 0;
-  const bool ok = newton(sys, tol_, budget, used, true);
+  const bool ok = newton(sys, tol_, budget, used, inexact);
   iterations += used;
   return ok && sys.max_strain(x_) <= sys.parts().strain_bound;
 }

@@ -113,6 +113,10 @@ class SpringModel : public PageModel {
   /// prolonged, then Newton at this grid (see the .cpp). False: not applicable
   /// or did not converge (state restored by the caller).
   bool coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations);
+  /// Newton to tol_ at full gravity and the physical membrane, within
+  /// @p budget, its iterations added to @p iterations; true when it converged
+  /// and the strain is within the bound (state left where it stopped).
+  bool newton_at_full_load(SpringSystem& sys, int budget, bool inexact, int& iterations);
   /// Puts the free vertices where beam theory has a free sheet in the air:
   /// on the stock's heavy elastica (clamped) or hanging straight down
   /// (hinged). The static solver's starting point (see the .cpp); false if
