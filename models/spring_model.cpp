@@ -26,6 +26,23 @@ constexpr double kBdf2ContactBand = 1e-6;
 /// kDirectMove·W from a warm pose, at most kDirectBudget Newton iterations.
 constexpr double kDirectMove = 0.05;
 constexpr int kDirectBudget = 12;
+/// The same for a sheet whose energy is smooth (SpringSystem::energy_is_smooth:
+/// spring-basic, spring-dihedral), below kCoarseLiftVertices: moves up to
+/// kDirectMoveSmooth·W, at most kDirectBudgetSmooth iterations. Measured on the
+/// 16×24 drag across the page in 0.073 W steps (test SmoothSpringDrag; the
+/// precompute's lattice points are ~0.09 W apart): with 0.05 W / 12 every pose
+/// took the softened path below, spring-dihedral 120.1 Newton iterations per
+/// pose, and spring-basic lost the pose at x = −0.136 m; with 0.15 W / 400,
+/// 50.3 and 59.9 without a loss (most poses 8–25; the flop of the page's upper
+/// part late in the turn ~100–500: Newton's trust region crosses that limit
+/// point in fewer iterations than the softened path, which meets it at every
+/// stage). The demo's 9×13 precompute: spring-basic 14.3 → 2.1 s, spring-dihedral
+/// 13.2 → 5.7 s. spring-bend's kinked energy is the other way round: its direct
+/// Newton converged on none of a 1 cm-step drag's mid-page poses in 40
+/// iterations (46% more iterations in all than with 0.05 W / 12), so it keeps
+/// the short reach.
+constexpr double kDirectMoveSmooth = 0.15;
+constexpr int kDirectBudgetSmooth = 400;
 /// The direct attempt's budget on grids of at least kCoarseLiftVertices: at
 /// 100×100 the lift-off line of the contacts moves ~6 columns per 0.01 W
 /// pointer step and the direct attempt needs 10–17 iterations; with 12 most
@@ -372,15 +389,19 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       restore();
     }
   }
+  const bool fine = grid().vertex_count() >= kCoarseLiftVertices;
+  const bool smooth = !fine && sys.energy_is_smooth();
   if (warm && held) {
     // A small move from a warm pose (the viewer's pointer messages are a few
-    // millimetres apart): first Newton straight to the target at the physical
-    // stiffness, with a short budget, from the better (lower energy) of the
-    // warm pose and its secant extrapolation along the last move; only if that
-    // does not converge, the stiffness path below from the warm pose.
+    // millimetres apart, the precompute's lattice points about 0.09 W): first
+    // Newton straight to the target at the physical stiffness, with a budget,
+    // from the better (lower energy) of the warm pose and its secant
+    // extrapolation along the last move; only if that does not converge, the
+    // paths below from the warm pose.
     const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
     const Eigen::Vector3d move(to.x - c.x(), to.y - c.y(), to.z - c.z());
-    if (move.norm() <= kDirectMove * sheet().width) {
+    const double reach = (smooth ? kDirectMoveSmooth : kDirectMove) * sheet().width;
+    if (move.norm() <= reach) {
       sys.set_gravity_scale(1.0);
       sys.set_membrane_scale(1.0);
       set_corner(true, to);
@@ -393,8 +414,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
           for (int v : sys.free_vertices()) pred(3 * v + 2) = std::max(pred(3 * v + 2), 0.0);
         if (pred.allFinite() && sys.energy(pred) < sys.energy(x_)) x_ = pred;
       }
-      const int direct =
-          grid().vertex_count() >= kCoarseLiftVertices ? kDirectBudgetFine : kDirectBudget;
+      const int direct = fine ? kDirectBudgetFine : smooth ? kDirectBudgetSmooth : kDirectBudget;
       if (newton_at_full_load(sys, std::min(direct, budget_), true, iterations)) return settled();
       restore();
     }
@@ -407,6 +427,20 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   for (double m = warm ? 1e-2 : 1e-4; ok && m <= 1.0 + 1e-12; m *= 10) {
     sys.set_membrane_scale(std::min(m, 1.0));
     ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
+  }
+  if (!ok && warm && held && smooth) {
+    // The corner walked there at the physical stiffness instead, each
+    // kStaticSubstep warm-started with the direct attempt's budget: the
+    // softened path meets the late turn's limit point at every stage (a cold
+    // spring-basic pose at x = −0.12 m failed that way after 680 iterations;
+    // walked after it, it converges, 1,523 in all). Not first: on the cold
+    // poses at x = 0.12, 0.05, −0.05 (and −0.12) m that the softened path does
+    // reach, walking took 1.5–1.6× its iterations for spring-dihedral (0.7–1.1×
+    // for spring-basic).
+    restore();
+    sys.set_gravity_scale(1.0);
+    sys.set_membrane_scale(1.0);
+    ok = continuation(tol_, kDirectBudgetSmooth);
   }
   sys.set_gravity_scale(1.0);
   sys.set_membrane_scale(1.0);

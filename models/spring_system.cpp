@@ -324,6 +324,12 @@ bool SpringSystem::flat_has_no_bending_stiffness(const Eigen::VectorXd& x) const
   return true;
 }
 
+bool SpringSystem::energy_is_smooth() const {
+  for (const auto& s : parts_.springs)
+    if (s.law != SpringLaw::hooke) return false;
+  return true;
+}
+
 double SpringSystem::relative_residual(const Eigen::VectorXd& g) const {
   double r = 0;
   for (int v : free_vertices_) {

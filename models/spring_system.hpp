@@ -165,6 +165,12 @@ class SpringSystem {
   /// at flat is its transverse ψ'/l). Provot's sheet (spring-basic), whose bend
   /// springs change length only to second order in the deflection.
   bool flat_has_no_bending_stiffness(const Eigen::VectorXd& x) const;
+  /// True when every spring is Hooke's (eq. 4): the energy is twice
+  /// continuously differentiable (apart from the support, which the static
+  /// solver treats as an active set), so Newton converges fast from farther
+  /// away. False with a one-sided law (tension-only stretch, compression-only
+  /// bend springs: spring-bend), whose Hessian jumps where a spring goes slack.
+  bool energy_is_smooth() const;
   /// Largest |∇E_i| / (m_i g) over free vertices: the residual in units of a
   /// vertex's own weight.
   double relative_residual(const Eigen::VectorXd& grad) const;

@@ -291,13 +291,19 @@ TEST(SpringModels, SurveyNewmarkAndNewtonReachTheSameRest) {
   EXPECT_LT(a.vertices.back().z, -0.1 * o.sheet.width);  // it sagged
 }
 
-TEST(SpringModels, DihedralFastSolverFollowsADragAcrossThePage) {
+class SmoothSpringDrag : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SmoothSpringDrag, FastSolverFollowsADragAcrossThePage) {
   // The pointer dragged from the page's outer edge to past the spine, as a
-  // reader turns it, at the default grid: every pose converges (warm-started
-  // from the last), with the corner on its target, the spine in place and
-  // nothing below the stack; the page ends on the left.
+  // reader turns it, at the default grid, in steps of 0.073 W (the
+  // precompute's lattice spacing): every pose converges (warm-started from the
+  // last), with the corner on its target, the spine in place and nothing below
+  // the stack; the page ends on the left. spring-basic lost the pose at
+  // x = −0.14 m here (the page's upper part flopping over) while each pose went
+  // through the softened membrane; Newton at the physical stiffness straight
+  // from the last pose crosses it (kDirectMoveSmooth).
   ModelOptions o;  // 16x24, hinged, stack
-  auto model = make_model("spring-dihedral", o);
+  auto model = make_model(GetParam(), o);
   const double w = o.sheet.width;
   const int n = 30;
   Pose p;
@@ -314,8 +320,34 @@ TEST(SpringModels, DihedralFastSolverFollowsADragAcrossThePage) {
   double mean_x = 0;
   for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
   EXPECT_LT(mean_x, -0.3 * w);
-  std::printf("spring-dihedral 16x24 drag: %d poses, %.1f Newton iterations per pose\n", n + 1,
+  std::printf("%s 16x24 drag: %d poses, %.1f Newton iterations per pose\n", GetParam(), n + 1,
               double(iterations) / (n + 1));
+}
+
+INSTANTIATE_TEST_SUITE_P(SpringModels, SmoothSpringDrag,
+                         ::testing::Values("spring-basic", "spring-dihedral"),
+                         [](const auto& info) {
+                           std::string s = info.param;
+                           std::replace(s.begin(), s.end(), '-', '_');
+                           return s;
+                         });
+
+TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
+  // A cold pose far from the sheet at rest (pageturn solve --model spring-basic
+  // --pointer -0.12,0.01): the softened-membrane path meets the flop of the
+  // page's upper part at every stage and failed after 680 iterations; the
+  // corner walked there at the physical stiffness converges.
+  ModelOptions o;
+  auto model = make_model("spring-basic", o);
+  Pose p;
+  ASSERT_NO_THROW(model->pose(Pointer{-0.12, 0.01, Corner::bottom}, p));
+  ASSERT_TRUE(all_finite(p));
+  EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
+  for (int j = 0; j < o.grid.ny; ++j) EXPECT_NEAR(p.vertices[j * o.grid.nx].x, 0.0, 1e-12);
+  for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+  double mean_x = 0;
+  for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
+  EXPECT_LT(mean_x, 0.0);  // more of the page left of the spine than right
 }
 
 TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
@@ -520,6 +552,19 @@ TEST(SpringModels, OnlyProvotsFlatSheetHasNoBendingStiffness) {
     auto* m = dynamic_cast<SpringModel*>(model.get());
     ASSERT_NE(m, nullptr);
     EXPECT_EQ(m->system(false).flat_has_no_bending_stiffness(m->positions()), singular) << name;
+  }
+}
+
+TEST(SpringModels, OnlyHookeSheetsHaveASmoothEnergy) {
+  // What gives the static solver's direct attempt its long reach: Hooke's
+  // springs (spring-basic) and hinges with Hooke edges (spring-dihedral) are
+  // smooth; spring-bend's tension-only and compression-only springs are not.
+  for (const auto& [name, smooth] : {std::pair{"spring-basic", true}, std::pair{"spring-bend", false},
+                                     std::pair{"spring-dihedral", true}}) {
+    auto model = make_model(name, cantilever(0.1, {8, 8}));
+    auto* m = dynamic_cast<SpringModel*>(model.get());
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->system(false).energy_is_smooth(), smooth) << name;
   }
 }
 
