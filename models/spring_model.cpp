@@ -32,17 +32,24 @@ constexpr int kDirectBudget = 12;
 /// 16×24 drag across the page in 0.073 W steps (test SmoothSpringDrag; the
 /// precompute's lattice points are ~0.09 W apart): with 0.05 W / 12 every pose
 /// took the softened path below, spring-dihedral 120.1 Newton iterations per
-/// pose, and spring-basic lost the pose at x = −0.136 m; with 0.15 W / 400,
-/// 50.3 and 59.9 without a loss (most poses 8–25; the flop of the page's upper
-/// part late in the turn ~100–500: Newton's trust region crosses that limit
-/// point in fewer iterations than the softened path, which meets it at every
-/// stage). The demo's 9×13 precompute: spring-basic 14.3 → 2.1 s, spring-dihedral
-/// 13.2 → 5.7 s. spring-bend's kinked energy is the other way round: its direct
-/// Newton converged on none of a 1 cm-step drag's mid-page poses in 40
-/// iterations (46% more iterations in all than with 0.05 W / 12), so it keeps
-/// the short reach.
+/// pose, and spring-basic lost the pose at x = −0.136 m (now walked, below);
+/// with 0.15 W / 40, 86.6 and 85.3. The demo's 9×13 precompute (bench/
+/// cache_accuracy, 24x6): spring-dihedral 14.5 → 6.5 s, spring-basic 15.2 →
+/// 7.6 s, the table as accurate or more (RMS error against direct solves 4.08 →
+/// 2.44 mm, 41.6 → 41.3 mm). A budget of 400 was faster still (7.0 / 2.5 s) but
+/// let Newton's trust region march across the flop of the page's upper part
+/// late in the turn, landing on one branch or the other from line to line:
+/// spring-dihedral's RMS error rose to 15.2 mm, its flop cells from 5 to 12;
+/// with 40 those poses take the softened path as before. spring-bend's kinked
+/// energy needs the short reach: its direct Newton converged on none of a
+/// 1 cm-step drag's mid-page poses in 40 iterations (46% more iterations in
+/// all than with 0.05 W / 12).
 constexpr double kDirectMoveSmooth = 0.15;
-constexpr int kDirectBudgetSmooth = 400;
+constexpr int kDirectBudgetSmooth = 40;
+/// Newton iterations per kStaticSubstep of the corner walked at the physical
+/// stiffness (solve_static: a smooth sheet's fallback when the softened path
+/// fails; a flop of the page's upper part there takes up to ~500).
+constexpr int kWalkBudget = 400;
 /// The direct attempt's budget on grids of at least kCoarseLiftVertices: at
 /// 100×100 the lift-off line of the contacts moves ~6 columns per 0.01 W
 /// pointer step and the direct attempt needs 10–17 iterations; with 12 most
@@ -430,7 +437,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   }
   if (!ok && warm && held && smooth) {
     // The corner walked there at the physical stiffness instead, each
-    // kStaticSubstep warm-started with the direct attempt's budget: the
+    // kStaticSubstep warm-started, with kWalkBudget iterations: the
     // softened path meets the late turn's limit point at every stage (a cold
     // spring-basic pose at x = −0.12 m failed that way after 680 iterations;
     // walked after it, it converges, 1,523 in all). Not first: on the cold
@@ -440,7 +447,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     restore();
     sys.set_gravity_scale(1.0);
     sys.set_membrane_scale(1.0);
-    ok = continuation(tol_, kDirectBudgetSmooth);
+    ok = continuation(tol_, kWalkBudget);
   }
   sys.set_gravity_scale(1.0);
   sys.set_membrane_scale(1.0);
