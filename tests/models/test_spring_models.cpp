@@ -54,6 +54,15 @@ bool all_finite(const Pose& p) {
   return true;
 }
 
+// A pose of a hinged sheet on the stack with the bottom corner held: the
+// corner on its target (a hard constraint), the spine column on the Y axis,
+// nothing below the stack.
+void expect_held_pose_on_the_stack(const Pose& p, const ModelOptions& o) {
+  EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
+  for (int j = 0; j < o.grid.ny; ++j) EXPECT_NEAR(p.vertices[j * o.grid.nx].x, 0.0, 1e-12);
+  for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+}
+
 TEST(SpringModels, FactoryBuildsAllThreeAndRejectsBadOptions) {
   for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
     ModelOptions o;
@@ -313,9 +322,7 @@ TEST_P(SmoothSpringDrag, FastSolverFollowsADragAcrossThePage) {
     ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
     ASSERT_TRUE(all_finite(p));
     iterations += p.iterations;
-    EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
-    for (int j = 0; j < o.grid.ny; ++j) EXPECT_NEAR(p.vertices[j * o.grid.nx].x, 0.0, 1e-12);
-    for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+    expect_held_pose_on_the_stack(p, o);
   }
   double mean_x = 0;
   for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
@@ -342,9 +349,7 @@ TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
   Pose p;
   ASSERT_NO_THROW(model->pose(Pointer{-0.12, 0.01, Corner::bottom}, p));
   ASSERT_TRUE(all_finite(p));
-  EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
-  for (int j = 0; j < o.grid.ny; ++j) EXPECT_NEAR(p.vertices[j * o.grid.nx].x, 0.0, 1e-12);
-  for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+  expect_held_pose_on_the_stack(p, o);
   double mean_x = 0;
   for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
   EXPECT_LT(mean_x, 0.0);  // more of the page left of the spine than right
@@ -367,8 +372,7 @@ TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
     ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
     ASSERT_TRUE(all_finite(p));
     iterations += p.iterations;
-    EXPECT_LT(norm(p.vertices[o.grid.nx - 1] - p.target.book(o.sheet)), 1e-9);
-    for (const auto& v : p.vertices) EXPECT_GE(v.z, 0.0);
+    expect_held_pose_on_the_stack(p, o);
   }
   double mean_x = 0;
   for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
