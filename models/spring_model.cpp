@@ -66,6 +66,13 @@ constexpr int kCoarseFactor = 4;
 /// past them, the continuation from flat. spring-basic's cantilever takes
 /// 170–360 at 16×24 (its energy is quartic near flat: Newton crawls there).
 constexpr int kFreeStartBudget = 1000;
+/// The fast solver's default budget of Newton iterations per pose. 3000, not
+/// 2000: the stability sweep's one lost jump (spring-dihedral, 16×24, E ×0.1,
+/// x = 0.12 → −0.05 m) converges in 2,796 (the softened path fails at its last
+/// stage after 1,228, the walk at the physical stiffness takes the rest), and
+/// spring-bend's jumps took up to 1,900 of 2,000. What it costs: a pose that
+/// does not converge is reported after 1.5× the time.
+constexpr int kNewtonBudget = 3000;
 /// Largest corner move per continuation substep of the static solver, in W.
 constexpr double kStaticSubstep = 0.1;
 
@@ -143,7 +150,7 @@ void SpringModel::init(SpringParts parts, double default_survey_dt) {
   if (o.max_iterations > 0) {
     budget_ = o.max_iterations;
   } else if (!survey_) {
-    budget_ = 2000;
+    budget_ = kNewtonBudget;
   } else {
     budget_ = integrator_ == Integrator::explicit_euler ? 2'000'000 : 50'000;
   }

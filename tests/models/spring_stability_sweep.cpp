@@ -9,11 +9,12 @@
 //         non-finite, Newton, pd = matrix not positive definite)
 //   BAD   a contract violation: a non-finite pose or state, or a model not
 //         reset to its last valid pose after the error (exit status 1)
-// Usage: spring_stability_sweep [grids...] [models...] (grids e.g. 5x5 10x10
-// 16x24 100x100, default 5x5 10x10 16x24; models spring-basic, spring-bend,
-// spring-dihedral, default all three). Budgets: 3000 steps (5x5, 10x10), 600 (16x24),
-// 3 (100x100: a few steps, to see whether the first steps stay sane); the
-// model's own budget for the default time step at 5x5.
+// Usage: spring_stability_sweep [grids...] [models...] [solvers...] (grids e.g.
+// 5x5 10x10 16x24 100x100, default 5x5 10x10 16x24; models spring-basic,
+// spring-bend, spring-dihedral, default all three; solvers survey, fast,
+// default both: `fast` alone is the Newton rows, ~3 min). Budgets: 3000 steps
+// (5x5, 10x10), 600 (16x24), 3 (100x100: a few steps, to see whether the first
+// steps stay sane); the model's own budget for the default time step at 5x5.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -91,30 +92,36 @@ ModelOptions options(const std::string& solver, Grid grid, double dt, double sca
 int main(int argc, char** argv) {
   const std::vector<std::string> all = {"spring-basic", "spring-bend", "spring-dihedral"};
   std::vector<Grid> grids;
-  std::vector<std::string> models;
+  std::vector<std::string> models, solvers;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (std::find(all.begin(), all.end(), arg) != all.end()) {
       models.push_back(arg);
       continue;
     }
+    if (arg == "survey" || arg == "fast") {
+      solvers.push_back(arg);
+      continue;
+    }
     Grid g{};
     char tail = 0;
     if (std::sscanf(argv[a], "%dx%d%c", &g.nx, &g.ny, &tail) != 2 || g.nx < 2 || g.ny < 2) {
-      std::fprintf(stderr, "bad argument '%s' (want a grid NXxNY or a model name)\n", argv[a]);
+      std::fprintf(stderr, "bad argument '%s' (want a grid NXxNY, a model or a solver name)\n",
+                   argv[a]);
       return 2;
     }
     grids.push_back(g);
   }
   if (grids.empty()) grids = {{5, 5}, {10, 10}, {16, 24}};
   if (models.empty()) models = all;
+  if (solvers.empty()) solvers = {"survey", "fast"};
   std::printf("%-16s %-14s %-7s %-9s %-5s %-12s %s\n", "model", "solver", "grid", "dt", "E x",
               "cantilever", "jumps x = +0.14, -0.14, +0.12, -0.05 (stack, hinged)");
   for (const Grid& g : grids) {
     const bool huge = g.nx * g.ny > 2000;
     const int budget = huge ? 3 : (g.nx * g.ny > 200 ? 600 : 3000);
     for (const std::string& name : models) {
-      for (const std::string solver : {"survey", "fast"}) {
+      for (const std::string& solver : solvers) {
         // dt 0: the model's default (explicit Euler: its automatic step).
         const std::vector<double> dts =
             solver == "fast" ? std::vector<double>{0.0} : std::vector<double>{0.0, 0.001, 0.01, 0.1};
@@ -122,7 +129,7 @@ int main(int argc, char** argv) {
           for (double scale : {0.1, 1.0, 10.0}) {
             if (huge && scale != 1.0) continue;
             const auto t0 = std::chrono::steady_clock::now();
-            // The fast solver's budget is Newton iterations: its default (2000),
+            // The fast solver's budget is Newton iterations: its default (3000),
             // except at 100×100 (a few iterations, ~2 s each).
             // The survey's defaults on the smallest grid get the model's own
             // budget (explicit Euler: 2e6 steps of microseconds), to show that
