@@ -34,9 +34,10 @@ constexpr int kDirectBudget = 12;
 /// took the softened path below, spring-dihedral 120.1 Newton iterations per
 /// pose, and spring-basic lost the pose at x = −0.136 m (now walked, below);
 /// with 0.15 W / 40, 86.6 and 85.3. The demo's 9×13 precompute (bench/
-/// cache_accuracy, 24x6): spring-dihedral 14.5 → 6.5 s, spring-basic 15.2 →
-/// 7.6 s, the table as accurate or more (RMS error against direct solves 4.08 →
-/// 2.44 mm, 41.6 → 41.3 mm). A budget of 400 was faster still (7.0 / 2.5 s) but
+/// cache_accuracy, 24x6, the short reach as on dc20951 against this):
+/// spring-dihedral 14.5 → 6.5 s, spring-basic 15.2 → 7.6 s, the table as
+/// accurate or more (RMS error against direct solves 4.08 → 2.44 mm, 41.6 →
+/// 41.3 mm). A budget of 400 was faster still (7.0 / 2.5 s) but
 /// let Newton's trust region march across the flop of the page's upper part
 /// late in the turn, landing on one branch or the other from line to line:
 /// spring-dihedral's RMS error rose to 15.2 mm, its flop cells from 5 to 12;
@@ -404,7 +405,9 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     }
   }
   const bool fine = grid().vertex_count() >= kCoarseLiftVertices;
-  const bool smooth = !fine && sys.energy_is_smooth();
+  // The longer direct reach and the walked fallback: a smooth sheet on a grid
+  // the coarse lift does not serve.
+  const bool long_reach = !fine && sys.energy_is_smooth();
   if (warm && held) {
     // A small move from a warm pose (the viewer's pointer messages are a few
     // millimetres apart, the precompute's lattice points about 0.09 W): first
@@ -414,7 +417,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     // paths below from the warm pose.
     const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
     const Eigen::Vector3d move(to.x - c.x(), to.y - c.y(), to.z - c.z());
-    const double reach = (smooth ? kDirectMoveSmooth : kDirectMove) * sheet().width;
+    const double reach = (long_reach ? kDirectMoveSmooth : kDirectMove) * sheet().width;
     if (move.norm() <= reach) {
       sys.set_gravity_scale(1.0);
       sys.set_membrane_scale(1.0);
@@ -428,7 +431,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
           for (int v : sys.free_vertices()) pred(3 * v + 2) = std::max(pred(3 * v + 2), 0.0);
         if (pred.allFinite() && sys.energy(pred) < sys.energy(x_)) x_ = pred;
       }
-      const int direct = fine ? kDirectBudgetFine : smooth ? kDirectBudgetSmooth : kDirectBudget;
+      const int direct = fine ? kDirectBudgetFine : long_reach ? kDirectBudgetSmooth : kDirectBudget;
       if (newton_at_full_load(sys, std::min(direct, budget_), true, iterations)) return settled();
       restore();
     }
@@ -442,7 +445,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
     sys.set_membrane_scale(std::min(m, 1.0));
     ok = continuation(m >= 1.0 - 1e-12 ? tol_ : 1e-3, 40);
   }
-  if (!ok && warm && held && smooth) {
+  if (!ok && warm && held && long_reach) {
     // The corner walked there at the physical stiffness instead, each
     // kStaticSubstep warm-started, with kWalkBudget iterations: the
     // softened path meets the late turn's limit point at every stage (a cold

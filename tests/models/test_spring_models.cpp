@@ -54,6 +54,13 @@ bool all_finite(const Pose& p) {
   return true;
 }
 
+// Mean x of a pose's vertices: below 0, most of the page lies left of the spine.
+double mean_x(const Pose& p) {
+  double m = 0;
+  for (const auto& v : p.vertices) m += v.x / p.vertices.size();
+  return m;
+}
+
 // A pose of a hinged sheet on the stack with the bottom corner held: the
 // corner on its target (a hard constraint), the spine column on the Y axis,
 // nothing below the stack.
@@ -308,9 +315,11 @@ TEST_P(SmoothSpringDrag, FastSolverFollowsADragAcrossThePage) {
   // precompute's lattice spacing): every pose converges (warm-started from the
   // last), with the corner on its target, the spine in place and nothing below
   // the stack; the page ends on the left. spring-basic lost the pose at
-  // x = −0.14 m here (the page's upper part flopping over) while each pose went
-  // through the softened membrane; Newton at the physical stiffness straight
-  // from the last pose crosses it (kDirectMoveSmooth).
+  // x = −0.136 m here (the page's upper part flopping over): every pose went
+  // through the softened membrane, which meets that flop at each stage; now
+  // most poses are Newton straight from the last (kDirectMoveSmooth) and that
+  // one, where the softened path still fails, the corner walked there at the
+  // physical stiffness (solve_static).
   ModelOptions o;  // 16x24, hinged, stack
   auto model = make_model(GetParam(), o);
   const double w = o.sheet.width;
@@ -324,9 +333,7 @@ TEST_P(SmoothSpringDrag, FastSolverFollowsADragAcrossThePage) {
     iterations += p.iterations;
     expect_held_pose_on_the_stack(p, o);
   }
-  double mean_x = 0;
-  for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
-  EXPECT_LT(mean_x, -0.3 * w);
+  EXPECT_LT(mean_x(p), -0.3 * w);
   std::printf("%s 16x24 drag: %d poses, %.1f Newton iterations per pose\n", GetParam(), n + 1,
               double(iterations) / (n + 1));
 }
@@ -350,9 +357,7 @@ TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
   ASSERT_NO_THROW(model->pose(Pointer{-0.12, 0.01, Corner::bottom}, p));
   ASSERT_TRUE(all_finite(p));
   expect_held_pose_on_the_stack(p, o);
-  double mean_x = 0;
-  for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
-  EXPECT_LT(mean_x, 0.0);  // more of the page left of the spine than right
+  EXPECT_LT(mean_x(p), 0.0);  // more of the page left of the spine than right
 }
 
 TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
@@ -374,9 +379,7 @@ TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
     iterations += p.iterations;
     expect_held_pose_on_the_stack(p, o);
   }
-  double mean_x = 0;
-  for (const auto& v : p.vertices) mean_x += v.x / p.vertices.size();
-  EXPECT_LT(mean_x, -0.3 * w);
+  EXPECT_LT(mean_x(p), -0.3 * w);
   std::printf("spring-bend 10x10 drag: %d poses, %.1f Newton iterations per pose\n", n + 1,
               double(iterations) / (n + 1));
 }
@@ -546,29 +549,26 @@ TEST(SpringModels, FreeSheetHangsStraightDownFromAHingedSpine) {
   }
 }
 
-TEST(SpringModels, OnlyProvotsFlatSheetHasNoBendingStiffness) {
-  // What picks the static solver's elastica start for a cold cantilever:
-  // spring-basic's bend springs are unloaded at rest (no stiffness out of the
-  // plane), spring-bend's fast sheet is prestressed, spring-dihedral has hinges.
-  for (const auto& [name, singular] : {std::pair{"spring-basic", true}, std::pair{"spring-bend", false},
-                                       std::pair{"spring-dihedral", false}}) {
-    auto model = make_model(name, cantilever(0.1, {8, 8}));
+TEST(SpringModels, SheetPropertiesThatPickTheStaticSolversPath) {
+  // flat_has_no_bending_stiffness picks the elastica start of a cold
+  // cantilever: spring-basic's bend springs are unloaded at rest (no stiffness
+  // out of the plane), spring-bend's fast sheet is prestressed, spring-dihedral
+  // has hinges. energy_is_smooth gives the direct attempt its long reach:
+  // Hooke's springs (spring-basic) and hinges with Hooke edges
+  // (spring-dihedral) are smooth; spring-bend's tension-only and
+  // compression-only springs are not.
+  struct Expected {
+    const char* name;
+    bool flat_singular, smooth;
+  };
+  for (const auto& e : {Expected{"spring-basic", true, true}, Expected{"spring-bend", false, false},
+                        Expected{"spring-dihedral", false, true}}) {
+    auto model = make_model(e.name, cantilever(0.1, {8, 8}));
     auto* m = dynamic_cast<SpringModel*>(model.get());
     ASSERT_NE(m, nullptr);
-    EXPECT_EQ(m->system(false).flat_has_no_bending_stiffness(m->positions()), singular) << name;
-  }
-}
-
-TEST(SpringModels, OnlyHookeSheetsHaveASmoothEnergy) {
-  // What gives the static solver's direct attempt its long reach: Hooke's
-  // springs (spring-basic) and hinges with Hooke edges (spring-dihedral) are
-  // smooth; spring-bend's tension-only and compression-only springs are not.
-  for (const auto& [name, smooth] : {std::pair{"spring-basic", true}, std::pair{"spring-bend", false},
-                                     std::pair{"spring-dihedral", true}}) {
-    auto model = make_model(name, cantilever(0.1, {8, 8}));
-    auto* m = dynamic_cast<SpringModel*>(model.get());
-    ASSERT_NE(m, nullptr);
-    EXPECT_EQ(m->system(false).energy_is_smooth(), smooth) << name;
+    EXPECT_EQ(m->system(false).flat_has_no_bending_stiffness(m->positions()), e.flat_singular)
+        << e.name;
+    EXPECT_EQ(m->system(false).energy_is_smooth(), e.smooth) << e.name;
   }
 }
 
