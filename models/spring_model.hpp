@@ -35,7 +35,8 @@
 ///   shift μM (a backward-Euler-like step of size 1/√μ), the projected Hessian
 ///   for an iteration where H + μM is indefinite, and acceptance by the ratio of
 ///   actual to predicted energy decrease; on grids of 2,500 vertices or more a
-///   large move is first solved on a 4× coarser grid. Warm-started.
+///   4× coarser model follows the corner: a large move is first solved on it,
+///   and a small one starts from the fine pose moved by its change. Warm-started.
 /// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
 ///   Newmark), run until at rest.
 /// At rest: every free vertex's residual force ≤ tol × its weight (and for the
@@ -122,6 +123,13 @@ class SpringModel : public PageModel {
   /// (hinged). The static solver's starting point (see the .cpp); false if
   /// there is none.
   bool free_start(const SpringSystem& sys);
+  /// Poses coarse_ (made on first use) with its corner at @p to; false if it fails.
+  bool coarse_pose(const Vec3& to);
+  /// Bilinear interpolation of a vector on coarse_'s vertices onto this grid's.
+  void prolong(const Eigen::VectorXd& xc, Eigen::VectorXd& out) const;
+  /// The fine state moved by coarse_'s change from corner @p from to @p to.
+  bool coarse_change_predictor(const SpringSystem& sys, const Eigen::VectorXd& start,
+                               const Vec3& from, const Vec3& to, Eigen::VectorXd& pred);
   int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   void set_corner(bool held, const Vec3& p);
   Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
@@ -138,8 +146,12 @@ class SpringModel : public PageModel {
   Eigen::VectorXd rest_, x_, v_, x_good_, v_good_;
   ReusedFactorSolver solver_;
   std::function<void()> step_observer_;
-  /// The coarse model of coarse_lift() (same kind and options), created on use.
+  /// The coarse model of coarse_lift() and coarse_change_predictor() (same kind
+  /// and options), created on use.
   std::unique_ptr<SpringModel> coarse_;
+  /// Whether coarse_ is at rest with its corner at coarse_target_.
+  bool coarse_at_ = false;
+  Eigen::Vector3d coarse_target_ = Eigen::Vector3d::Zero();
   double weight_ = 0;  ///< the page's total weight, N
   /// Gravity level the current state is at rest under (0 flat at rest, 1 after
   /// any pose): the static solver's load continuation starts from it.

@@ -346,6 +346,34 @@ INSTANTIATE_TEST_SUITE_P(SpringModels, SmoothSpringDrag,
                            return s;
                          });
 
+TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
+  // On grids of 2,500 vertices or more the static solver keeps a 4× coarser
+  // model at the same corner target, and a small move starts Newton from the
+  // fine pose moved by the coarse model's change (solve_static): the lift-off
+  // line of the contacts moves a few columns per pointer step, which Newton's
+  // active set does about a column per iteration. A drag in 0.01 W steps at
+  // 50×50, spring-dihedral: 74 Newton iterations for these six poses from the
+  // warm pose and its secant extrapolation alone, 55 with the coarse change.
+  ModelOptions o;
+  o.grid = {50, 50};
+  auto model = make_model("spring-dihedral", o);
+  const double w = o.sheet.width;
+  Pose p;
+  ASSERT_NO_THROW(model->pose_free(p));
+  double x = 0.95 * w;
+  ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p));
+  long iterations = 0;
+  for (int k = 0; k < 6; ++k) {
+    x -= 0.01 * w;
+    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
+    ASSERT_TRUE(all_finite(p));
+    expect_held_pose_on_the_stack(p, o);
+    iterations += p.iterations;
+  }
+  std::printf("spring-dihedral 50x50 drag: %ld Newton iterations in 6 poses\n", iterations);
+  EXPECT_LE(iterations, 62);
+}
+
 TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
   // A cold pose far from the sheet at rest (pageturn solve --model spring-basic
   // --pointer -0.12,0.01): the softened-membrane path meets the flop of the
