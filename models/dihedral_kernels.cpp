@@ -99,30 +99,70 @@ void area_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
   const double de = -2.0 * k * ratio;       // ∂E/∂A
   const double d2e = 2.0 * k / rest_area;   // ∂²E/∂A²
   const Eigen::Vector3d v[3] = {a, b, c};
-  if (!hess) {
-    double x[9], g[9], ar = 0;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) x[3 * i + j] = v[i](j);
-    if (!area_gradient(x, g, &ar)) {
-      grad->setZero();
-      return;
-    }
-    for (int i = 0; i < 9; ++i) (*grad)(i) = de * g[i];
+  double x[9], g[9], ar = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) x[3 * i + j] = v[i](j);
+  if (!area_gradient(x, g, &ar)) {
+    if (grad) grad->setZero();
+    if (hess) hess->setZero();
     return;
   }
+  const Vec9 ga = Eigen::Map<const Vec9>(g);
+  if (grad) *grad = de * ga;
+  if (!hess) return;
+  // ∇²A in closed form. With the edge opposite vertex i, e_i = x_{i+2} − x_{i+1}
+  // (indices mod 3), n = (b − a) × (c − a) = 2A n̂ and ∂n/∂x_i = [e_i]×:
+  //   ∇_i A = ½ n̂ × e_i,
+  //   ∂²A/∂x_i∂x_j = −[e_i]× (I − n̂n̂ᵀ) [e_j]× / (4A) + ½ s_ij [n̂]×,
+  // s_ij = +1 for j = i + 2, −1 for j = i + 1, 0 for j = i (∂e_i/∂x_j = s_ij I).
+  // Was the forward-mode derivative of ∇A (area_hessian_forward_mode, which
+  // the tests compare it with): the same to rounding in 2.3–2.6× less time.
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const Eigen::Vector3d nh = n.normalized();
+  const Eigen::Vector3d e[3] = {c - b, a - c, b - a};
+  auto skew = [](const Eigen::Vector3d& w) {
+    Eigen::Matrix3d m;
+    m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+    return m;
+  };
+  const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - nh * nh.transpose();
+  const Eigen::Matrix3d half_n = 0.5 * skew(nh);
+  Eigen::Matrix3d ex[3], pex[3];
+  for (int i = 0; i < 3; ++i) {
+    ex[i] = skew(e[i]);
+    pex[i] = proj * ex[i];
+  }
+  const double inv4a = 1.0 / (4.0 * ar);
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      Eigen::Matrix3d h = -inv4a * ex[i] * pex[j];
+      if (j == (i + 2) % 3) h += half_n;
+      if (j == (i + 1) % 3) h -= half_n;
+      const Eigen::Matrix3d blk = de * h + d2e * ga.segment<3>(3 * i) * ga.segment<3>(3 * j).transpose();
+      hess->block<3, 3>(3 * i, 3 * j) = blk;
+      if (j != i) hess->block<3, 3>(3 * j, 3 * i) = blk.transpose();
+    }
+  // Symmetrize the diagonal blocks' rounding.
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Matrix3d d = hess->block<3, 3>(3 * i, 3 * i);
+    hess->block<3, 3>(3 * i, 3 * i) = 0.5 * (d + d.transpose());
+  }
+}
+
+void area_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& c, double rest_area, double k, Mat9* hess) {
+  const double area = triangle_area(a, b, c);
+  const double de = -2.0 * k * (1.0 - area / rest_area);
+  const double d2e = 2.0 * k / rest_area;
+  const Eigen::Vector3d v[3] = {a, b, c};
   Dual<9> x[9], g[9], ar;
   pack<9>(v, x);
   if (!area_gradient(x, g, &ar)) {
-    if (grad) grad->setZero();
     hess->setZero();
     return;
   }
-  Vec9 ga;
-  for (int i = 0; i < 9; ++i) ga(i) = g[i].v;
-  if (grad) *grad = de * ga;
   for (int i = 0; i < 9; ++i)
-    for (int j = 0; j < 9; ++j) (*hess)(i, j) = d2e * ga(i) * ga(j) + de * g[i].d[j];
-  // Symmetrize the rounding.
+    for (int j = 0; j < 9; ++j) (*hess)(i, j) = d2e * g[i].v * g[j].v + de * g[i].d[j];
   *hess = 0.5 * (*hess + hess->transpose()).eval();
 }
 
@@ -150,36 +190,113 @@ void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
                   const Eigen::Vector3d& d, double rest_angle, double weight, double* energy,
                   Vec12* grad, Mat12* hess) {
   const Eigen::Vector3d v[4] = {a, b, c, d};
-  if (!hess) {
-    double x[12], g[12], th = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 3; ++j) x[3 * i + j] = v[i](j);
-    if (!angle_gradient(x, g, &th)) {
-      if (energy) *energy = 0;
-      if (grad) grad->setZero();
-      return;
-    }
-    const double dt = th - rest_angle;
-    if (energy) *energy = weight * dt * dt;
-    if (grad)
-      for (int i = 0; i < 12; ++i) (*grad)(i) = 2.0 * weight * dt * g[i];
-    return;
-  }
-  Dual<12> x[12], g[12], th;
-  pack<12>(v, x);
+  double x[12], g[12], th = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j) x[3 * i + j] = v[i](j);
   if (!angle_gradient(x, g, &th)) {
     if (energy) *energy = 0;
     if (grad) grad->setZero();
+    if (hess) hess->setZero();
+    return;
+  }
+  const double dt = th - rest_angle;
+  if (energy) *energy = weight * dt * dt;
+  const Vec12 gt = Eigen::Map<const Vec12>(g);
+  if (grad) *grad = 2.0 * weight * dt * gt;
+  if (!hess) return;
+  // ∇²θ in closed form: the derivative of the gradient above (Bridson et al.
+  // 2003), block (i, j) = ∂(∇_i θ)/∂x_j. Write ∇_i θ = α_i m1 + β_i m2 with
+  // m_k = N_k/|N_k|², (α, β) = (−(c − b)·ê, −(d − b)·ê) for a,
+  // ((c − a)·ê, (d − a)·ê) for b, (−|e|, 0) for c, (0, −|e|) for d. Then
+  //   ∂(∇_i θ)/∂x_j = m1 ∇_jα_iᵀ + α_i ∂m1/∂x_j + m2 ∇_jβ_iᵀ + β_i ∂m2/∂x_j,
+  //   ∂m_k/∂x_j = (I − 2 N̂_k N̂_kᵀ)/|N_k|² ∂N_k/∂x_j,
+  // with ∂N1/∂(a, b, c, d) = ([c − b]×, [a − c]×, [e]×, 0) for
+  // N1 = e × (c − a), ∂N2/∂(a, b, c, d) = ([b − d]×, [d − a]×, 0, −[e]×) for
+  // N2 = (d − a) × e, and, with P = I − êêᵀ, ∂ê/∂b = −∂ê/∂a = P/|e|,
+  // ∂|e|/∂b = −∂|e|/∂a = ê. Was the forward-mode derivative of ∇θ
+  // (hinge_hessian_forward_mode, which the tests compare it with): the same to
+  // rounding in 2.3–2.4× less time per hinge (timed on 30,000 random hinges);
+  // spring-dihedral's exact assembly at 100×100 (bench/spring_step_costs) 88 →
+  // 71 ms, medians of three alternating runs on a busy machine.
+  const Eigen::Vector3d e = b - a;
+  const double el = e.norm();
+  const Eigen::Vector3d eh = e / el;
+  const Eigen::Vector3d n1 = e.cross(c - a), n2 = (d - a).cross(e);
+  const double s1 = n1.squaredNorm(), s2 = n2.squaredNorm();
+  const Eigen::Vector3d m1 = n1 / s1, m2 = n2 / s2;
+  auto skew = [](const Eigen::Vector3d& w) {
+    Eigen::Matrix3d m;
+    m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+    return m;
+  };
+  const Eigen::Matrix3d id = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d q1 = (id - (2.0 / s1) * n1 * n1.transpose()) / s1;
+  const Eigen::Matrix3d q2 = (id - (2.0 / s2) * n2 * n2.transpose()) / s2;
+  // ∂m1/∂x_j and ∂m2/∂x_j (j = a, b, c, d; zero where N_k does not depend on x_j).
+  Eigen::Matrix3d dm1[4], dm2[4];
+  dm1[0] = q1 * skew(c - b);
+  dm1[1] = q1 * skew(a - c);
+  dm1[2] = q1 * skew(e);
+  dm1[3].setZero();
+  dm2[0] = q2 * skew(b - d);
+  dm2[1] = q2 * skew(d - a);
+  dm2[2].setZero();
+  dm2[3] = -q2 * skew(e);
+  const Eigen::Matrix3d pe = (id - eh * eh.transpose()) / el;
+  const double alpha[4] = {-(c - b).dot(eh), (c - a).dot(eh), -el, 0.0};
+  const double beta[4] = {-(d - b).dot(eh), (d - a).dot(eh), 0.0, -el};
+  // ∇_j α_i and ∇_j β_i, [i][j].
+  Eigen::Vector3d da[4][4], db[4][4];
+  for (auto& row : da)
+    for (auto& z : row) z.setZero();
+  for (auto& row : db)
+    for (auto& z : row) z.setZero();
+  da[0][0] = pe * (c - b);
+  da[0][1] = eh - pe * (c - b);
+  da[0][2] = -eh;
+  db[0][0] = pe * (d - b);
+  db[0][1] = eh - pe * (d - b);
+  db[0][3] = -eh;
+  da[1][0] = -eh - pe * (c - a);
+  da[1][1] = pe * (c - a);
+  da[1][2] = eh;
+  db[1][0] = -eh - pe * (d - a);
+  db[1][1] = pe * (d - a);
+  db[1][3] = eh;
+  da[2][0] = eh;
+  da[2][1] = -eh;
+  db[3][0] = eh;
+  db[3][1] = -eh;
+  const double c2 = 2.0 * weight;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i; j < 4; ++j) {
+      const Eigen::Matrix3d h = m1 * da[i][j].transpose() + alpha[i] * dm1[j] +
+                                m2 * db[i][j].transpose() + beta[i] * dm2[j];
+      const Eigen::Matrix3d blk =
+          c2 * (gt.segment<3>(3 * i) * gt.segment<3>(3 * j).transpose() + dt * h);
+      hess->block<3, 3>(3 * i, 3 * j) = blk;
+      if (j != i) hess->block<3, 3>(3 * j, 3 * i) = blk.transpose();
+    }
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Matrix3d dd = hess->block<3, 3>(3 * i, 3 * i);
+    hess->block<3, 3>(3 * i, 3 * i) = 0.5 * (dd + dd.transpose());
+  }
+}
+
+void hinge_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                const Eigen::Vector3d& c, const Eigen::Vector3d& d,
+                                double rest_angle, double weight, Mat12* hess) {
+  const Eigen::Vector3d v[4] = {a, b, c, d};
+  Dual<12> x[12], g[12], th;
+  pack<12>(v, x);
+  if (!angle_gradient(x, g, &th)) {
     hess->setZero();
     return;
   }
   const double dt = th.v - rest_angle;
-  if (energy) *energy = weight * dt * dt;
-  Vec12 gt;
-  for (int i = 0; i < 12; ++i) gt(i) = g[i].v;
-  if (grad) *grad = 2.0 * weight * dt * gt;
   for (int i = 0; i < 12; ++i)
-    for (int j = 0; j < 12; ++j) (*hess)(i, j) = 2.0 * weight * (gt(i) * gt(j) + dt * g[i].d[j]);
+    for (int j = 0; j < 12; ++j)
+      (*hess)(i, j) = 2.0 * weight * (g[i].v * g[j].v + dt * g[i].d[j]);
   *hess = 0.5 * (*hess + hess->transpose()).eval();
 }
 

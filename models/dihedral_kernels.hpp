@@ -5,8 +5,9 @@
 /// eq. 17, K l0 (1 − l/l0)² = ½ (2K/l0)(l − l0)², is a Hooke spring of stiffness
 /// 2K/l0 and uses spring_kernels.hpp.
 ///
-/// Gradients are closed forms; Hessians are the forward-mode derivative (dual.hpp)
-/// of those closed forms, exact to rounding.
+/// Gradients and Hessians are closed forms (derivations beside the code). The
+/// forward-mode derivative (dual.hpp) of the closed-form gradients, exact to
+/// rounding, is kept as the reference the tests compare the Hessians with.
 /// @note The survey prints eqs. 16, 17 and 19 with a leading minus sign; an
 /// energy that is minimal at rest must be ≥ 0, so we drop it (a sign typo).
 
@@ -54,5 +55,13 @@ Vec12 dihedral_angle_gradient(const Eigen::Vector3d& a, const Eigen::Vector3d& b
 void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                   const Eigen::Vector3d& d, double rest_angle, double weight, double* energy,
                   Vec12* grad, Mat12* hess);
+
+/// References for the tests: the Hessians of area_energy and hinge_energy as
+/// the forward-mode derivative (dual.hpp) of their closed-form gradients.
+void area_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& c, double rest_area, double k, Mat9* hess);
+void hinge_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                const Eigen::Vector3d& c, const Eigen::Vector3d& d,
+                                double rest_angle, double weight, Mat12* hess);
 
 }  // namespace pageturn

@@ -2,6 +2,7 @@
 // laws, triangle area energy, dihedral hinge energy, and the assembled system of
 // each model, on random and degenerate configurations. Each check counts the
 // entries it compared and requires a non-zero derivative, so it cannot pass empty.
+#include <array>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -253,6 +254,45 @@ TEST(DihedralKernels, HingeEnergyMatchesFiniteDifferences) {
     }
   }
   EXPECT_EQ(compared, 7 * 2 * (12 + 144 + 12));
+}
+
+TEST(DihedralKernels, ClosedFormHessiansMatchTheForwardModeDerivative) {
+  // The closed-form Hessians against the forward-mode derivative of the
+  // closed-form gradients (exact to rounding, not to a finite difference's
+  // truncation): random, flat, folded-over and nearly degenerate triangles
+  // and hinges, at and away from their rest states.
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto rnd = [&] { return Vector3d(u(rng), u(rng), u(rng)); };
+  int compared = 0;
+  std::vector<std::array<Vector3d, 3>> tris = {
+      {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0, 1, 0)},
+      {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0.5, 1e-3, 1e-4)}};
+  for (int t = 0; t < 20; ++t) tris.push_back({rnd(), rnd(), rnd()});
+  for (const auto& tr : tris)
+    for (double rest : {0.05, 0.3, 2.0}) {
+      Mat9 closed, forward;
+      area_energy(tr[0], tr[1], tr[2], rest, 2.0, nullptr, nullptr, &closed);
+      area_hessian_forward_mode(tr[0], tr[1], tr[2], rest, 2.0, &forward);
+      ASSERT_GT(forward.norm(), 0.0);
+      EXPECT_LE((closed - forward).norm(), 1e-10 * forward.norm());
+      ++compared;
+    }
+  const Vector3d a(0, 0, 0), b(1, 0, 0), c(0.4, 1, 0), d(0.6, -1, 0);
+  std::vector<std::array<Vector3d, 4>> hinges = {
+      {a, b, c, d}, {a, b, c, Vector3d(0.6, 0.95, 0.3)}, {a, b, Vector3d(0.4, 2e-3, 1e-3), d}};
+  for (int t = 0; t < 20; ++t) hinges.push_back({a + 0.3 * rnd(), b + 0.3 * rnd(), c + 0.3 * rnd(), d + 0.3 * rnd()});
+  for (int t = 0; t < 5; ++t) hinges.push_back({rnd(), rnd(), rnd(), rnd()});
+  for (const auto& h : hinges)
+    for (double rest : {0.0, 0.2, -2.5}) {
+      Mat12 closed, forward;
+      hinge_energy(h[0], h[1], h[2], h[3], rest, 0.5, nullptr, nullptr, &closed);
+      hinge_hessian_forward_mode(h[0], h[1], h[2], h[3], rest, 0.5, &forward);
+      ASSERT_GT(forward.norm(), 0.0);
+      EXPECT_LE((closed - forward).norm(), 1e-9 * forward.norm());
+      ++compared;
+    }
+  EXPECT_EQ(compared, 3 * 22 + 3 * 28);
 }
 
 TEST(DihedralKernels, FlatHingeHasZeroAngleAndFoldedHasPi) {
