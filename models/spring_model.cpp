@@ -60,9 +60,19 @@ constexpr int kDirectBudgetFine = 30;
 /// coarse_lift(): grids of at least kCoarseLiftVertices vertices solve a large
 /// move on a grid kCoarseFactor times coarser first.
 constexpr int kCoarseLiftVertices = 2500;
-/// 4 rather than 8 (a 26×26 coarse model at 100×100): spring-dihedral's drag
-/// there 24.6 → 19 iterations per pose (76 → 59 factorizations in 5 poses).
-constexpr int kCoarseFactor = 4;
+/// 2: at 100×100 a 51×51 coarse model, which has a 26×26 one of its own (it
+/// has 2,601 vertices), so nested iteration over three grids. 4 rather than 8
+/// had taken spring-dihedral's 100×100 drag from 24.6 to 19 iterations per
+/// pose; 2 rather than 4, with the coarse change as the start
+/// (coarse_change_predictor; scratch driver, 5 poses of 0.01 W after the first
+/// lift, the two libraries one after the other): 41 → 31 iterations, 30.7 →
+/// 21.8 s CPU in all, the first lift 22 → 9 iterations; spring-bend's 4 poses
+/// 315 → 265 iterations, 120 → 124 s (its kinked Newton, not the start, sets
+/// its cost); at 50×50 the same within noise. bench_springs
+/// spring-dihedral/100x100, the two alternating twice: 3.40 / 3.19 → 3.06 / 2.79 s
+/// median per pose, 8.2 → 6.2 iterations, 28 → 21 factorizations (each coarse
+/// pose costs more, each iteration ~15% more in all).
+constexpr int kCoarseFactor = 2;
 /// Newton iterations for a cold free sheet from free_start() (solve_static);
 /// past them, the continuation from flat. spring-basic's cantilever takes
 /// 170–360 at 16×24 (its energy is quartic near flat: Newton crawls there).
@@ -557,7 +567,7 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
   // linearization frees the vertex next to the lifted ones and pins the rest,
   // and a plate's reactions alternate in sign along a row of supports), so the
   // first lift from the flat sheet at 100×100 did not converge in 200
-  // iterations, through any continuation. The same pose on a grid 4× coarser
+  // iterations, through any continuation. The same pose on a grid 2× coarser
   // costs little and puts the lift-off line within a coarse spacing of its
   // place; its bilinear interpolation is the fine grid's starting point.
   const Grid& g = grid();

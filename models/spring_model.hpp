@@ -35,8 +35,9 @@
 ///   shift μM (a backward-Euler-like step of size 1/√μ), the projected Hessian
 ///   for an iteration where H + μM is indefinite, and acceptance by the ratio of
 ///   actual to predicted energy decrease; on grids of 2,500 vertices or more a
-///   4× coarser model follows the corner: a large move is first solved on it,
-///   and a small one starts from the fine pose moved by its change. Warm-started.
+///   2× coarser model (with its own, down to fewer vertices) follows the
+///   corner: a large move is first solved on it, and a small one starts from
+///   the fine pose moved by its change. Warm-started.
 /// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
 ///   Newmark), run until at rest.
 /// At rest: every free vertex's residual force ≤ tol × its weight (and for the

@@ -347,13 +347,14 @@ INSTANTIATE_TEST_SUITE_P(SpringModels, SmoothSpringDrag,
                          });
 
 TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
-  // On grids of 2,500 vertices or more the static solver keeps a 4× coarser
+  // On grids of 2,500 vertices or more the static solver keeps a 2× coarser
   // model at the same corner target, and a small move starts Newton from the
   // fine pose moved by the coarse model's change (solve_static): the lift-off
   // line of the contacts moves a few columns per pointer step, which Newton's
   // active set does about a column per iteration. A drag in 0.01 W steps at
   // 50×50, spring-dihedral: 74 Newton iterations for these six poses from the
-  // warm pose and its secant extrapolation alone, 55 with the coarse change.
+  // warm pose and its secant extrapolation alone (f98feed), 55 with the change
+  // of a 4× coarser model (a1a1eb8), 39 with a 2× coarser one.
   ModelOptions o;
   o.grid = {50, 50};
   auto model = make_model("spring-dihedral", o);
@@ -371,7 +372,7 @@ TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
     iterations += p.iterations;
   }
   std::printf("spring-dihedral 50x50 drag: %ld Newton iterations in 6 poses\n", iterations);
-  EXPECT_LE(iterations, 62);
+  EXPECT_LE(iterations, 50);
 }
 
 TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
