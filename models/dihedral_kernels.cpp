@@ -78,6 +78,25 @@ bool angle_gradient(const T* x, T* g, T* theta) {
   return true;
 }
 
+/// [w]×, the matrix of w × ·.
+Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d m;
+  m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return m;
+}
+
+/// Block (i, j) of a symmetric Hessian of 3-vectors, and its mirror (j, i);
+/// a diagonal block is symmetrized (its rounding).
+template <int N>
+void set_symmetric_block(Eigen::Matrix<double, N, N>& h, int i, int j, const Eigen::Matrix3d& blk) {
+  if (i == j) {
+    h.template block<3, 3>(3 * i, 3 * i) = 0.5 * (blk + blk.transpose());
+    return;
+  }
+  h.template block<3, 3>(3 * i, 3 * j) = blk;
+  h.template block<3, 3>(3 * j, 3 * i) = blk.transpose();
+}
+
 template <int N>
 void pack(const Eigen::Vector3d* v, Dual<N>* x) {
   for (int i = 0; i < N / 3; ++i)
@@ -120,11 +139,6 @@ void area_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
   const Eigen::Vector3d n = (b - a).cross(c - a);
   const Eigen::Vector3d nh = n.normalized();
   const Eigen::Vector3d e[3] = {c - b, a - c, b - a};
-  auto skew = [](const Eigen::Vector3d& w) {
-    Eigen::Matrix3d m;
-    m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-    return m;
-  };
   const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - nh * nh.transpose();
   const Eigen::Matrix3d half_n = 0.5 * skew(nh);
   Eigen::Matrix3d ex[3], pex[3];
@@ -138,15 +152,9 @@ void area_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
       Eigen::Matrix3d h = -inv4a * ex[i] * pex[j];
       if (j == (i + 2) % 3) h += half_n;
       if (j == (i + 1) % 3) h -= half_n;
-      const Eigen::Matrix3d blk = de * h + d2e * ga.segment<3>(3 * i) * ga.segment<3>(3 * j).transpose();
-      hess->block<3, 3>(3 * i, 3 * j) = blk;
-      if (j != i) hess->block<3, 3>(3 * j, 3 * i) = blk.transpose();
+      set_symmetric_block(*hess, i, j,
+                          de * h + d2e * ga.segment<3>(3 * i) * ga.segment<3>(3 * j).transpose());
     }
-  // Symmetrize the diagonal blocks' rounding.
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Matrix3d d = hess->block<3, 3>(3 * i, 3 * i);
-    hess->block<3, 3>(3 * i, 3 * i) = 0.5 * (d + d.transpose());
-  }
 }
 
 void area_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -224,11 +232,6 @@ void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   const Eigen::Vector3d n1 = e.cross(c - a), n2 = (d - a).cross(e);
   const double s1 = n1.squaredNorm(), s2 = n2.squaredNorm();
   const Eigen::Vector3d m1 = n1 / s1, m2 = n2 / s2;
-  auto skew = [](const Eigen::Vector3d& w) {
-    Eigen::Matrix3d m;
-    m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-    return m;
-  };
   const Eigen::Matrix3d id = Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d q1 = (id - (2.0 / s1) * n1 * n1.transpose()) / s1;
   const Eigen::Matrix3d q2 = (id - (2.0 / s2) * n2 * n2.transpose()) / s2;
@@ -272,15 +275,9 @@ void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
     for (int j = i; j < 4; ++j) {
       const Eigen::Matrix3d h = m1 * da[i][j].transpose() + alpha[i] * dm1[j] +
                                 m2 * db[i][j].transpose() + beta[i] * dm2[j];
-      const Eigen::Matrix3d blk =
-          c2 * (gt.segment<3>(3 * i) * gt.segment<3>(3 * j).transpose() + dt * h);
-      hess->block<3, 3>(3 * i, 3 * j) = blk;
-      if (j != i) hess->block<3, 3>(3 * j, 3 * i) = blk.transpose();
+      set_symmetric_block(*hess, i, j,
+                          c2 * (gt.segment<3>(3 * i) * gt.segment<3>(3 * j).transpose() + dt * h));
     }
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Matrix3d dd = hess->block<3, 3>(3 * i, 3 * i);
-    hess->block<3, 3>(3 * i, 3 * i) = 0.5 * (dd + dd.transpose());
-  }
 }
 
 void hinge_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
