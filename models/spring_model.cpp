@@ -73,6 +73,8 @@ constexpr int kCoarseLiftVertices = 2500;
 /// median per pose, 8.2 → 6.2 iterations, 28 → 21 factorizations (each coarse
 /// pose costs more, each iteration ~15% more in all).
 constexpr int kCoarseFactor = 2;
+/// Newton iterations per pose of the coarse model (coarse_pose).
+constexpr int kCoarseBudget = 400;
 /// Newton iterations for a cold free sheet from free_start() (solve_static);
 /// past them, the continuation from flat. spring-basic's cantilever takes
 /// 170–360 at 16×24 (its energy is quartic near flat: Newton crawls there).
@@ -593,7 +595,13 @@ bool SpringModel::coarse_pose(const Vec3& to) {
     ModelOptions o = options();
     o.grid = {std::max(3, (g.nx - 1 + kCoarseFactor - 1) / kCoarseFactor + 1),
               std::max(3, (g.ny - 1 + kCoarseFactor - 1) / kCoarseFactor + 1)};
-    o.max_iterations = 0;
+    // A budget of its own: the coarse model now poses at every small move (the
+    // predictor), so a sheet it cannot pose must not cost the default budget
+    // each time. At most 135 were used on the 100×100 drags of bench_springs
+    // (spring-bend's 26×26 model; spring-dihedral's at most 71); spring-basic's
+    // 51×51 model took 1,225 for the bench's first lift (3 minutes), which the
+    // 100×100 sheet then failed from anyway.
+    o.max_iterations = kCoarseBudget;
     std::unique_ptr<PageModel> made = make_model(name(), o);
     if (dynamic_cast<SpringModel*>(made.get()) == nullptr) return false;
     coarse_.reset(static_cast<SpringModel*>(made.release()));
