@@ -23,3 +23,8 @@ target_link_libraries(cache_accuracy PRIVATE pageturn::cache pageturn::warnings)
 # the floor they put under the 100x100 targets (not Google Benchmark: one state).
 add_executable(spring_step_costs spring_step_costs.cpp)
 target_link_libraries(spring_step_costs PRIVATE pageturn::models pageturn::warnings)
+
+# A two-grid preconditioner on the fine-grid static Newton matrix, against its
+# factorization (a measurement of the direction the 100x100 targets need).
+add_executable(spring_two_grid spring_two_grid.cpp)
+target_link_libraries(spring_two_grid PRIVATE pageturn::models pageturn::warnings)
