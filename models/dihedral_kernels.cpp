@@ -135,7 +135,7 @@ void area_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
   //   ∂²A/∂x_i∂x_j = −[e_i]× (I − n̂n̂ᵀ) [e_j]× / (4A) + ½ s_ij [n̂]×,
   // s_ij = +1 for j = i + 2, −1 for j = i + 1, 0 for j = i (∂e_i/∂x_j = s_ij I).
   // Was the forward-mode derivative of ∇A (area_hessian_forward_mode, which
-  // the tests compare it with): the same to rounding in 2.3–2.6× less time.
+  // the tests compare it with): the same to rounding in 2.0–2.6× less time.
   const Eigen::Vector3d n = (b - a).cross(c - a);
   const Eigen::Vector3d nh = n.normalized();
   const Eigen::Vector3d e[3] = {c - b, a - c, b - a};
@@ -223,7 +223,7 @@ void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   // N2 = (d − a) × e, and, with P = I − êêᵀ, ∂ê/∂b = −∂ê/∂a = P/|e|,
   // ∂|e|/∂b = −∂|e|/∂a = ê. Was the forward-mode derivative of ∇θ
   // (hinge_hessian_forward_mode, which the tests compare it with): the same to
-  // rounding in 2.3–2.4× less time per hinge (timed on 30,000 random hinges);
+  // rounding in 2.2–2.4× less time per hinge (timed on 30,000 random hinges);
   // spring-dihedral's exact assembly at 100×100 (bench/spring_step_costs) 88 →
   // 71 ms, medians of three alternating runs on a busy machine.
   const Eigen::Vector3d e = b - a;
