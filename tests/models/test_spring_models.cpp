@@ -375,6 +375,42 @@ TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
   EXPECT_LE(iterations, 50);
 }
 
+TEST(SpringModels, FineGridCoarseModelStaysInStepAcrossJumpsAndResets) {
+  // The coarse model that follows a fine grid's corner must not hand a stale
+  // change to the next small move: after an abrupt jump (the large-move path),
+  // and after a reset to the flat sheet, the next small moves still converge
+  // to held poses on the stack, as a fresh model's do.
+  ModelOptions o;
+  o.grid = {50, 50};
+  auto model = make_model("spring-dihedral", o);
+  auto* m = dynamic_cast<SpringModel*>(model.get());
+  ASSERT_NE(m, nullptr);
+  const double w = o.sheet.width;
+  Pose p;
+  auto pose_at = [&](double x) {
+    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
+    ASSERT_TRUE(all_finite(p));
+    expect_held_pose_on_the_stack(p, o);
+  };
+  ASSERT_NO_THROW(model->pose_free(p));
+  pose_at(0.95 * w);
+  pose_at(0.94 * w);
+  pose_at(0.5 * w);  // a jump
+  pose_at(0.49 * w);
+  pose_at(0.48 * w);
+  m->reset();
+  ASSERT_NO_THROW(model->pose_free(p));
+  pose_at(0.95 * w);
+  pose_at(0.94 * w);
+  // The last pose as a fresh model reaches it by the same two steps.
+  auto fresh = make_model("spring-dihedral", o);
+  Pose q;
+  ASSERT_NO_THROW(fresh->pose_free(q));
+  ASSERT_NO_THROW(fresh->pose(Pointer{0.95 * w, 0.01, Corner::bottom}, q));
+  ASSERT_NO_THROW(fresh->pose(Pointer{0.94 * w, 0.01, Corner::bottom}, q));
+  EXPECT_LT(test::max_distance(p.vertices, q.vertices), 1e-3 * w);
+}
+
 TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
   // A cold pose far from the sheet at rest (pageturn solve --model spring-basic
   // --pointer -0.12,0.01): the softened-membrane path meets the flop of the
