@@ -12,7 +12,9 @@
 // factorized by CHOLMOD, then S backward sweeps (symmetric, so CG applies).
 // Printed beside CHOLMOD's factorization of the matrix itself: the setup
 // (coarse product and factorization) and CG iterations to a relative residual
-// of 1e-3 (an inexact Newton step) and 1e-8, right-hand side of ones.
+// of 1e-3 (an inexact Newton step) and 1e-8, right-hand side of ones; and, to
+// see whether a coarse factor could be kept from pose to pose, the same with
+// the coarse operator of the pose before (its matrix and contacts).
 //   spring_two_grid [MODEL] [NXxNY] [POSES]   (default spring-dihedral 100x100 3)
 // CPU time of the process.
 #include <algorithm>
@@ -40,8 +42,8 @@ namespace {
 double ms_since(double t0) { return 1e3 * (bench::cpu_seconds() - t0); }
 
 /// Bilinear prolongation from an ncx x ncy vertex grid onto the free dofs of
-/// @p sys (grid g), without the pinned z dofs; coarse dofs that no fine dof
-/// uses are dropped.
+/// @p sys (grid g), without the pinned z dofs (a coarse dof that no fine dof
+/// uses is an empty column: galerkin() gives it a unit diagonal).
 Matrix prolongation(const SpringSystem& sys, Grid g, int ncx, int ncy, const std::vector<char>& pinned) {
   std::vector<int> free_index(sys.vertex_count(), -1);
   const auto& fv = sys.free_vertices();
@@ -64,12 +66,19 @@ Matrix prolongation(const SpringSystem& sys, Grid g, int ncx, int ncy, const std
     }
   Matrix p(3 * int(fv.size()), 3 * ncx * ncy);
   p.setFromTriplets(t.begin(), t.end());
-  std::vector<Eigen::Triplet<double>> keep;
-  for (Eigen::Index c = 0; c < p.cols(); ++c)
-    if (p.outerIndexPtr()[c + 1] > p.outerIndexPtr()[c]) keep.emplace_back(int(c), int(keep.size()), 1.0);
-  Matrix select(p.cols(), Eigen::Index(keep.size()));
-  select.setFromTriplets(keep.begin(), keep.end());
-  return p * select;
+  return p;
+}
+
+/// The Galerkin coarse operator Pᵀ A P, with a unit diagonal for a coarse dof
+/// P does not use.
+Matrix galerkin(const Matrix& a, const Matrix& p) {
+  Matrix c = Matrix(p.transpose()) * a * p;
+  std::vector<Eigen::Triplet<double>> unit;
+  for (Eigen::Index k = 0; k < p.cols(); ++k)
+    if (p.outerIndexPtr()[k + 1] == p.outerIndexPtr()[k]) unit.emplace_back(int(k), int(k), 1.0);
+  Matrix u(c.rows(), c.cols());
+  u.setFromTriplets(unit.begin(), unit.end());
+  return c + u;
 }
 
 struct TwoGrid {
@@ -92,7 +101,7 @@ struct TwoGrid {
         }
       block_inverse[b] = d.inverse();
     }
-    coarse_matrix = pt * a * p;
+    coarse_matrix = galerkin(a, p);
   }
   /// One sweep of block Gauss-Seidel on A z = r (A symmetric: column k is row k).
   void sweep(const Eigen::VectorXd& r, Eigen::VectorXd& z, bool forward) const {
@@ -120,7 +129,7 @@ struct TwoGrid {
 };
 
 /// Preconditioned CG from 0; returns the iterations to each of @p targets (-1:
-/// not reached in 500, or negative curvature).
+/// not reached in 500 iterations, or a breakdown).
 std::vector<int> pcg(const Matrix& a, const Eigen::VectorXd& b, TwoGrid& m, const std::vector<double>& targets) {
   std::vector<int> reached(targets.size(), -1);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size()), r = b, z, d, q;
@@ -181,13 +190,34 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s is not a mass-spring model\n", name.c_str());
     return 2;
   }
+  auto& sys = const_cast<SpringSystem&>(m->system(true));
+  // The Newton matrix at the current pose, as SpringModel::newton builds it.
+  auto newton_matrix = [&](std::vector<char>& pinned, int& contacts) {
+    const Eigen::VectorXd& pos = m->positions();
+    pinned.assign(sys.vertex_count(), 0);
+    contacts = 0;
+    for (int v : sys.free_vertices())
+      if (pos(3 * v + 2) <= 0) {
+        pinned[v] = 1;
+        ++contacts;
+      }
+    sys.set_pinned_z(pinned);
+    sys.assemble(pos, 0.0, 0.0, 1.0);
+    Matrix a = sys.matrix();
+    sys.set_pinned_z({});
+    return a;
+  };
   const double w = o.sheet.width;
   double x = 0.95 * w;
   Pose pose;
+  Matrix a_before;  // the pose before's, for a coarse operator one pose old
+  std::vector<char> pinned_before, pinned;
+  int contacts = 0;
   try {
     model->pose_free(pose);
     model->pose(Pointer{x, 0.01, Corner::bottom}, pose);
     for (int k = 0; k < poses; ++k) {
+      if (k == poses - 1) a_before = newton_matrix(pinned_before, contacts);
       x -= 0.01 * w;
       model->pose(Pointer{x, 0.01, Corner::bottom}, pose);
     }
@@ -195,19 +225,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "the drag failed: %s\n", e.what());
     return 1;
   }
-  auto& sys = const_cast<SpringSystem&>(m->system(true));
-  const Eigen::VectorXd& pos = m->positions();
-  std::vector<char> pinned(sys.vertex_count(), 0);
-  int contacts = 0;
-  for (int v : sys.free_vertices())
-    if (pos(3 * v + 2) <= 0) {
-      pinned[v] = 1;
-      ++contacts;
-    }
-  sys.set_pinned_z(pinned);
-  sys.assemble(pos, 0.0, 0.0, 1.0);
-  const Matrix a = sys.matrix();
-  sys.set_pinned_z({});
+  const Matrix a = newton_matrix(pinned, contacts);
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(a.rows());
   std::printf("%s %dx%d, pointer x = %.4f m after %d steps of 0.01 W: %ld unknowns, %ld nonzeros, %d contacts\n",
               name.c_str(), g.nx, g.ny, x, poses, long(a.rows()), long(a.nonZeros()), contacts);
@@ -222,26 +240,35 @@ int main(int argc, char** argv) {
   std::printf("  two-grid (coarse grid, sweeps): setup ms (P^T A P, coarse factorization), CG iterations "
               "to 1e-3 / 1e-8, ms per iteration\n");
   for (int factor : {2, 4})
-    for (int sweeps : {1, 2}) {
+    for (int sweeps : {1, 2, -1}) {
+      // -1: one sweep, the coarse operator of the pose before (its P^T A P, with
+      // its contacts), the smoother of this one: what reusing the coarse factor
+      // across poses would give.
+      const bool stale = sweeps < 0;
+      if (stale && a_before.size() == 0) continue;
       const int ncx = (g.nx - 1 + factor - 1) / factor + 1, ncy = (g.ny - 1 + factor - 1) / factor + 1;
       double t0 = bench::cpu_seconds();
-      TwoGrid tg(a, prolongation(sys, g, ncx, ncy, pinned), sweeps);
+      TwoGrid tg(a, prolongation(sys, g, ncx, ncy, pinned), stale ? 1 : sweeps);
+      if (stale) tg.coarse_matrix = galerkin(a_before, prolongation(sys, g, ncx, ncy, pinned_before));
       const double t_rap = ms_since(t0);
       t0 = bench::cpu_seconds();
       Eigen::VectorXd zc = Eigen::VectorXd::Zero(tg.coarse_matrix.rows());
       const bool ok = tg.coarse.solve(tg.coarse_matrix, Eigen::VectorXd::Ones(zc.size()), zc);
       const double t_factor = ms_since(t0);
+      const std::string what = stale ? "1 sweep, coarse operator of the pose before"
+                                     : std::to_string(sweeps) + (sweeps > 1 ? " sweeps" : " sweep");
       if (!ok) {
-        std::printf("  %dx%d, %d: coarse matrix not positive definite\n", ncx, ncy, sweeps);
+        std::printf("  %dx%d, %s: coarse matrix not positive definite\n", ncx, ncy, what.c_str());
         continue;
       }
       t0 = bench::cpu_seconds();
       const std::vector<int> its = pcg(a, ones, tg, {1e-3, 1e-8});
       const double t_cg = ms_since(t0);
-      const int n = std::max(its[0], its[1]);
-      std::printf("  %dx%d (%ld unknowns), %d sweep%s: %.0f + %.0f ms, %d / %d iterations, %.1f ms each\n", ncx,
-                  ncy, long(tg.coarse_matrix.rows()), sweeps, sweeps > 1 ? "s" : "", t_rap, t_factor, its[0],
-                  its[1], n > 0 ? t_cg / n : 0.0);
+      auto count = [](int k) { return k > 0 ? std::to_string(k) : std::string("> 500"); };
+      const int n = its[1] > 0 ? its[1] : its[0] > 0 ? its[0] : 500;
+      std::printf("  %dx%d (%ld unknowns), %s: %.0f + %.0f ms, %s / %s iterations, %.1f ms each\n", ncx, ncy,
+                  long(tg.coarse_matrix.rows()), what.c_str(), t_rap, t_factor, count(its[0]).c_str(),
+                  count(its[1]).c_str(), t_cg / n);
     }
   std::printf("  target at 100x100: <= 100 ms per pose (a pose takes ~6 Newton iterations now)\n");
   return 0;
