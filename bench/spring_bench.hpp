@@ -1,12 +1,17 @@
 #pragma once
-/// @file What the mass-spring benchmarks (bench_springs, spring_step_costs)
-/// share: process CPU time, the median, and the scene of the survey
-/// integrators' runs.
+/// @file What the mass-spring benchmarks (bench_springs, spring_step_costs,
+/// spring_two_grid) share: process CPU time, the median, the scene of the
+/// survey integrators' runs, and the command line's grid and model.
 #include <algorithm>
+#include <cstdio>
 #include <ctime>
+#include <memory>
+#include <string>
 #include <vector>
 
+#include "models/error.hpp"
 #include "models/model.hpp"
+#include "models/spring_model.hpp"
 
 namespace pageturn::bench {
 
@@ -36,6 +41,39 @@ inline ModelOptions survey_fall(Grid grid, int steps) {
   o.support = Support::none;
   o.max_iterations = steps;
   return o;
+}
+
+/// Parses "NXxNY" into @p g, each side in [lo, hi]; false (and a line on
+/// stderr) if it is not one.
+inline bool parse_grid(const char* text, Grid& g, int lo, int hi) {
+  Grid parsed{};
+  char tail = 0;
+  if (std::sscanf(text, "%dx%d%c", &parsed.nx, &parsed.ny, &tail) != 2 || parsed.nx < lo || parsed.ny < lo ||
+      parsed.nx > hi || parsed.ny > hi) {
+    std::fprintf(stderr, "bad grid '%s' (want NXxNY, %d..%d each)\n", text, lo, hi);
+    return false;
+  }
+  g = parsed;
+  return true;
+}
+
+/// The mass-spring model @p name with options @p o, and @p spring its
+/// SpringModel; null (and a line on stderr) for bad options or another model.
+inline std::unique_ptr<PageModel> make_spring_model(const std::string& name, const ModelOptions& o,
+                                                    SpringModel*& spring) {
+  std::unique_ptr<PageModel> model;
+  try {
+    model = make_model(name, o);
+  } catch (const InvalidInput& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return nullptr;
+  }
+  spring = dynamic_cast<SpringModel*>(model.get());
+  if (spring == nullptr) {
+    std::fprintf(stderr, "%s is not a mass-spring model\n", name.c_str());
+    return nullptr;
+  }
+  return model;
 }
 
 }  // namespace pageturn::bench

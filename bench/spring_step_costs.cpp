@@ -39,11 +39,7 @@ double median_ms(int reps, const std::function<void()>& f) {
 int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "spring-dihedral";
   Grid g{100, 100};
-  char tail = 0;
-  if (argc > 2 && (std::sscanf(argv[2], "%dx%d%c", &g.nx, &g.ny, &tail) != 2 || g.nx < 2 || g.ny < 2)) {
-    std::fprintf(stderr, "bad grid '%s' (want NXxNY)\n", argv[2]);
-    return 2;
-  }
+  if (argc > 2 && !bench::parse_grid(argv[2], g, 2, 1000)) return 2;
   const int steps = argc > 3 ? std::atoi(argv[3]) : 10;
   if (steps < 2 || steps > 10000) {
     std::fprintf(stderr, "bad step count (2..10000)\n");
@@ -56,18 +52,9 @@ int main(int argc, char** argv) {
   }
   ModelOptions o = bench::survey_fall(g, steps);
   o.time_step = dt;
-  std::unique_ptr<PageModel> model;
-  try {
-    model = make_model(name, o);
-  } catch (const InvalidInput& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
-  auto* m = dynamic_cast<SpringModel*>(model.get());
-  if (m == nullptr) {
-    std::fprintf(stderr, "%s is not a mass-spring model\n", name.c_str());
-    return 2;
-  }
+  SpringModel* m = nullptr;
+  const std::unique_ptr<PageModel> model = bench::make_spring_model(name, o, m);
+  if (!model) return 2;
   int n = 0;
   bool measured = false;
   ReusedFactorSolver::Matrix previous;  // the matrix of the step before

@@ -84,12 +84,15 @@ Matrix galerkin(const Matrix& a, const Matrix& p) {
 struct TwoGrid {
   const Matrix& a;
   Matrix p, pt;
-  std::vector<Eigen::Matrix3d> block_inverse;
-  ReusedFactorSolver coarse;
   Matrix coarse_matrix;
   int sweeps = 1;
+  std::vector<Eigen::Matrix3d> block_inverse;
+  ReusedFactorSolver coarse;
 
-  TwoGrid(const Matrix& a_, Matrix p_, int s) : a(a_), p(std::move(p_)), pt(p.transpose()), sweeps(s) {
+  /// Smoother and transfer for @p a_, with the coarse operator @p coarse_op
+  /// (galerkin(a_, p_) for the two-grid method proper).
+  TwoGrid(const Matrix& a_, Matrix p_, Matrix coarse_op, int s)
+      : a(a_), p(std::move(p_)), pt(p.transpose()), coarse_matrix(std::move(coarse_op)), sweeps(s) {
     const Eigen::Index nb = a.rows() / 3;
     block_inverse.resize(nb);
     for (Eigen::Index b = 0; b < nb; ++b) {
@@ -101,7 +104,6 @@ struct TwoGrid {
         }
       block_inverse[b] = d.inverse();
     }
-    coarse_matrix = galerkin(a, p);
   }
   /// One sweep of block Gauss-Seidel on A z = r (A symmetric: column k is row k).
   void sweep(const Eigen::VectorXd& r, Eigen::VectorXd& z, bool forward) const {
@@ -164,12 +166,7 @@ std::vector<int> pcg(const Matrix& a, const Eigen::VectorXd& b, TwoGrid& m, cons
 int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "spring-dihedral";
   Grid g{100, 100};
-  char tail = 0;
-  if (argc > 2 && (std::sscanf(argv[2], "%dx%d%c", &g.nx, &g.ny, &tail) != 2 || g.nx < 9 || g.ny < 9 ||
-                    g.nx > 400 || g.ny > 400)) {
-    std::fprintf(stderr, "bad grid '%s' (want NXxNY, 9..400 each)\n", argv[2]);
-    return 2;
-  }
+  if (argc > 2 && !bench::parse_grid(argv[2], g, 9, 400)) return 2;
   const int poses = argc > 3 ? std::atoi(argv[3]) : 3;
   if (poses < 0 || poses > 100) {
     std::fprintf(stderr, "bad pose count (0..100)\n");
@@ -178,18 +175,9 @@ int main(int argc, char** argv) {
   ModelOptions o;
   o.grid = g;
   o.max_iterations = 200;
-  std::unique_ptr<PageModel> model;
-  try {
-    model = make_model(name, o);
-  } catch (const InvalidInput& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
-  auto* m = dynamic_cast<SpringModel*>(model.get());
-  if (m == nullptr) {
-    std::fprintf(stderr, "%s is not a mass-spring model\n", name.c_str());
-    return 2;
-  }
+  SpringModel* m = nullptr;
+  const std::unique_ptr<PageModel> model = bench::make_spring_model(name, o, m);
+  if (!model) return 2;
   auto& sys = const_cast<SpringSystem&>(m->system(true));
   // The Newton matrix at the current pose, as SpringModel::newton builds it.
   auto newton_matrix = [&](std::vector<char>& pinned, int& contacts) {
@@ -248,8 +236,9 @@ int main(int argc, char** argv) {
       if (stale && a_before.size() == 0) continue;
       const int ncx = (g.nx - 1 + factor - 1) / factor + 1, ncy = (g.ny - 1 + factor - 1) / factor + 1;
       double t0 = bench::cpu_seconds();
-      TwoGrid tg(a, prolongation(sys, g, ncx, ncy, pinned), stale ? 1 : sweeps);
-      if (stale) tg.coarse_matrix = galerkin(a_before, prolongation(sys, g, ncx, ncy, pinned_before));
+      Matrix p = prolongation(sys, g, ncx, ncy, pinned);
+      Matrix coarse_op = stale ? galerkin(a_before, prolongation(sys, g, ncx, ncy, pinned_before)) : galerkin(a, p);
+      TwoGrid tg(a, std::move(p), std::move(coarse_op), stale ? 1 : sweeps);
       const double t_rap = ms_since(t0);
       t0 = bench::cpu_seconds();
       Eigen::VectorXd zc = Eigen::VectorXd::Zero(tg.coarse_matrix.rows());

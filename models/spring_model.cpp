@@ -194,7 +194,7 @@ void SpringModel::reset() {
   gravity_level_ = gravity_level_good_ = 0;
   last_move_.setZero();
   solver_.invalidate();
-  coarse_at_ = false;
+  coarse_target_.reset();
   if (coarse_) coarse_->reset();
 }
 
@@ -435,14 +435,11 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       sys.set_gravity_scale(1.0);
       sys.set_membrane_scale(1.0);
       set_corner(true, to);
+      double e = sys.energy(x_);
       if (last_move_.norm() > 0 && x_before_.size() == x_.size() &&
           move.dot(last_move_) > 0.9 * move.norm() * last_move_.norm()) {
         Eigen::VectorXd pred = x_ + (move.norm() / last_move_.norm()) * (x_ - x_before_);
-        for (int v = 0; v < sys.vertex_count(); ++v)
-          if (sys.is_fixed(v)) pred.segment<3>(3 * v) = x_.segment<3>(3 * v);
-        if (options().support == Support::stack)
-          for (int v : sys.free_vertices()) pred(3 * v + 2) = std::max(pred(3 * v + 2), 0.0);
-        if (pred.allFinite() && sys.energy(pred) < sys.energy(x_)) x_ = pred;
+        take_start_if_lower(sys, pred, e);
       }
       // On the grids the coarse lift serves, also the warm pose moved by the
       // coarse model's change between the two targets (coarse_change_predictor):
@@ -455,8 +452,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       // 30–50 ms. spring-bend's kinked Newton is not helped (its iterations
       // within ±10%).
       Eigen::VectorXd cpred;
-      if (fine && coarse_change_predictor(sys, start, from, to, cpred) && sys.energy(cpred) < sys.energy(x_))
-        x_ = cpred;
+      if (fine && coarse_change_predictor(start, from, to, cpred)) take_start_if_lower(sys, cpred, e);
       const int direct = fine ? kDirectBudgetFine : long_reach ? kDirectBudgetSmooth : kDirectBudget;
       if (newton_at_full_load(sys, std::min(direct, budget_), true, iterations)) return settled();
       restore();
@@ -577,14 +573,10 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
   const int budget = std::min(150, budget_ - iterations);
   if (budget <= 0) return false;
   if (!coarse_pose(to)) return false;
-  const bool stack = options().support == Support::stack;
   Eigen::VectorXd xf;
   prolong(coarse_->positions(), xf);
-  for (int v = 0; v < g.vertex_count(); ++v) {
-    if (sys.is_fixed(v)) continue;
-    x_.segment<3>(3 * v) = xf.segment<3>(3 * v);
-    if (stack) x_(3 * v + 2) = std::max(x_(3 * v + 2), 0.0);
-  }
+  as_start(sys, xf);
+  x_ = xf;
   set_corner(true, to);
   return newton_at_full_load(sys, budget, true, iterations);
 }
@@ -610,10 +602,9 @@ bool SpringModel::coarse_pose(const Vec3& to) {
   try {
     coarse_->run(true, to, scratch);
   } catch (const SolveError&) {
-    coarse_at_ = false;
+    coarse_target_.reset();
     return false;
   }
-  coarse_at_ = true;
   coarse_target_ = Eigen::Vector3d(to.x, to.y, to.z);
   return true;
 }
@@ -635,13 +626,13 @@ void SpringModel::prolong(const Eigen::VectorXd& xc, Eigen::VectorXd& out) const
     }
 }
 
-bool SpringModel::coarse_change_predictor(const SpringSystem& sys, const Eigen::VectorXd& start,
-                                          const Vec3& from, const Vec3& to, Eigen::VectorXd& pred) {
+bool SpringModel::coarse_change_predictor(const Eigen::VectorXd& start, const Vec3& from,
+                                          const Vec3& to, Eigen::VectorXd& pred) {
   // The fine pose moved by the coarse model's change between the two corner
   // targets (the coarse model is kept at the fine one's last target; if it is
   // not, it is brought there first).
   const Eigen::Vector3d f(from.x, from.y, from.z);
-  if (!coarse_ || !coarse_at_ || (coarse_target_ - f).norm() > 1e-9 * sheet().width) {
+  if (!coarse_target_ || (*coarse_target_ - f).norm() > 1e-9 * sheet().width) {
     if (!coarse_pose(from)) return false;
   }
   const Eigen::VectorXd before = coarse_->positions();
@@ -649,11 +640,24 @@ bool SpringModel::coarse_change_predictor(const SpringSystem& sys, const Eigen::
   Eigen::VectorXd d;
   prolong(coarse_->positions() - before, d);
   pred = start + d;
+  return true;
+}
+
+void SpringModel::as_start(const SpringSystem& sys, Eigen::VectorXd& cand) const {
   for (int v = 0; v < sys.vertex_count(); ++v)
-    if (sys.is_fixed(v)) pred.segment<3>(3 * v) = x_.segment<3>(3 * v);
+    if (sys.is_fixed(v)) cand.segment<3>(3 * v) = x_.segment<3>(3 * v);
   if (options().support == Support::stack)
-    for (int v : sys.free_vertices()) pred(3 * v + 2) = std::max(pred(3 * v + 2), 0.0);
-  return pred.allFinite();
+    for (int v : sys.free_vertices()) cand(3 * v + 2) = std::max(cand(3 * v + 2), 0.0);
+}
+
+void SpringModel::take_start_if_lower(const SpringSystem& sys, Eigen::VectorXd& cand, double& e) {
+  as_start(sys, cand);
+  if (!cand.allFinite()) return;
+  const double ec = sys.energy(cand);
+  if (ec < e) {
+    x_.swap(cand);
+    e = ec;
+  }
 }
 
 bool SpringModel::newton_at_full_load(SpringSystem& sys, int budget, bool inexact,

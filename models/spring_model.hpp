@@ -53,6 +53,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -128,9 +129,15 @@ class SpringModel : public PageModel {
   bool coarse_pose(const Vec3& to);
   /// Bilinear interpolation of a vector on coarse_'s vertices onto this grid's.
   void prolong(const Eigen::VectorXd& xc, Eigen::VectorXd& out) const;
-  /// The fine state moved by coarse_'s change from corner @p from to @p to.
-  bool coarse_change_predictor(const SpringSystem& sys, const Eigen::VectorXd& start,
-                               const Vec3& from, const Vec3& to, Eigen::VectorXd& pred);
+  /// @p start moved by coarse_'s change from corner @p from to @p to.
+  bool coarse_change_predictor(const Eigen::VectorXd& start, const Vec3& from, const Vec3& to,
+                               Eigen::VectorXd& pred);
+  /// Makes @p cand a starting point for Newton: the fixed vertices as in x_
+  /// (the corner on its target), nothing below the stack.
+  void as_start(const SpringSystem& sys, Eigen::VectorXd& cand) const;
+  /// as_start(), then @p cand replaces x_ if it is finite and its energy is
+  /// below @p e (x_'s), which becomes its energy.
+  void take_start_if_lower(const SpringSystem& sys, Eigen::VectorXd& cand, double& e);
   int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   void set_corner(bool held, const Vec3& p);
   Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
@@ -150,9 +157,9 @@ class SpringModel : public PageModel {
   /// The coarse model of coarse_lift() and coarse_change_predictor() (same kind
   /// and options), created on use.
   std::unique_ptr<SpringModel> coarse_;
-  /// Whether coarse_ is at rest with its corner at coarse_target_.
-  bool coarse_at_ = false;
-  Eigen::Vector3d coarse_target_ = Eigen::Vector3d::Zero();
+  /// The corner target coarse_ is at rest with; none before its first pose,
+  /// after a failed one and after reset().
+  std::optional<Eigen::Vector3d> coarse_target_;
   double weight_ = 0;  ///< the page's total weight, N
   /// Gravity level the current state is at rest under (0 flat at rest, 1 after
   /// any pose): the static solver's load continuation starts from it.

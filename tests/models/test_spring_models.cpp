@@ -376,39 +376,36 @@ TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
 }
 
 TEST(SpringModels, FineGridCoarseModelStaysInStepAcrossJumpsAndResets) {
-  // The coarse model that follows a fine grid's corner must not hand a stale
-  // change to the next small move: after an abrupt jump (the large-move path),
-  // and after a reset to the flat sheet, the next small moves still converge
-  // to held poses on the stack, as a fresh model's do.
+  // A fine grid's small moves, large moves and reset together: after an
+  // abrupt jump (the large-move path) the next small moves converge to held
+  // poses on the stack, and after reset() the model is a fresh one: the same
+  // poses take the same Newton iterations to the same vertices. (A converged
+  // pose does not remember its start to 1e-13 m, so this catches a reset that
+  // keeps the warm state, e.g. without x_ = rest_ it fails; the coarse model's
+  // bookkeeping alone it cannot catch: that is brought back in step whenever
+  // its target and the fine corner differ.)
   ModelOptions o;
   o.grid = {50, 50};
   auto model = make_model("spring-dihedral", o);
+  auto fresh = make_model("spring-dihedral", o);
   auto* m = dynamic_cast<SpringModel*>(model.get());
   ASSERT_NE(m, nullptr);
   const double w = o.sheet.width;
-  Pose p;
-  auto pose_at = [&](double x) {
-    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
-    ASSERT_TRUE(all_finite(p));
-    expect_held_pose_on_the_stack(p, o);
+  Pose p, q;
+  auto pose_at = [&](PageModel& model_, Pose& out, double x) {
+    ASSERT_NO_THROW(model_.pose(Pointer{x, 0.01, Corner::bottom}, out)) << "pointer x = " << x;
+    ASSERT_TRUE(all_finite(out));
+    expect_held_pose_on_the_stack(out, o);
   };
   ASSERT_NO_THROW(model->pose_free(p));
-  pose_at(0.95 * w);
-  pose_at(0.94 * w);
-  pose_at(0.5 * w);  // a jump
-  pose_at(0.49 * w);
-  pose_at(0.48 * w);
-  m->reset();
-  ASSERT_NO_THROW(model->pose_free(p));
-  pose_at(0.95 * w);
-  pose_at(0.94 * w);
-  // The last pose as a fresh model reaches it by the same two steps.
-  auto fresh = make_model("spring-dihedral", o);
-  Pose q;
-  ASSERT_NO_THROW(fresh->pose_free(q));
-  ASSERT_NO_THROW(fresh->pose(Pointer{0.95 * w, 0.01, Corner::bottom}, q));
-  ASSERT_NO_THROW(fresh->pose(Pointer{0.94 * w, 0.01, Corner::bottom}, q));
-  EXPECT_LT(test::max_distance(p.vertices, q.vertices), 1e-3 * w);
+  for (double x : {0.95, 0.94, 0.5 /* a jump */, 0.49, 0.48}) pose_at(*model, p, x * w);
+  m->reset();  // then straight to held poses from the flat sheet, as a fresh model
+  for (double x : {0.95, 0.94}) {
+    pose_at(*model, p, x * w);
+    pose_at(*fresh, q, x * w);
+    EXPECT_EQ(p.iterations, q.iterations) << "pointer x = " << x * w;
+    EXPECT_LT(test::max_distance(p.vertices, q.vertices), 1e-12 * w);
+  }
 }
 
 TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
