@@ -4,6 +4,7 @@ add_library(pageturn_models
   mesh.cpp
   pointer.cpp
   model.cpp
+  resample.cpp
   crease.cpp
   peel2d.cpp
   peel3d.cpp

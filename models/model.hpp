@@ -2,6 +2,7 @@
 /// @file The page-model interface and the factory by name (DESIGN.md, "The models").
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -37,6 +38,10 @@ struct ModelOptions {
   int max_iterations = 0;
   /// Multiplies the stock's Young's modulus (stability sweeps, ×0.1 … ×10).
   double stiffness_scale = 1;
+  /// Mass-spring models only: solve on this grid and resample each pose onto
+  /// `grid` (resample.hpp). None, or equal to `grid`: solve on `grid` itself.
+  /// CLI: --physics-grid.
+  std::optional<Grid> physics_grid = std::nullopt;
 };
 
 /// One page model. Geometric models are pure functions of (sheet, pointer);
@@ -85,6 +90,7 @@ class PageModel {
   void describe_free_corner(const Vec3& corner, Pose& out) const;
 
  private:
+  friend class ResampledModel;  // calls its inner model's pose_bottom()
   ModelOptions options_;
 };
 

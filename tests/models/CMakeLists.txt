@@ -22,6 +22,9 @@ pageturn_add_test(test_spring_kernels
 pageturn_add_test(test_spring_models
   SOURCES test_spring_models.cpp
   LIBS pageturn::models)
+pageturn_add_test(test_resample
+  SOURCES test_resample.cpp
+  LIBS pageturn::models)
 # Not a ctest: the stability sweep at 5x5 ... 100x100 takes minutes (README, issue 5).
 add_executable(spring_stability_sweep spring_stability_sweep.cpp)
 target_link_libraries(spring_stability_sweep PRIVATE pageturn::models pageturn::warnings)

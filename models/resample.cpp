@@ -1,0 +1,156 @@
+#include "models/resample.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <utility>
+
+namespace pageturn {
+
+namespace {
+
+/// Taps of the Catmull–Rom spline through nodes 0 … n−1 (unit spacing) at each
+/// of the m output coordinates s_k = k (n−1)/(m−1). For s in segment [i, i+1],
+/// t = s − i, the weights of nodes i−1, i, i+1, i+2 are
+///   (−t + 2t² − t³)/2, (2 − 5t² + 3t³)/2, (t + 4t² − 3t³)/2, (−t² + t³)/2
+/// (the cubic Hermite segment with tangents (P_{i+1} − P_{i−1})/2 and
+/// (P_{i+2} − P_i)/2). A node outside the line is the ghost 3P₀ − 3P₁ + P₂ (or
+/// 3P_{n−1} − 3P_{n−2} + P_{n−3}; the quadratic through the three nodes at the
+/// end, extrapolated one spacing), folded into the weights of the nodes it is
+/// made of; on a line of two nodes 2P₀ − P₁, i.e. linear interpolation.
+std::vector<GridResampler::Taps> line_taps(int n, int m) {
+  assert(n >= 2 && m >= 2);
+  std::vector<GridResampler::Taps> taps(static_cast<std::size_t>(m));
+  for (int k = 0; k < m; ++k) {
+    // The exact rational position, so that output coordinates that fall on a
+    // node get that node with weight 1 (t = 0) and no rounding.
+    const long num = static_cast<long>(k) * (n - 1);
+    int i = static_cast<int>(num / (m - 1));
+    double t = static_cast<double>(num % (m - 1)) / (m - 1);
+    if (i == n - 1) {  // the last node: the end of the last segment
+      i = n - 2;
+      t = 1.0;
+    }
+    const double t2 = t * t, t3 = t2 * t;
+    const double w[4] = {0.5 * (-t + 2 * t2 - t3), 0.5 * (2 - 5 * t2 + 3 * t3),
+                         0.5 * (t + 4 * t2 - 3 * t3), 0.5 * (-t2 + t3)};
+    GridResampler::Taps& tp = taps[static_cast<std::size_t>(k)];
+    for (int a = 0; a < 4; ++a) {
+      tp.node[a] = 0;
+      tp.weight[a] = 0;
+    }
+    // Accumulate into at most four distinct nodes (i−1 … i+2 clipped to the
+    // line: a ghost folds onto nodes that are among them).
+    int used = 0;
+    auto add = [&](int node, double weight) {
+      for (int a = 0; a < used; ++a) {
+        if (tp.node[a] == node) {
+          tp.weight[a] += weight;
+          return;
+        }
+      }
+      assert(used < 4);
+      tp.node[used] = node;
+      tp.weight[used] = weight;
+      ++used;
+    };
+    for (int a = 0; a < 4; ++a) {
+      const int node = i - 1 + a;
+      if (w[a] == 0) continue;
+      if (node < 0 && n == 2) {
+        add(0, 2 * w[a]);
+        add(1, -w[a]);
+      } else if (node < 0) {
+        add(0, 3 * w[a]);
+        add(1, -3 * w[a]);
+        add(2, w[a]);
+      } else if (node > n - 1 && n == 2) {
+        add(1, 2 * w[a]);
+        add(0, -w[a]);
+      } else if (node > n - 1) {
+        add(n - 1, 3 * w[a]);
+        add(n - 2, -3 * w[a]);
+        add(n - 3, w[a]);
+      } else {
+        add(node, w[a]);
+      }
+    }
+  }
+  return taps;
+}
+
+}  // namespace
+
+GridResampler::GridResampler(Grid from, Grid to)
+    : from_(from), to_(to), x_(line_taps(from.nx, to.nx)), y_(line_taps(from.ny, to.ny)) {}
+
+void GridResampler::resample(const std::vector<Vec3>& in, std::vector<Vec3>& out) const {
+  assert(static_cast<int>(in.size()) == from_.vertex_count());
+  out.resize(static_cast<std::size_t>(to_.vertex_count()));
+  const int fnx = from_.nx;
+  for (int j = 0; j < to_.ny; ++j) {
+    const Taps& ty = y_[static_cast<std::size_t>(j)];
+    for (int i = 0; i < to_.nx; ++i) {
+      const Taps& tx = x_[static_cast<std::size_t>(i)];
+      Vec3 p{0, 0, 0};
+      for (int b = 0; b < 4; ++b) {
+        if (ty.weight[b] == 0) continue;
+        const Vec3* row = in.data() + static_cast<std::size_t>(ty.node[b]) * fnx;
+        Vec3 q{0, 0, 0};
+        for (int a = 0; a < 4; ++a) {
+          if (tx.weight[a] == 0) continue;
+          const Vec3& v = row[tx.node[a]];
+          q.x += tx.weight[a] * v.x;
+          q.y += tx.weight[a] * v.y;
+          q.z += tx.weight[a] * v.z;
+        }
+        p.x += ty.weight[b] * q.x;
+        p.y += ty.weight[b] * q.y;
+        p.z += ty.weight[b] * q.z;
+      }
+      out[static_cast<std::size_t>(j) * to_.nx + i] = p;
+    }
+  }
+}
+
+ResampledModel::ResampledModel(const ModelOptions& options, std::unique_ptr<PageModel> inner)
+    : PageModel(options), inner_(std::move(inner)), resampler_(inner_->grid(), options.grid) {}
+
+std::string ResampledModel::solver() const {
+  const Grid& g = inner_->grid();
+  return inner_->solver() + "@" + std::to_string(g.nx) + "x" + std::to_string(g.ny);
+}
+
+void ResampledModel::resample_into(Pose& out) {
+  resampler_.resample(inner_pose_.vertices, out.vertices);
+  if (options().support == Support::stack) {
+    for (auto& v : out.vertices) v.z = std::max(v.z, 0.0);
+  }
+  out.kind = PoseKind::grid;
+  out.grid = grid();
+  out.iterations = inner_pose_.iterations;
+  out.rows_identical = false;
+}
+
+void ResampledModel::pose_bottom(const Target& target, Pose& out) {
+  // The inner model's pose in the bottom-corner frame, as PageModel::pose would
+  // prepare it; pose() fills progress and mirrors the resampled one.
+  inner_pose_.grid = inner_->grid();
+  inner_pose_.target = target;
+  inner_pose_.iterations = 1;
+  inner_pose_.rows_identical = false;
+  inner_pose_.crease.present = false;
+  inner_->pose_bottom(target, inner_pose_);
+  resample_into(out);
+  out.crease = inner_pose_.crease;
+}
+
+void ResampledModel::pose_free(Pose& out) {
+  inner_->pose_free(inner_pose_);
+  resample_into(out);
+  out.target = inner_pose_.target;
+  out.crease = inner_pose_.crease;
+  out.progress = inner_pose_.progress;
+}
+
+}  // namespace pageturn
