@@ -28,6 +28,9 @@ std::string pose_to_json(const Pose& pose, const SolveReport& report) {
   j["model"] = report.model;
   j["page"] = {{"width", o.sheet.width}, {"height", o.sheet.height}};
   j["grid"] = json::array({pose.grid.nx, pose.grid.ny});
+  // The grid the model was solved on, when it is not the output's (resample.hpp).
+  if (o.physics_grid && (o.physics_grid->nx != pose.grid.nx || o.physics_grid->ny != pose.grid.ny))
+    j["physics_grid"] = json::array({o.physics_grid->nx, o.physics_grid->ny});
   j["paper"] = {{"name", stock.name},
                 {"E", stock.youngs_modulus},
                 {"nu", stock.poisson_ratio},

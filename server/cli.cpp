@@ -79,10 +79,9 @@ Sheet parse_page(std::string_view text) {
   return s;
 }
 
-Grid parse_grid(std::string_view text) {
-  auto [a, b] = split("--grid", text, 'x', "NXxNY, e.g. 16x24");
-  Grid g{parse_int("--grid", a, kMinGridSide, kMaxGridSide),
-         parse_int("--grid", b, kMinGridSide, kMaxGridSide)};
+Grid parse_grid(std::string_view text, const char* flag) {
+  auto [a, b] = split(flag, text, 'x', "NXxNY, e.g. 16x24");
+  Grid g{parse_int(flag, a, kMinGridSide, kMaxGridSide), parse_int(flag, b, kMinGridSide, kMaxGridSide)};
   validate(g);
   return g;
 }
@@ -114,6 +113,7 @@ ModelOptions model_options(const Args& args) {
   ModelOptions o;
   if (auto v = args.get("page")) o.sheet = parse_page(*v);
   if (auto v = args.get("grid")) o.grid = parse_grid(*v);
+  if (auto v = args.get("physics-grid")) o.physics_grid = parse_grid(*v, "--physics-grid");
   if (auto v = args.get("paper")) o.paper = std::string(paper_stock(*v).name);
   if (auto v = args.get("spine")) o.spine = parse_spine(*v);
   if (auto v = args.get("support")) o.support = parse_support(*v);

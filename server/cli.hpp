@@ -33,8 +33,8 @@ double parse_double(std::string_view flag, std::string_view text);
 int parse_int(std::string_view flag, std::string_view text, int min, int max);
 /// "WxH" in metres, e.g. 0.15x0.22, validated as a Sheet.
 Sheet parse_page(std::string_view text);
-/// "NXxNY", e.g. 16x24, validated as a Grid.
-Grid parse_grid(std::string_view text);
+/// "NXxNY", e.g. 16x24, validated as a Grid; errors name @p flag.
+Grid parse_grid(std::string_view text, const char* flag = "--grid");
 /// "X,Y" in metres; both finite.
 Pointer parse_pointer(std::string_view text);
 Corner parse_corner(std::string_view text);

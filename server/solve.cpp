@@ -13,7 +13,8 @@ namespace pageturn {
 int run_solve(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"free"},
                        {"model", "page", "grid", "paper", "pointer", "corner", "spine", "support",
-                        "format", "out", "solver", "dt", "tol", "max-iterations"});
+                        "format", "out", "solver", "dt", "tol", "max-iterations",
+                        "physics-grid"});
   const auto model_name = args.get("model");
   if (!model_name) fail_input("solve needs --model NAME");
   const ModelOptions options = cli::model_options(args);

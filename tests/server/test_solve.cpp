@@ -104,6 +104,29 @@ TEST(Solve, ObjHasTextureCoordinatesAndBothSides) {
   EXPECT_EQ(faces, 2 * 2 * 3 * 2);  // two triangles a cell, 6 cells, two sides
 }
 
+TEST(Solve, PhysicsGridSolvesThereAndWritesTheOutputGrid) {
+  // spring-dihedral solved on 9x13 and written on 17x25: the JSON says both
+  // grids, and every other vertex is the 9x13 pose's own.
+  const SolveRun r = solve("--model spring-dihedral --grid 17x25 --physics-grid 9x13 --pointer 0.1,0.02");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["grid"], nlohmann::json::array({17, 25}));
+  EXPECT_EQ(j["physics_grid"], nlohmann::json::array({9, 13}));
+  ASSERT_EQ(j["vertices"].size(), 17u * 25u);
+  const SolveRun coarse = solve("--model spring-dihedral --grid 9x13 --pointer 0.1,0.02");
+  ASSERT_EQ(coarse.status, 0) << coarse.out;
+  const auto c = nlohmann::json::parse(coarse.out);
+  EXPECT_FALSE(c.contains("physics_grid"));
+  EXPECT_EQ(j["iterations"], c["iterations"]);
+  for (int jj = 0; jj < 13; ++jj) {
+    for (int i = 0; i < 9; ++i) {
+      const auto& a = j["vertices"][(2 * jj) * 17 + 2 * i];
+      const auto& b = c["vertices"][jj * 9 + i];
+      for (int d = 0; d < 3; ++d) EXPECT_NEAR(a[d].get<double>(), b[d].get<double>(), 1e-8);
+    }
+  }
+}
+
 TEST(Solve, BadFlagsExitWithStatus2AndNameTheFlag) {
   const std::pair<const char*, const char*> bad[] = {
       {"--pointer 0.1,0", "--model"},
@@ -128,6 +151,10 @@ TEST(Solve, BadFlagsExitWithStatus2AndNameTheFlag) {
       {"--model cone --model peel2d --pointer 0.1,0", "twice"},
       {"--model cone --free --corner top", "--corner"},
       {"--model cone --pointer 0.1,0 --out /nonexistent/dir/x.json", "--out"},
+      {"--model spring-dihedral --pointer 0.1,0 --physics-grid 1x9", "--physics-grid"},
+      {"--model spring-dihedral --pointer 0.1,0 --physics-grid 9", "--physics-grid"},
+      {"--model cone --pointer 0.1,0 --physics-grid 8x12", "mass-spring models only"},
+      {"--model fem-shell --pointer 0.1,0 --physics-grid 8x12", "mass-spring models only"},
   };
   for (const auto& [args, mentions] : bad) {
     const SolveRun r = solve(args);
