@@ -28,3 +28,5 @@ target_link_libraries(spring_step_costs PRIVATE pageturn::models pageturn::warni
 # factorization (a measurement of the direction the 100x100 targets need).
 add_executable(spring_two_grid spring_two_grid.cpp)
 target_link_libraries(spring_two_grid PRIVATE pageturn::models pageturn::warnings)
+add_executable(spring_resample_error spring_resample_error.cpp)
+target_link_libraries(spring_resample_error PRIVATE pageturn::models pageturn::warnings)

@@ -8,7 +8,12 @@
 //   <model>-survey/<nx>x<ny>  the survey's integrator in motion: the clamped
 //                             cantilever falling from flat under gravity, each
 //                             time step timed on its own: CPU ms per step
-//                             (median and mean), factorizations, CG iterations.
+//                             (median and mean), factorizations, CG iterations;
+//   <model>/100x100@<px>x<py>, <model>-survey/100x100@<px>x<py>
+//                             the same, solved on a px×py physics grid and each
+//                             pose resampled onto 100x100 (models/resample.hpp;
+//                             bench/spring_resample_error measures what that
+//                             costs in accuracy).
 // Each case prints the survey's Table 1 figure and the DESIGN.md target beside
 // its own in the label. Times are CPU time of the process (CHOLMOD runs on the
 // serial OpenBLAS), so other processes on the machine affect them little.
@@ -18,6 +23,7 @@
 #include <cstdio>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,15 +48,30 @@ const char* table1(int nx) {
                    : "Table 1: 0.016 s/iteration x ~400 per pose at 10x10";
 }
 
-void fast_pose(benchmark::State& state, const std::string& name, Grid grid, int poses_per_run) {
+/// The label's note for a case solved on a physics grid.
+std::string solved_on(const std::optional<Grid>& physics) {
+  std::string note;
+  if (physics) {
+    note += "; solved on ";
+    note += std::to_string(physics->nx);
+    note += 'x';
+    note += std::to_string(physics->ny);
+    note += ", resampled";
+  }
+  return note;
+}
+
+void fast_pose(benchmark::State& state, const std::string& name, Grid grid,
+               std::optional<Grid> physics, int poses_per_run) {
   ModelOptions o;
   o.grid = grid;
-  // 100x100: a budget of 200 Newton iterations per pose (each is ~0.1-0.5 s
-  // there; spring-bend's Newton does not converge and would spend the default
-  // 2000 on every pose).
-  o.max_iterations = grid.nx >= 100 ? 200 : 2000;
+  o.physics_grid = physics;
+  // Solved on 100x100: a budget of 200 Newton iterations per pose (each is
+  // ~0.1-0.5 s there; spring-bend's Newton does not converge and would spend
+  // the default 2000 on every pose).
+  o.max_iterations = physics.value_or(grid).nx >= 100 ? 200 : 2000;
   auto model = make_model(name, o);
-  auto* m = dynamic_cast<SpringModel*>(model.get());
+  SpringModel* m = bench::solved_spring_model(*model);
   Pose pose;
   const double w = o.sheet.width;
   double x = 0.95 * w;
@@ -94,17 +115,20 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid, int 
   state.counters["cg_per_pose"] = double(m->linear_solver().cg_iterations() - cg0) / poses;
   const bool big = grid.nx >= 100;
   state.SetLabel(std::string(table1(grid.nx)) + "; target <= 100 ms per pose at 100x100" +
-                 (big ? (med <= 100 ? ": met (median)" : ": missed (median)") : ""));
+                 (big ? (med <= 100 ? ": met (median)" : ": missed (median)") : "") +
+                 solved_on(physics));
 }
 
-void survey_step(benchmark::State& state, const std::string& name, Grid grid, int steps) {
+void survey_step(benchmark::State& state, const std::string& name, Grid grid,
+                 std::optional<Grid> physics, int steps) {
   ModelOptions o = bench::survey_fall(grid, steps);
+  o.physics_grid = physics;
   // BDF2 at its default 20 ms diverges at 100x100 in this fall (strain 0.81 at
   // step 7; spring-bend's one-sided springs, not the solver): 5 ms there.
-  const bool bdf2_small_step = name == "spring-bend" && grid.nx >= 100;
+  const bool bdf2_small_step = name == "spring-bend" && physics.value_or(grid).nx >= 100;
   if (bdf2_small_step) o.time_step = 0.005;
   auto model = make_model(name, o);
-  auto* m = dynamic_cast<SpringModel*>(model.get());
+  SpringModel* m = bench::solved_spring_model(*model);
   Pose pose;
   std::vector<double> ms;
   std::string error;
@@ -125,7 +149,7 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid, in
       if (int(ms.size()) < steps) error = e.what();
     }
     state.PauseTiming();
-    m->reset();
+    m->reset();  // (the resampling model holds no state of its own)
     state.ResumeTiming();
   }
   const double med = median(ms);
@@ -142,6 +166,7 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid, in
                       (explicit_step ? "5 ms per explicit step" : "50 ms per implicit step");
   if (grid.nx >= 100) label += med <= target ? ": met (median)" : ": missed (median)";
   if (bdf2_small_step) label += "; dt 5 ms (20 ms diverges at 100x100)";
+  label += solved_on(physics);
   if (!error.empty()) label += "; stopped early: " + error;
   state.SetLabel(label);
 }
@@ -149,24 +174,39 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid, in
 }  // namespace
 }  // namespace pageturn
 
-// Registered by hand so the names are exactly <model>/<nx>x<ny>.
+// Registered by hand so the names are exactly <model>/<nx>x<ny> (and
+// <model>/100x100@<px>x<py> for a physics grid).
 static void register_all() {
+  using pageturn::Grid;
+  struct Case {
+    Grid grid;
+    std::optional<Grid> physics;
+  };
+  const Case cases[] = {{Grid{10, 10}, {}},           {Grid{16, 24}, {}},
+                        {Grid{100, 100}, {}},         {Grid{100, 100}, Grid{26, 26}},
+                        {Grid{100, 100}, Grid{34, 34}}};
   for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
-    for (auto [nx, ny] : {std::pair{10, 10}, std::pair{16, 24}, std::pair{100, 100}}) {
-      const std::string grid = std::to_string(nx) + "x" + std::to_string(ny);
-      const pageturn::Grid g{nx, ny};
-      const bool big = nx >= 100;
-      // Poses of the drag and steps of the fall: enough for a median.
-      const int poses = big ? 5 : 30;
+    for (const Case& c : cases) {
+      pageturn::ModelOptions named;
+      named.grid = c.grid;
+      named.physics_grid = c.physics;
+      const std::string grid = pageturn::bench::grid_name(named);
+      // Poses of the drag and steps of the fall: enough for a median (the
+      // full 100x100 grid is slow: fewer there).
+      const bool big = c.grid.nx >= 100;
+      const bool slow = big && !c.physics;
+      const int poses = slow ? 5 : 30;
       const int steps = big ? (std::string(name) == "spring-basic" ? 400 : 40) : 200;
-      benchmark::RegisterBenchmark(
-          (std::string(name) + "/" + grid).c_str(),
-          [name, g, poses](benchmark::State& s) { pageturn::fast_pose(s, name, g, poses); })
+      benchmark::RegisterBenchmark((std::string(name) + "/" + grid).c_str(),
+                                   [name, c, poses](benchmark::State& s) {
+                                     pageturn::fast_pose(s, name, c.grid, c.physics, poses);
+                                   })
           ->Unit(benchmark::kMillisecond)
           ->Iterations(1);
-      benchmark::RegisterBenchmark(
-          (std::string(name) + "-survey/" + grid).c_str(),
-          [name, g, steps](benchmark::State& s) { pageturn::survey_step(s, name, g, steps); })
+      benchmark::RegisterBenchmark((std::string(name) + "-survey/" + grid).c_str(),
+                                   [name, c, steps](benchmark::State& s) {
+                                     pageturn::survey_step(s, name, c.grid, c.physics, steps);
+                                   })
           ->Unit(benchmark::kMillisecond)
           ->Iterations(1);
     }

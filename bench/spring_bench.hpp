@@ -11,6 +11,7 @@
 
 #include "models/error.hpp"
 #include "models/model.hpp"
+#include "models/resample.hpp"
 #include "models/spring_model.hpp"
 
 namespace pageturn::bench {
@@ -74,6 +75,24 @@ inline std::unique_ptr<PageModel> make_spring_model(const std::string& name, con
     return nullptr;
   }
   return model;
+}
+
+/// The SpringModel that is solved: @p m itself, or the inner model of a
+/// ResampledModel (ModelOptions::physics_grid); null for other models.
+inline SpringModel* solved_spring_model(PageModel& m) {
+  if (auto* r = dynamic_cast<ResampledModel*>(&m)) return dynamic_cast<SpringModel*>(&r->inner());
+  return dynamic_cast<SpringModel*>(&m);
+}
+
+/// "NXxNY", or "NXxNY@PXxPY" when solved on a physics grid (bench case names).
+inline std::string grid_name(const ModelOptions& o) {
+  auto side = [](const Grid& g) { return std::to_string(g.nx) + 'x' + std::to_string(g.ny); };
+  std::string s = side(o.grid);
+  if (o.physics_grid) {
+    s += '@';
+    s += side(*o.physics_grid);
+  }
+  return s;
 }
 
 }  // namespace pageturn::bench

@@ -4,7 +4,7 @@
 // cantilever (clamped spine, no support, page height 0.22 m) and prints the
 // largest |z − z_elastica| along the middle row in % of the page width, as
 // test_spring_models does, with the iterations and the CPU time.
-// Usage: spring_cantilever_table MODEL [fast|survey] [NXxNY] [width...]
+// Usage: spring_cantilever_table MODEL [fast|survey] [NXxNY[@PXxPY]] [width...]
 // (defaults: fast, 16x24, widths 0.075 0.1 0.15 0.2 0.275, i.e. κ ≈ 1 … 50).
 #include <cmath>
 #include <cstdio>
@@ -29,10 +29,16 @@ int main(int argc, char** argv) {
   o.support = Support::none;
   o.grid = {16, 24};
   o.solver = argc > 2 ? argv[2] : "fast";
-  if (argc > 3 && std::sscanf(argv[3], "%dx%d", &o.grid.nx, &o.grid.ny) != 2) {
-    std::fprintf(stderr, "bad grid '%s'\n", argv[3]);
+  // NXxNY, or NXxNY@PXxPY: solved on PXxPY and resampled (models/resample.hpp).
+  Grid physics{};
+  const int read = argc > 3 ? std::sscanf(argv[3], "%dx%d@%dx%d", &o.grid.nx, &o.grid.ny,
+                                          &physics.nx, &physics.ny)
+                            : 2;
+  if (read != 2 && read != 4) {
+    std::fprintf(stderr, "bad grid '%s' (NXxNY or NXxNY@PXxPY)\n", argv[3]);
     return 2;
   }
+  if (read == 4) o.physics_grid = physics;
   // Explicit Euler at its automatic step needs up to ~10⁶ steps here.
   if (o.solver == "survey") o.max_iterations = 20'000'000;
   std::vector<double> widths;
