@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "models/model.hpp"
+#include "models/resample.hpp"
 
 namespace {
 
@@ -91,7 +92,31 @@ void pose_benchmark(benchmark::State& state, const Figures& f, Grid grid) {
                  std::to_string(f.target_100 * 1e6) + " us");
 }
 
+/// Resampling one pose onto another grid (models/resample.hpp): what the server
+/// adds to a cached pose served at the session's grid, and ResampledModel to a
+/// pose solved on a physics grid. A cone pose on @p from, onto @p to.
+void resample_benchmark(benchmark::State& state, Grid from, Grid to) {
+  ModelOptions o;
+  o.grid = from;
+  Pose pose;
+  make_model("cone", o)->pose(turn_path(o.sheet)[40], pose);
+  GridResampler r(from, to);
+  std::vector<Vec3> out;
+  for (auto _ : state) {
+    r.resample(pose.vertices, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel("target: small against the pose it resamples (cone 100x100 <= 300 us)");
+}
+
 int register_all() {
+  for (auto [from, to] : {std::pair{Grid{9, 13}, Grid{16, 24}}, std::pair{Grid{9, 13}, Grid{40, 60}},
+                          std::pair{Grid{26, 26}, Grid{100, 100}}}) {
+    const auto side = [](Grid g) { return std::to_string(g.nx) + 'x' + std::to_string(g.ny); };
+    benchmark::RegisterBenchmark(("resample/" + side(to) + "@" + side(from)).c_str(), resample_benchmark,
+                                 from, to);
+  }
   for (const Figures& f : kFigures) {
     const std::string name = f.model;
     if (name == "peel2d") {

@@ -84,32 +84,29 @@ std::vector<GridResampler::Taps> line_taps(int n, int m) {
 GridResampler::GridResampler(Grid from, Grid to)
     : from_(from), to_(to), x_(line_taps(from.nx, to.nx)), y_(line_taps(from.ny, to.ny)) {}
 
-void GridResampler::resample(const std::vector<Vec3>& in, std::vector<Vec3>& out) const {
+void GridResampler::resample(const std::vector<Vec3>& in, std::vector<Vec3>& out) {
   assert(static_cast<int>(in.size()) == from_.vertex_count());
-  out.resize(static_cast<std::size_t>(to_.vertex_count()));
-  const int fnx = from_.nx;
-  for (int j = 0; j < to_.ny; ++j) {
-    const Taps& ty = y_[static_cast<std::size_t>(j)];
-    for (int i = 0; i < to_.nx; ++i) {
-      const Taps& tx = x_[static_cast<std::size_t>(i)];
+  const auto fnx = static_cast<std::size_t>(from_.nx), tnx = static_cast<std::size_t>(to_.nx);
+  rows_.resize(static_cast<std::size_t>(from_.ny) * tnx);
+  for (std::size_t j = 0; j < static_cast<std::size_t>(from_.ny); ++j) {
+    const Vec3* row = in.data() + j * fnx;
+    Vec3* dst = rows_.data() + j * tnx;
+    for (std::size_t i = 0; i < tnx; ++i) {
+      const Taps& t = x_[i];
       Vec3 p{0, 0, 0};
-      for (int b = 0; b < 4; ++b) {
-        if (ty.weight[b] == 0) continue;
-        const Vec3* row = in.data() + static_cast<std::size_t>(ty.node[b]) * fnx;
-        Vec3 q{0, 0, 0};
-        for (int a = 0; a < 4; ++a) {
-          if (tx.weight[a] == 0) continue;
-          const Vec3& v = row[tx.node[a]];
-          q.x += tx.weight[a] * v.x;
-          q.y += tx.weight[a] * v.y;
-          q.z += tx.weight[a] * v.z;
-        }
-        p.x += ty.weight[b] * q.x;
-        p.y += ty.weight[b] * q.y;
-        p.z += ty.weight[b] * q.z;
-      }
-      out[static_cast<std::size_t>(j) * to_.nx + i] = p;
+      for (int a = 0; a < 4; ++a) p = p + t.weight[a] * row[t.node[a]];
+      dst[i] = p;
     }
+  }
+  out.resize(static_cast<std::size_t>(to_.vertex_count()));
+  for (std::size_t j = 0; j < static_cast<std::size_t>(to_.ny); ++j) {
+    const Taps& t = y_[j];
+    Vec3* dst = out.data() + j * tnx;
+    const Vec3* r[4];
+    for (int b = 0; b < 4; ++b) r[b] = rows_.data() + static_cast<std::size_t>(t.node[b]) * tnx;
+    for (std::size_t i = 0; i < tnx; ++i)
+      dst[i] = t.weight[0] * r[0][i] + t.weight[1] * r[1][i] + t.weight[2] * r[2][i] +
+               t.weight[3] * r[3][i];
   }
 }
 

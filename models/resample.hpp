@@ -37,14 +37,17 @@
 namespace pageturn {
 
 /// Interpolates vertex vectors of one grid (both spanning the same sheet, in
-/// grid order) at the vertices of another.
+/// grid order) at the vertices of another. Used by ResampledModel and by the
+/// server's cached models served at another grid (server/cache_store.hpp).
 class GridResampler {
  public:
   GridResampler(Grid from, Grid to);
   const Grid& from() const { return from_; }
   const Grid& to() const { return to_; }
   /// @p in has from().vertex_count() entries; @p out is resized to to()'s.
-  void resample(const std::vector<Vec3>& in, std::vector<Vec3>& out) const;
+  /// Separable: along x for each row of @p in, then along y (4 taps each, not
+  /// 16 per output vertex). Not thread-safe (a scratch buffer): one per model.
+  void resample(const std::vector<Vec3>& in, std::vector<Vec3>& out);
 
   /// The four node indices and weights of one output coordinate along a line
   /// of @p n nodes (weights sum to 1; a border's ghost folded in).
@@ -56,6 +59,7 @@ class GridResampler {
  private:
   Grid from_, to_;
   std::vector<Taps> x_, y_;
+  std::vector<Vec3> rows_;  ///< from.ny rows of to.nx: the x pass
 };
 
 /// A model solved on ModelOptions::physics_grid whose poses are resampled onto

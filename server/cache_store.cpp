@@ -82,20 +82,9 @@ ModelOptions with_grid(ModelOptions o, Grid grid) {
 }  // namespace
 
 CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
-    : PageModel(with_grid(cache::model_options(table->key()), grid)), table_(std::move(table)) {
-  const Grid from = table_->key().grid, to = this->grid();
-  auto taps = [](int n_from, int n_to) {
-    std::vector<Tap> out(static_cast<std::size_t>(n_to));
-    for (int i = 0; i < n_to; ++i) {
-      const double f = static_cast<double>(i) * (n_from - 1) / (n_to - 1);
-      const int first = std::min(static_cast<int>(f), n_from - 2);
-      out[static_cast<std::size_t>(i)] = {first, f - first};
-    }
-    return out;
-  };
-  columns_ = taps(from.nx, to.nx);
-  rows_ = taps(from.ny, to.ny);
-}
+    : PageModel(with_grid(cache::model_options(table->key()), grid)),
+      table_(std::move(table)),
+      resampler_(table_->key().grid, this->grid()) {}
 
 void CachedModel::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
@@ -106,23 +95,13 @@ void CachedModel::pose_bottom(const Target& target, Pose& out) {
     table_->interpolate(target.planar, out.vertices, &out.target.position);
     return;
   }
-  // Another grid than the table's: the table's surface resampled bilinearly at
-  // the material coordinates (u, v) of the session's grid.
+  // Another grid than the table's: the table's surface resampled at the
+  // material coordinates (u, v) of the session's grid, by the C¹ cubic through
+  // every table vertex (models/resample.hpp), z clamped at the stack.
   table_->interpolate(target.planar, scratch_, &out.target.position);
-  out.vertices.resize(static_cast<std::size_t>(to.vertex_count()));
-  Vec3* dst = out.vertices.data();
-  for (const Tap& row : rows_) {
-    const Vec3* lower = scratch_.data() + static_cast<std::size_t>(row.first) * from.nx;
-    const Vec3* upper = lower + from.nx;
-    const double t = row.weight;
-    for (const Tap& column : columns_) {
-      const int i0 = column.first;
-      const double s = column.weight;
-      const Vec3 below = lower[i0] + s * (lower[i0 + 1] - lower[i0]);
-      const Vec3 above = upper[i0] + s * (upper[i0 + 1] - upper[i0]);
-      *dst++ = below + t * (above - below);
-    }
-  }
+  resampler_.resample(scratch_, out.vertices);
+  if (options().support == Support::stack)
+    for (auto& v : out.vertices) v.z = std::max(v.z, 0.0);
 }
 
 namespace {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "models/model.hpp"
+#include "models/resample.hpp"
 #include "protocol/cache_file.hpp"
 
 namespace pageturn::server {
@@ -58,8 +59,9 @@ class CacheTable {
 class CachedModel final : public PageModel {
  public:
   /// Serves @p table at @p grid (the table's own grid when {0, 0} or equal; any
-  /// other grid is the table's surface resampled bilinearly in material
-  /// coordinates: the physical model's resolution is the table's).
+  /// other grid is the table's surface resampled in material coordinates by the
+  /// C¹ cubic of models/resample.hpp: the physical model's resolution is the
+  /// table's).
   explicit CachedModel(std::shared_ptr<const CacheTable> table, Grid grid = {0, 0});
   std::string_view name() const override { return table_->key().model; }
   PoseKind kind() const override { return PoseKind::grid; }
@@ -73,14 +75,9 @@ class CachedModel final : public PageModel {
  private:
   std::shared_ptr<const CacheTable> table_;
   std::vector<Vec3> scratch_;  // the table's grid, before resampling
-  /// Resampling onto another grid: per column of the session's grid the table's
-  /// column i0 to its left and the weight s of i0 + 1; per row j0 and t. Made
-  /// once (a division per vertex was a sixth of the server's CPU under load).
-  struct Tap {
-    int first;
-    double weight;
-  };
-  std::vector<Tap> columns_, rows_;
+  /// Onto another grid (its taps made once per session: a division per vertex
+  /// was a sixth of the server's CPU under load).
+  GridResampler resampler_;
 };
 
 /// Every cache file (*.ptcache) of a directory.

@@ -37,7 +37,7 @@ double distance(const Vec3& a, const Vec3& b) {
 /// itself at the @p to-grid's vertices; @p interior: only vertices of the
 /// output at least one physics spacing from the border (both directions).
 double resample_error(const Grid& from, const Grid& to, const Surface& f, bool interior = false) {
-  const GridResampler r(from, to);
+  GridResampler r(from, to);
   std::vector<Vec3> out;
   r.resample(sample(from, f), out);
   const auto exact = sample(to, f);

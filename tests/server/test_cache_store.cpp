@@ -237,7 +237,8 @@ TEST(CacheStore, NotCachedGivesTheCommandThatFillsIt) {
 
 TEST(CacheStore, AnotherGridIsTheTableResampled) {
   // The viewer asks for the grid that fits the window; a table of another grid
-  // for the same settings serves it, resampled in material coordinates.
+  // for the same settings serves it, resampled in material coordinates by the
+  // cubic of models/resample.hpp.
   TempDir dir;
   write_cache(dir.path(), "cone", options({8, 10}), {10, 4});
   const CacheStore store(dir.path());
@@ -252,18 +253,24 @@ TEST(CacheStore, AnotherGridIsTheTableResampled) {
     fine->pose(p, b);
     ASSERT_EQ(b.grid.nx, 15);
     ASSERT_EQ(b.vertices.size(), 15u * 19u);
-    double worst_node = 0, worst_mid = 0;
+    double worst_node = 0, worst_mid = 0, worst_linear = 0;
     for (int j = 0; j < 10; ++j)
       for (int i = 0; i < 8; ++i) {
-        // (2i, 2j) of the fine grid is (i, j) of the table; between them, midpoints.
+        // (2i, 2j) of the fine grid is (i, j) of the table; between two table
+        // vertices inside a row, the Catmull-Rom midpoint (−P₋₁ + 9P₀ + 9P₁ − P₂)/16.
         worst_node = std::max(worst_node, norm(b.vertices[2 * j * 15 + 2 * i] - a.vertices[j * 8 + i]));
-        if (i < 7) {
-          const Vec3 mid = 0.5 * (a.vertices[j * 8 + i] + a.vertices[j * 8 + i + 1]);
+        if (i >= 1 && i < 6) {
+          const Vec3* r = &a.vertices[j * 8];
+          const Vec3 mid = (1.0 / 16) * (9.0 * (r[i] + r[i + 1]) - (r[i - 1] + r[i + 2]));
           worst_mid = std::max(worst_mid, norm(b.vertices[2 * j * 15 + 2 * i + 1] - mid));
+          worst_linear =
+              std::max(worst_linear, norm(b.vertices[2 * j * 15 + 2 * i + 1] - 0.5 * (r[i] + r[i + 1])));
         }
       }
     EXPECT_LT(worst_node, 1e-12);
     EXPECT_LT(worst_mid, 1e-12);
+    EXPECT_GT(worst_linear, 1e-6);  // not the chord: the cone's rows are curved
+    for (const auto& v : b.vertices) EXPECT_GE(v.z, 0.0);  // the stack
   }
 }
 
