@@ -24,8 +24,16 @@ constexpr double kCornerSpeed = 0.5;
 constexpr double kBdf2ContactBand = 1e-6;
 /// The static solver's direct attempt (solve_static): for corner moves up to
 /// kDirectMove·W from a warm pose, at most kDirectBudget Newton iterations.
+/// 40 since Newton backtracks a refused step (backtrack()); with 12 before,
+/// most of spring-bend's 0.01 W drag poses spent the 12 and then took the
+/// softened path. The drag's 30 poses (scratch driver, CPU s, Newton
+/// iterations), backtracking with 12 → with 40: 10×10 0.71 → 0.39 s, 1,104 →
+/// 712; 16×24 3.0 → 1.6 s, 738 → 514; 26×26 7.3 → 3.6 s, 848 → 526 (without
+/// backtracking, 12: 2.1, 7.1 and 13.3 s).
 constexpr double kDirectMove = 0.05;
-constexpr int kDirectBudget = 12;
+constexpr int kDirectBudget = 40;
+/// Halvings of a refused Newton step tried before μ is raised (backtrack()).
+constexpr int kBacktrackSteps = 12;
 /// The same for a sheet whose energy is smooth (SpringSystem::energy_is_smooth:
 /// spring-basic, spring-dihedral), below kCoarseLiftVertices: moves up to
 /// kDirectMoveSmooth·W, at most kDirectBudgetSmooth iterations. Measured on the
@@ -670,6 +678,45 @@ bool SpringModel::newton_at_full_load(SpringSystem& sys, int budget, bool inexac
   return ok && sys.max_strain(x_) <= sys.parts().strain_bound;
 }
 
+bool SpringModel::backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double gp, double php,
+                            double& e, Eigen::VectorXd& g, std::vector<char>& contact) {
+  // Newton's step p was refused (the energy rose). Before the next iteration
+  // pays for a new solve with a larger μ, try x + αp for α = 1/2, 1/4, …
+  // (energy evaluations only) and take the first whose decrease is at least
+  // 1e-4 of the quadratic model's, −(α gᵀp + ½ α² pᵀHp) (Armijo's condition on
+  // the model; Nocedal & Wright 2006, §3.1). Why: on spring-bend's one-sided
+  // springs (a tension-only spring's stiffness jumps from k to 0 at its rest
+  // length, where a sheet lying on the stack has most of them) a full step
+  // that makes slack springs taut raises the energy where the model predicted
+  // a fall, and μ had to grow ×8 per refused iteration, 8–10 times, before the
+  // step was short enough; the 16×24 drag (30 poses, 0.01 W) took 59 Newton
+  // iterations a pose and 7.1 s, with this 25 and 2.6 s.
+  const auto& fv = sys.free_vertices();
+  const bool support = sys.parts().support;
+  double alpha = 1;
+  for (int k = 0; k < kBacktrackSteps; ++k) {
+    alpha *= 0.5;
+    bt_x_ = x_;
+    sys.scatter_add(p, bt_x_, alpha);
+    bt_contact_ = contact;
+    if (support)
+      for (int v : fv)
+        if (bt_x_(3 * v + 2) < 0) {
+          bt_x_(3 * v + 2) = 0;
+          bt_contact_[v] = 1;
+        }
+    const double ea = sys.energy(bt_x_);
+    const double predicted = -(alpha * gp + 0.5 * alpha * alpha * php);
+    if (std::isfinite(ea) && e - ea > 0 && e - ea >= 1e-4 * predicted) {
+      x_.swap(bt_x_);
+      e = sys.gradient(x_, g);
+      contact.swap(bt_contact_);
+      return true;
+    }
+  }
+  return false;
+}
+
 bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations,
                          bool inexact) {
   // Levenberg–Marquardt trust region on the total energy with the exact
@@ -821,6 +868,10 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
       } else if (rho < 0.1) {
         mu = std::max(mu0, 2 * mu);
       }
+    } else if (std::isfinite(et) && backtrack(sys, p, gr.dot(p), p.dot(hp) - mu * pmp, e, g, contact)) {
+      // A shortened step did lower the energy: the trust region was too
+      // large, but not by the 8× a rejection assumes.
+      mu = std::max(mu0, 2 * mu);
     } else {
       mu = std::max(mu0, 8 * mu);
     }
