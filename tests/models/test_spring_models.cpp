@@ -446,6 +446,31 @@ TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
               double(iterations) / (n + 1));
 }
 
+TEST(SpringModels, BendNewtonBacktracksThroughItsKinks) {
+  // The viewer's small pointer moves (0.01 W) on spring-bend at 10×10: a
+  // Newton step that makes slack tension-only springs taut raises the energy
+  // where the quadratic model promised a fall; it is shortened along the same
+  // direction (SpringModel::backtrack) instead of raising μ eightfold per
+  // refused iteration, and the direct attempt has 40 iterations. Without
+  // both (before 48d67ac) this drag took 847 Newton iterations, now ~280.
+  ModelOptions o;
+  o.grid = {10, 10};
+  auto model = make_model("spring-bend", o);
+  const double w = o.sheet.width;
+  Pose p;
+  double x = 0.95 * w;
+  model->pose(Pointer{x, 0.01, Corner::bottom}, p);
+  long iterations = 0;
+  for (int k = 0; k < 10; ++k) {
+    x -= 0.01 * w;
+    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
+    iterations += p.iterations;
+    expect_held_pose_on_the_stack(p, o);
+  }
+  std::printf("spring-bend 10x10, ten 0.01 W poses: %ld Newton iterations\n", iterations);
+  EXPECT_LT(iterations, 450);
+}
+
 TEST(SpringModels, HingedOnTheStackLiesFlat) {
   ModelOptions o;
   o.grid = {6, 8};
