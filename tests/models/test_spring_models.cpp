@@ -346,6 +346,38 @@ INSTANTIATE_TEST_SUITE_P(SpringModels, SmoothSpringDrag,
                            return s;
                          });
 
+/// The viewer's small pointer moves: the page at rest on the stack, the corner
+/// lifted at x = 0.95 W (y = 0.01 m), then @p poses poses 0.01 W further each,
+/// warm-started; each must converge, finite, held and on the stack. Returns
+/// the Newton iterations of those poses (not the lift's); −1 when one failed.
+long small_move_drag(const std::string& name, const ModelOptions& o, int poses) {
+  auto model = make_model(name, o);
+  const double w = o.sheet.width;
+  Pose p;
+  double x = 0.95 * w;
+  try {
+    model->pose_free(p);
+    model->pose(Pointer{x, 0.01, Corner::bottom}, p);
+  } catch (const SolveError& e) {
+    ADD_FAILURE() << name << " first lift: " << e.what();
+    return -1;
+  }
+  long iterations = 0;
+  for (int k = 0; k < poses; ++k) {
+    x -= 0.01 * w;
+    try {
+      model->pose(Pointer{x, 0.01, Corner::bottom}, p);
+    } catch (const SolveError& e) {
+      ADD_FAILURE() << name << " pointer x = " << x << ": " << e.what();
+      return -1;
+    }
+    EXPECT_TRUE(all_finite(p));
+    expect_held_pose_on_the_stack(p, o);
+    iterations += p.iterations;
+  }
+  return iterations;
+}
+
 TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
   // On grids of 2,500 vertices or more the static solver keeps a 2× coarser
   // model at the same corner target, and a small move starts Newton from the
@@ -357,20 +389,7 @@ TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
   // of a 4× coarser model (a1a1eb8), 39 with a 2× coarser one.
   ModelOptions o;
   o.grid = {50, 50};
-  auto model = make_model("spring-dihedral", o);
-  const double w = o.sheet.width;
-  Pose p;
-  ASSERT_NO_THROW(model->pose_free(p));
-  double x = 0.95 * w;
-  ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p));
-  long iterations = 0;
-  for (int k = 0; k < 6; ++k) {
-    x -= 0.01 * w;
-    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
-    ASSERT_TRUE(all_finite(p));
-    expect_held_pose_on_the_stack(p, o);
-    iterations += p.iterations;
-  }
+  const long iterations = small_move_drag("spring-dihedral", o, 6);
   std::printf("spring-dihedral 50x50 drag: %ld Newton iterations in 6 poses\n", iterations);
   EXPECT_LE(iterations, 50);
 }
@@ -455,18 +474,7 @@ TEST(SpringModels, BendNewtonBacktracksThroughItsKinks) {
   // both (before 48d67ac) this drag took 847 Newton iterations, now ~280.
   ModelOptions o;
   o.grid = {10, 10};
-  auto model = make_model("spring-bend", o);
-  const double w = o.sheet.width;
-  Pose p;
-  double x = 0.95 * w;
-  model->pose(Pointer{x, 0.01, Corner::bottom}, p);
-  long iterations = 0;
-  for (int k = 0; k < 10; ++k) {
-    x -= 0.01 * w;
-    ASSERT_NO_THROW(model->pose(Pointer{x, 0.01, Corner::bottom}, p)) << "pointer x = " << x;
-    iterations += p.iterations;
-    expect_held_pose_on_the_stack(p, o);
-  }
+  const long iterations = small_move_drag("spring-bend", o, 10);
   std::printf("spring-bend 10x10, ten 0.01 W poses: %ld Newton iterations\n", iterations);
   EXPECT_LT(iterations, 450);
 }
