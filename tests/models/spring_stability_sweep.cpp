@@ -12,9 +12,13 @@
 // Usage: spring_stability_sweep [grids...] [models...] [solvers...] (grids e.g.
 // 5x5 10x10 16x24 100x100, default 5x5 10x10 16x24; models spring-basic,
 // spring-bend, spring-dihedral, default all three; solvers survey, fast,
-// default both: `fast` alone is the Newton rows, ~3 min). Budgets: 3000 steps
+// default both: `fast` alone is the Newton rows, ~1 min). Budgets: 3000 steps
 // (5x5, 10x10), 600 (16x24), 3 (100x100: a few steps, to see whether the first
 // steps stay sane); the model's own budget for the default time step at 5x5.
+// `full`: grids over 2,000 vertices get the same runs as the small ones (the
+// jumps too, the default budgets) at E x1 only — for the Newton rows at
+// 100x100 (`spring_stability_sweep 100x100 fast full spring-bend
+// spring-dihedral`, ~15 min).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -93,6 +97,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> all = {"spring-basic", "spring-bend", "spring-dihedral"};
   std::vector<Grid> grids;
   std::vector<std::string> models, solvers;
+  bool full = false;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (std::find(all.begin(), all.end(), arg) != all.end()) {
@@ -101,6 +106,10 @@ int main(int argc, char** argv) {
     }
     if (arg == "survey" || arg == "fast") {
       solvers.push_back(arg);
+      continue;
+    }
+    if (arg == "full") {
+      full = true;
       continue;
     }
     Grid g{};
@@ -119,7 +128,9 @@ int main(int argc, char** argv) {
               "cantilever", "jumps x = +0.14, -0.14, +0.12, -0.05 (stack, hinged)");
   for (const Grid& g : grids) {
     const bool huge = g.nx * g.ny > 2000;
-    const int budget = huge ? 3 : (g.nx * g.ny > 200 ? 600 : 3000);
+    // Only a few steps at 100x100 unless `full`.
+    const bool brief = huge && !full;
+    const int budget = brief ? 3 : (g.nx * g.ny > 200 ? 600 : 3000);
     for (const std::string& name : models) {
       for (const std::string& solver : solvers) {
         // dt 0: the model's default (explicit Euler: its automatic step).
@@ -134,14 +145,14 @@ int main(int argc, char** argv) {
             // The survey's defaults on the smallest grid get the model's own
             // budget (explicit Euler: 2e6 steps of microseconds), to show that
             // the defaults come to rest.
-            const int b = solver == "fast" ? (huge ? 3 : 0)
+            const int b = solver == "fast" ? (brief ? 3 : 0)
                                            : (dt == 0 && g.nx * g.ny <= 25 ? 0 : budget);
             auto model = make_model(name, options(solver, g, dt, scale, b));
             auto* m = dynamic_cast<SpringModel*>(model.get());
             const std::string cant = attempt(*m, [&](Pose& p) { m->pose_free(p); });
             // Abrupt jumps: hinged spine on the stack, the corner driven.
             std::string jumps;
-            if (!huge) {
+            if (!brief) {
               ModelOptions o = options(solver, g, dt, scale, b);
               o.spine = Spine::hinged;
               o.support = Support::stack;
