@@ -113,9 +113,8 @@ void resample_benchmark(benchmark::State& state, Grid from, Grid to) {
 int register_all() {
   for (auto [from, to] : {std::pair{Grid{9, 13}, Grid{16, 24}}, std::pair{Grid{9, 13}, Grid{40, 60}},
                           std::pair{Grid{26, 26}, Grid{100, 100}}}) {
-    const auto side = [](Grid g) { return std::to_string(g.nx) + 'x' + std::to_string(g.ny); };
-    benchmark::RegisterBenchmark(("resample/" + side(to) + "@" + side(from)).c_str(), resample_benchmark,
-                                 from, to);
+    benchmark::RegisterBenchmark(("resample/" + to_string(to) + "@" + to_string(from)).c_str(),
+                                 resample_benchmark, from, to);
   }
   for (const Figures& f : kFigures) {
     const std::string name = f.model;

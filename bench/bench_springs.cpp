@@ -50,14 +50,10 @@ const char* table1(int nx) {
 
 /// The label's note for a case solved on a physics grid.
 std::string solved_on(const std::optional<Grid>& physics) {
-  std::string note;
-  if (physics) {
-    note += "; solved on ";
-    note += std::to_string(physics->nx);
-    note += 'x';
-    note += std::to_string(physics->ny);
-    note += ", resampled";
-  }
+  if (!physics) return {};
+  std::string note = "; solved on ";  // (appended: GCC 12 warns on "…" + std::string&&)
+  note += to_string(*physics);
+  note += ", resampled";
   return note;
 }
 

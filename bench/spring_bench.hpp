@@ -58,8 +58,16 @@ inline bool parse_grid(const char* text, Grid& g, int lo, int hi) {
   return true;
 }
 
-/// The mass-spring model @p name with options @p o, and @p spring its
-/// SpringModel; null (and a line on stderr) for bad options or another model.
+/// The SpringModel that is solved: @p m itself, or the inner model of a
+/// ResampledModel (ModelOptions::physics_grid); null for other models.
+inline SpringModel* solved_spring_model(PageModel& m) {
+  if (auto* r = dynamic_cast<ResampledModel*>(&m)) return dynamic_cast<SpringModel*>(&r->inner());
+  return dynamic_cast<SpringModel*>(&m);
+}
+
+/// The mass-spring model @p name with options @p o, and @p spring the
+/// SpringModel it solves with (solved_spring_model); null (and a line on
+/// stderr) for bad options or another model.
 inline std::unique_ptr<PageModel> make_spring_model(const std::string& name, const ModelOptions& o,
                                                     SpringModel*& spring) {
   std::unique_ptr<PageModel> model;
@@ -69,7 +77,7 @@ inline std::unique_ptr<PageModel> make_spring_model(const std::string& name, con
     std::fprintf(stderr, "%s\n", e.what());
     return nullptr;
   }
-  spring = dynamic_cast<SpringModel*>(model.get());
+  spring = solved_spring_model(*model);
   if (spring == nullptr) {
     std::fprintf(stderr, "%s is not a mass-spring model\n", name.c_str());
     return nullptr;
@@ -77,20 +85,12 @@ inline std::unique_ptr<PageModel> make_spring_model(const std::string& name, con
   return model;
 }
 
-/// The SpringModel that is solved: @p m itself, or the inner model of a
-/// ResampledModel (ModelOptions::physics_grid); null for other models.
-inline SpringModel* solved_spring_model(PageModel& m) {
-  if (auto* r = dynamic_cast<ResampledModel*>(&m)) return dynamic_cast<SpringModel*>(&r->inner());
-  return dynamic_cast<SpringModel*>(&m);
-}
-
 /// "NXxNY", or "NXxNY@PXxPY" when solved on a physics grid (bench case names).
 inline std::string grid_name(const ModelOptions& o) {
-  auto side = [](const Grid& g) { return std::to_string(g.nx) + 'x' + std::to_string(g.ny); };
-  std::string s = side(o.grid);
+  std::string s = to_string(o.grid);
   if (o.physics_grid) {
     s += '@';
-    s += side(*o.physics_grid);
+    s += to_string(*o.physics_grid);
   }
   return s;
 }

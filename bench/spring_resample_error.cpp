@@ -9,7 +9,8 @@
 // physics grid: the median CPU ms of those poses and their Newton iterations
 // (beside the target of <= 100 ms per pose at 100x100 and the full grid's own
 // figure), and over all of them the RMS and the largest distance of a vertex
-// from the full model's, in mm.
+// from the full model's, in mm; and the iterations of each place's first pose
+// (the first small move after a large one) beside the others'.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +71,21 @@ double median_iterations(const std::vector<int>& it) {
   return bench::median(std::vector<double>(it.begin(), it.end()));
 }
 
+/// The iterations of each place's first pose (the first small move after a
+/// large one, which has no secant predictor) and the median of the others.
+void print_iterations_by_kind(const Drag& d) {
+  std::string first;
+  std::vector<double> rest;
+  for (std::size_t k = 0; k < d.iterations.size(); ++k) {
+    if (k % kPosesPerPlace == 0)
+      first += (first.empty() ? "" : " / ") + std::to_string(d.iterations[k]);
+    else
+      rest.push_back(d.iterations[k]);
+  }
+  std::printf("  %-22s iterations of each place's first pose %s, the others' median %.1f\n", "",
+              first.c_str(), bench::median(rest));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,8 +108,9 @@ int main(int argc, char** argv) {
   const bool reference = full.error.empty();
   if (reference) {
     std::printf("  %-22s %9.1f ms per pose (median), %4.1f iterations   target <= 100 ms at 100x100\n",
-                (std::to_string(out.nx) + "x" + std::to_string(out.ny) + " itself").c_str(),
+                (to_string(out) + " itself").c_str(),
                 bench::median(full.ms), median_iterations(full.iterations));
+    print_iterations_by_kind(full);
   } else {
     // No reference to measure the error against (spring-basic's first lift at
     // 100x100): the physics grids' times are still printed.
@@ -104,7 +121,7 @@ int main(int argc, char** argv) {
     ModelOptions r = o;
     r.physics_grid = g;
     const Drag d = drag(name, r);
-    const std::string label = "physics " + std::to_string(g.nx) + "x" + std::to_string(g.ny);
+    const std::string label = "physics " + to_string(g);
     if (!d.error.empty()) {
       std::printf("  %-22s %s\n", label.c_str(), d.error.c_str());
       ++failures;
@@ -115,6 +132,7 @@ int main(int argc, char** argv) {
     if (!reference) {
       std::printf("  %-22s %9.1f ms per pose (median), %4.1f iterations%s\n", label.c_str(), med,
                   median_iterations(d.iterations), verdict);
+      print_iterations_by_kind(d);
       continue;
     }
     double sum2 = 0, worst = 0;
@@ -135,6 +153,7 @@ int main(int argc, char** argv) {
                 label.c_str(), med, median_iterations(d.iterations), bench::median(full.ms) / med,
                 out.nx, out.ny, 1e3 * std::sqrt(sum2 / double(std::max(1L, count))), 1e3 * worst,
                 verdict);
+    print_iterations_by_kind(d);
   }
   if (!reference) return 1;
   return failures == 0 ? 0 : 1;

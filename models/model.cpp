@@ -120,21 +120,14 @@ bool is_live_model(std::string_view name) {
 }
 
 std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions& options) {
-  if (const auto& pg = options.physics_grid;
-      pg && (pg->nx != options.grid.nx || pg->ny != options.grid.ny)) {
+  if (solved_on_another_grid(options)) {
     if (name != "spring-basic" && name != "spring-bend" && name != "spring-dihedral") {
       fail_input("a physics grid applies to the mass-spring models only (spring-basic, "
                  "spring-bend, spring-dihedral), not to '" + std::string(name) + "'");
     }
-    auto side_ok = [](int n) { return n >= kMinGridSide && n <= kMaxGridSide; };
-    if (!side_ok(pg->nx) || !side_ok(pg->ny)) {
-      fail_input("physics grid must be between " + std::to_string(kMinGridSide) + "x" +
-                 std::to_string(kMinGridSide) + " and " + std::to_string(kMaxGridSide) + "x" +
-                 std::to_string(kMaxGridSide) + " vertices, got " + std::to_string(pg->nx) + "x" +
-                 std::to_string(pg->ny));
-    }
+    validate(*options.physics_grid, "physics grid");
     ModelOptions inner = options;
-    inner.grid = *pg;
+    inner.grid = *options.physics_grid;
     inner.physics_grid.reset();
     return std::make_unique<ResampledModel>(options, make_model(name, inner));
   }

@@ -44,6 +44,12 @@ struct ModelOptions {
   std::optional<Grid> physics_grid = std::nullopt;
 };
 
+/// True when @p o asks for the pose to be solved on a physics grid other than
+/// its output grid (make_model then builds a ResampledModel).
+inline bool solved_on_another_grid(const ModelOptions& o) {
+  return o.physics_grid && (o.physics_grid->nx != o.grid.nx || o.physics_grid->ny != o.grid.ny);
+}
+
 /// One page model. Geometric models are pure functions of (sheet, pointer);
 /// physical ones hold state and warm-start from their previous pose, so pose()
 /// is not const. Not thread-safe: one instance per session or thread.

@@ -81,8 +81,12 @@ std::vector<GridResampler::Taps> line_taps(int n, int m) {
 
 }  // namespace
 
-GridResampler::GridResampler(Grid from, Grid to)
-    : from_(from), to_(to), x_(line_taps(from.nx, to.nx)), y_(line_taps(from.ny, to.ny)) {}
+GridResampler::GridResampler(Grid from, Grid to, bool stack)
+    : from_(from),
+      to_(to),
+      stack_(stack),
+      x_(line_taps(from.nx, to.nx)),
+      y_(line_taps(from.ny, to.ny)) {}
 
 void GridResampler::resample(const std::vector<Vec3>& in, std::vector<Vec3>& out) {
   assert(static_cast<int>(in.size()) == from_.vertex_count());
@@ -104,25 +108,25 @@ void GridResampler::resample(const std::vector<Vec3>& in, std::vector<Vec3>& out
     Vec3* dst = out.data() + j * tnx;
     const Vec3* r[4];
     for (int b = 0; b < 4; ++b) r[b] = rows_.data() + static_cast<std::size_t>(t.node[b]) * tnx;
-    for (std::size_t i = 0; i < tnx; ++i)
+    for (std::size_t i = 0; i < tnx; ++i) {
       dst[i] = t.weight[0] * r[0][i] + t.weight[1] * r[1][i] + t.weight[2] * r[2][i] +
                t.weight[3] * r[3][i];
+      if (stack_) dst[i].z = std::max(dst[i].z, 0.0);
+    }
   }
 }
 
 ResampledModel::ResampledModel(const ModelOptions& options, std::unique_ptr<PageModel> inner)
-    : PageModel(options), inner_(std::move(inner)), resampler_(inner_->grid(), options.grid) {}
+    : PageModel(options),
+      inner_(std::move(inner)),
+      resampler_(inner_->grid(), options.grid, options.support == Support::stack) {}
 
 std::string ResampledModel::solver() const {
-  const Grid& g = inner_->grid();
-  return inner_->solver() + "@" + std::to_string(g.nx) + "x" + std::to_string(g.ny);
+  return inner_->solver() + "@" + to_string(inner_->grid());
 }
 
 void ResampledModel::resample_into(Pose& out) {
   resampler_.resample(inner_pose_.vertices, out.vertices);
-  if (options().support == Support::stack) {
-    for (auto& v : out.vertices) v.z = std::max(v.z, 0.0);
-  }
   out.kind = PoseKind::grid;
   out.grid = grid();
   out.iterations = inner_pose_.iterations;

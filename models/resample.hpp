@@ -41,10 +41,13 @@ namespace pageturn {
 /// server's cached models served at another grid (server/cache_store.hpp).
 class GridResampler {
  public:
-  GridResampler(Grid from, Grid to);
+  /// @p stack: the sheet lies on the stack (Support::stack), so no resampled
+  /// vertex may be below z = 0: z is clamped there (see the file comment).
+  GridResampler(Grid from, Grid to, bool stack = false);
   const Grid& from() const { return from_; }
   const Grid& to() const { return to_; }
   /// @p in has from().vertex_count() entries; @p out is resized to to()'s.
+  /// z clamped at 0 when made for the stack.
   /// Separable: along x for each row of @p in, then along y (4 taps each, not
   /// 16 per output vertex). Not thread-safe (a scratch buffer): one per model.
   void resample(const std::vector<Vec3>& in, std::vector<Vec3>& out);
@@ -58,6 +61,7 @@ class GridResampler {
 
  private:
   Grid from_, to_;
+  bool stack_ = false;
   std::vector<Taps> x_, y_;
   std::vector<Vec3> rows_;  ///< from.ny rows of to.nx: the x pass
 };

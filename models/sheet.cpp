@@ -30,13 +30,16 @@ void validate(const Sheet& sheet) {
   check_side(sheet.height, "height");
 }
 
-void validate(const Grid& grid) {
+std::string to_string(const Grid& grid) {
+  return std::to_string(grid.nx) + "x" + std::to_string(grid.ny);
+}
+
+void validate(const Grid& grid, std::string_view what) {
   auto ok = [](int n) { return n >= kMinGridSide && n <= kMaxGridSide; };
   if (!ok(grid.nx) || !ok(grid.ny)) {
-    fail_input("grid must be between " + std::to_string(kMinGridSide) + "x" +
-               std::to_string(kMinGridSide) + " and " + std::to_string(kMaxGridSide) + "x" +
-               std::to_string(kMaxGridSide) + " vertices, got " + std::to_string(grid.nx) +
-               "x" + std::to_string(grid.ny));
+    fail_input(std::string(what) + " must be between " + to_string(Grid{kMinGridSide, kMinGridSide}) +
+               " and " + to_string(Grid{kMaxGridSide, kMaxGridSide}) + " vertices, got " +
+               to_string(grid));
   }
 }
 

@@ -22,6 +22,9 @@ struct Grid {
   int vertex_count() const { return nx * ny; }
 };
 
+/// "NXxNY", as the command line writes a grid.
+std::string to_string(const Grid& grid);
+
 /// Smallest and largest number of vertices along one side of a grid. The
 /// upper bound keeps one pose under 2 MB of doubles (256² · 24 bytes).
 inline constexpr int kMinGridSide = 2;
@@ -33,8 +36,9 @@ inline constexpr double kMaxPageSide = 2.0;
 /// Throws InvalidInput unless the sheet has finite, positive sides of at most
 /// kMaxPageSide.
 void validate(const Sheet& sheet);
-/// Throws InvalidInput unless kMinGridSide ≤ nx, ny ≤ kMaxGridSide.
-void validate(const Grid& grid);
+/// Throws InvalidInput unless kMinGridSide ≤ nx, ny ≤ kMaxGridSide; the
+/// message calls it @p what.
+void validate(const Grid& grid, std::string_view what = "grid");
 
 /// A named paper stock: the physical constants every physical model derives its
 /// own constants from, so that all of them describe the same sheet (SI units).

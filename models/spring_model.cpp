@@ -34,10 +34,11 @@ constexpr double kDirectMove = 0.05;
 constexpr int kDirectBudget = 40;
 /// Halvings of a refused Newton step tried before μ is raised (backtrack()).
 constexpr int kBacktrackSteps = 12;
-/// The same for a sheet whose energy is smooth (SpringSystem::energy_is_smooth:
-/// spring-basic, spring-dihedral), below kCoarseLiftVertices: moves up to
-/// kDirectMoveSmooth·W, at most kDirectBudgetSmooth iterations. Measured on the
-/// 16×24 drag across the page in 0.073 W steps (test SmoothSpringDrag; the
+/// The direct attempt's reach for a sheet whose energy is smooth
+/// (SpringSystem::energy_is_smooth: spring-basic, spring-dihedral), below
+/// kCoarseLiftVertices: moves up to kDirectMoveSmooth·W (with kDirectBudget
+/// iterations; their 40 since 9fc9738, spring-bend's since 48d67ac). Measured
+/// on the 16×24 drag across the page in 0.073 W steps (test SmoothSpringDrag; the
 /// precompute's lattice points are ~0.09 W apart): with 0.05 W / 12 every pose
 /// took the softened path below, spring-dihedral 120.1 Newton iterations per
 /// pose, and spring-basic lost the pose at x = −0.136 m (now walked, below);
@@ -52,9 +53,8 @@ constexpr int kBacktrackSteps = 12;
 /// with 40 those poses take the softened path as before. spring-bend's kinked
 /// energy needs the short reach: its direct Newton converged on none of a
 /// 1 cm-step drag's mid-page poses in 40 iterations (46% more iterations in
-/// all than with 0.05 W / 12).
+/// all than with 0.05 W / 12; before backtracking).
 constexpr double kDirectMoveSmooth = 0.15;
-constexpr int kDirectBudgetSmooth = 40;
 /// Newton iterations per kStaticSubstep of the corner walked at the physical
 /// stiffness (solve_static: a smooth sheet's fallback when the softened path
 /// fails; a flop of the page's upper part there takes up to ~500).
@@ -461,7 +461,7 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
       // within ±10%).
       Eigen::VectorXd cpred;
       if (fine && coarse_change_predictor(start, from, to, cpred)) take_start_if_lower(sys, cpred, e);
-      const int direct = fine ? kDirectBudgetFine : long_reach ? kDirectBudgetSmooth : kDirectBudget;
+      const int direct = fine ? kDirectBudgetFine : kDirectBudget;
       if (newton_at_full_load(sys, std::min(direct, budget_), true, iterations)) return settled();
       restore();
     }
@@ -678,6 +678,20 @@ bool SpringModel::newton_at_full_load(SpringSystem& sys, int budget, bool inexac
   return ok && sys.max_strain(x_) <= sys.parts().strain_bound;
 }
 
+void SpringModel::trial_point(const SpringSystem& sys, const Eigen::VectorXd& p, double alpha,
+                              const std::vector<char>& contact, Eigen::VectorXd& xt,
+                              std::vector<char>& contact_t) const {
+  xt = x_;
+  sys.scatter_add(p, xt, alpha);
+  contact_t = contact;
+  if (sys.parts().support)
+    for (int v : sys.free_vertices())
+      if (xt(3 * v + 2) < 0) {
+        xt(3 * v + 2) = 0;
+        contact_t[v] = 1;
+      }
+}
+
 bool SpringModel::backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double gp, double php,
                             double& e, Eigen::VectorXd& g, std::vector<char>& contact) {
   // Newton's step p was refused (the energy rose). Before the next iteration
@@ -691,20 +705,10 @@ bool SpringModel::backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double 
   // a fall, and μ had to grow ×8 per refused iteration, 8–10 times, before the
   // step was short enough; the 16×24 drag (30 poses, 0.01 W) took 59 Newton
   // iterations a pose and 7.1 s, with this 25 and 2.6 s.
-  const auto& fv = sys.free_vertices();
-  const bool support = sys.parts().support;
   double alpha = 1;
   for (int k = 0; k < kBacktrackSteps; ++k) {
     alpha *= 0.5;
-    bt_x_ = x_;
-    sys.scatter_add(p, bt_x_, alpha);
-    bt_contact_ = contact;
-    if (support)
-      for (int v : fv)
-        if (bt_x_(3 * v + 2) < 0) {
-          bt_x_(3 * v + 2) = 0;
-          bt_contact_[v] = 1;
-        }
+    trial_point(sys, p, alpha, contact, bt_x_, bt_contact_);
     const double ea = sys.energy(bt_x_);
     const double predicted = -(alpha * gp + 0.5 * alpha * alpha * php);
     if (std::isfinite(ea) && e - ea > 0 && e - ea >= 1e-4 * predicted) {
@@ -749,6 +753,7 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
   // pushes on the stack, every other vertex is at z ≥ 0 with zero force: the
   // penalty equilibrium of the integrators to within its sinking, f/k_c ≈ 1e-9 m.
   Eigen::VectorXd g, gr, p, xt, gt, hp;
+  std::vector<char> contact_t;  // the trial point's contacts
   const double mu0 = std::pow(fundamental_frequency(stock_, sheet()), 2);
   const double max_move = kStaticSubstep * sheet().width;
   const bool support = sys.parts().support;
@@ -841,15 +846,7 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     double pmp = 0;
     for (std::size_t f = 0; f < fv.size(); ++f) pmp += mass[fv[f]] * p.segment<3>(3 * f).squaredNorm();
     const double predicted = -(gr.dot(p) + 0.5 * (p.dot(hp) - mu * pmp));
-    xt = x_;
-    sys.scatter_add(p, xt);
-    std::vector<char> contact_t = contact;
-    if (support)
-      for (int v : fv)
-        if (xt(3 * v + 2) < 0) {
-          xt(3 * v + 2) = 0;
-          contact_t[v] = 1;
-        }
+    trial_point(sys, p, 1.0, contact, xt, contact_t);
     const double et = sys.gradient(xt, gt);
     const double actual = e - et;
     const double noise = 1e-13 * std::abs(e) + 1e-300;

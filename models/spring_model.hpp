@@ -113,6 +113,12 @@ class SpringModel : public PageModel {
   /// there (state left where it stopped). Throws only on non-finite values.
   /// @p inexact: Eisenstat–Walker forcing of the linear solves (see the .cpp).
   bool newton(SpringSystem& sys, double tol, int budget, int& iterations, bool inexact = false);
+  /// newton()'s trial point x_ + @p alpha · @p p (p on the free dofs) into
+  /// @p xt, with every free vertex below the stack put on it and added to
+  /// @p contact (copied into @p contact_t).
+  void trial_point(const SpringSystem& sys, const Eigen::VectorXd& p, double alpha,
+                   const std::vector<char>& contact, Eigen::VectorXd& xt,
+                   std::vector<char>& contact_t) const;
   /// After newton() refused step @p p (gᵀp = @p gp, pᵀ(H)p = @p php): the first
   /// of x_ + p/2, p/4, … that lowers the energy enough, taken into x_, @p e,
   /// @p g and @p contact; false (nothing changed) when none does.

@@ -84,7 +84,7 @@ ModelOptions with_grid(ModelOptions o, Grid grid) {
 CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
     : PageModel(with_grid(cache::model_options(table->key()), grid)),
       table_(std::move(table)),
-      resampler_(table_->key().grid, this->grid()) {}
+      resampler_(table_->key().grid, this->grid(), options().support == Support::stack) {}
 
 void CachedModel::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
@@ -100,8 +100,6 @@ void CachedModel::pose_bottom(const Target& target, Pose& out) {
   // every table vertex (models/resample.hpp), z clamped at the stack.
   table_->interpolate(target.planar, scratch_, &out.target.position);
   resampler_.resample(scratch_, out.vertices);
-  if (options().support == Support::stack)
-    for (auto& v : out.vertices) v.z = std::max(v.z, 0.0);
 }
 
 namespace {
