@@ -9,11 +9,13 @@
 //                             cantilever falling from flat under gravity, each
 //                             time step timed on its own: CPU ms per step
 //                             (median and mean), factorizations, CG iterations;
+//   100x100 is as make_model builds it: solved on 26x26 (kSpringPhysicsSide,
+//   models/model.hpp) and each pose resampled onto 100x100
+//   (models/resample.hpp; bench/spring_resample_error measures what that
+//   costs in accuracy);
 //   <model>/100x100@<px>x<py>, <model>-survey/100x100@<px>x<py>
-//                             the same, solved on a px×py physics grid and each
-//                             pose resampled onto 100x100 (models/resample.hpp;
-//                             bench/spring_resample_error measures what that
-//                             costs in accuracy).
+//                             the same, solved on a px×py physics grid;
+//                             @100x100 is the 100x100 sheet itself.
 // Each case prints the survey's Table 1 figure and the DESIGN.md target beside
 // its own in the label. Times are CPU time of the process (CHOLMOD runs on the
 // serial OpenBLAS), so other processes on the machine affect them little.
@@ -48,12 +50,13 @@ const char* table1(int nx) {
                    : "Table 1: 0.016 s/iteration x ~400 per pose at 10x10";
 }
 
-/// The label's note for a case solved on a physics grid.
-std::string solved_on(const std::optional<Grid>& physics) {
-  if (!physics) return {};
+/// The label's note for a case solved on another grid than its own: by
+/// default (kSpringPhysicsSide) or on the case's physics grid.
+std::string solved_on(const std::string& name, const ModelOptions& o) {
+  if (!solved_on_another_grid(name, o)) return o.physics_grid ? "; the sheet itself" : "";
   std::string note = "; solved on ";  // (appended: GCC 12 warns on "…" + std::string&&)
-  note += to_string(*physics);
-  note += ", resampled";
+  note += to_string(solved_grid(name, o));
+  note += o.physics_grid ? ", resampled" : " (the default), resampled";
   return note;
 }
 
@@ -65,7 +68,7 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid,
   // Solved on 100x100: a budget of 200 Newton iterations per pose (each is
   // ~0.1-0.5 s there; spring-bend's Newton does not converge and would spend
   // the default 2000 on every pose).
-  o.max_iterations = physics.value_or(grid).nx >= 100 ? 200 : 2000;
+  o.max_iterations = solved_grid(name, o).nx >= 100 ? 200 : 2000;
   auto model = make_model(name, o);
   SpringModel* m = bench::solved_spring_model(*model);
   Pose pose;
@@ -112,7 +115,7 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid,
   const bool big = grid.nx >= 100;
   state.SetLabel(std::string(table1(grid.nx)) + "; target <= 100 ms per pose at 100x100" +
                  (big ? (med <= 100 ? ": met (median)" : ": missed (median)") : "") +
-                 solved_on(physics));
+                 solved_on(name, o));
 }
 
 void survey_step(benchmark::State& state, const std::string& name, Grid grid,
@@ -121,7 +124,7 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid,
   o.physics_grid = physics;
   // BDF2 at its default 20 ms diverges at 100x100 in this fall (strain 0.81 at
   // step 7; spring-bend's one-sided springs, not the solver): 5 ms there.
-  const bool bdf2_small_step = name == "spring-bend" && physics.value_or(grid).nx >= 100;
+  const bool bdf2_small_step = name == "spring-bend" && solved_grid(name, o).nx >= 100;
   if (bdf2_small_step) o.time_step = 0.005;
   auto model = make_model(name, o);
   SpringModel* m = bench::solved_spring_model(*model);
@@ -162,7 +165,7 @@ void survey_step(benchmark::State& state, const std::string& name, Grid grid,
                       (explicit_step ? "5 ms per explicit step" : "50 ms per implicit step");
   if (grid.nx >= 100) label += med <= target ? ": met (median)" : ": missed (median)";
   if (bdf2_small_step) label += "; dt 5 ms (20 ms diverges at 100x100)";
-  label += solved_on(physics);
+  label += solved_on(name, o);
   if (!error.empty()) label += "; stopped early: " + error;
   state.SetLabel(label);
 }
@@ -178,8 +181,12 @@ static void register_all() {
     Grid grid;
     std::optional<Grid> physics;
   };
-  const Case cases[] = {{Grid{10, 10}, {}},           {Grid{16, 24}, {}},
-                        {Grid{100, 100}, {}},         {Grid{100, 100}, Grid{26, 26}},
+  // 100x100 as make_model builds it (solved on 26x26, kSpringPhysicsSide),
+  // the 100x100 sheet itself, and solved on 34x34.
+  const Case cases[] = {{Grid{10, 10}, {}},
+                        {Grid{16, 24}, {}},
+                        {Grid{100, 100}, {}},
+                        {Grid{100, 100}, Grid{100, 100}},
                         {Grid{100, 100}, Grid{34, 34}}};
   for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
     for (const Case& c : cases) {
@@ -190,7 +197,7 @@ static void register_all() {
       // Poses of the drag and steps of the fall: enough for a median (the
       // full 100x100 grid is slow: fewer there).
       const bool big = c.grid.nx >= 100;
-      const bool slow = big && !c.physics;
+      const bool slow = pageturn::solved_grid(name, named).nx >= 100;
       const int poses = slow ? 5 : 30;
       const int steps = big ? (std::string(name) == "spring-basic" ? 400 : 40) : 200;
       benchmark::RegisterBenchmark((std::string(name) + "/" + grid).c_str(),

@@ -37,6 +37,7 @@ inline double median(std::vector<double> v) {
 inline ModelOptions survey_fall(Grid grid, int steps) {
   ModelOptions o;
   o.grid = grid;
+  o.physics_grid = grid;  // the sheet itself (bench_springs may set another)
   o.solver = "survey";
   o.spine = Spine::clamped;
   o.support = Support::none;

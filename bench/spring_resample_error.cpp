@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
 
   ModelOptions o;
   o.grid = out;
+  o.physics_grid = out;  // the reference: the output grid itself, not kSpringPhysicsSide
   std::printf("%s, output grid %dx%d, %d poses 0.01 W apart from x = 0.95, 0.5, 0, -0.5 W\n",
               name.c_str(), out.nx, out.ny, kPosesPerPlace);
   const Drag full = drag(name, o);

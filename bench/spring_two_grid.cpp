@@ -174,6 +174,7 @@ int main(int argc, char** argv) {
   }
   ModelOptions o;
   o.grid = g;
+  o.physics_grid = g;  // the sheet itself, not kSpringPhysicsSide
   o.max_iterations = 200;
   SpringModel* m = nullptr;
   const std::unique_ptr<PageModel> model = bench::make_spring_model(name, o, m);

@@ -119,16 +119,27 @@ bool is_live_model(std::string_view name) {
   return std::find(kLive.begin(), kLive.end(), name) != kLive.end();
 }
 
+bool is_spring_model(std::string_view name) {
+  return name == "spring-basic" || name == "spring-bend" || name == "spring-dihedral";
+}
+
+Grid solved_grid(std::string_view name, const ModelOptions& o) {
+  if (o.physics_grid) return *o.physics_grid;
+  if (!is_spring_model(name)) return o.grid;
+  return Grid{std::min(o.grid.nx, kSpringPhysicsSide), std::min(o.grid.ny, kSpringPhysicsSide)};
+}
+
 std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions& options) {
-  if (solved_on_another_grid(options)) {
-    if (name != "spring-basic" && name != "spring-bend" && name != "spring-dihedral") {
-      fail_input("a physics grid applies to the mass-spring models only (spring-basic, "
-                 "spring-bend, spring-dihedral), not to '" + std::string(name) + "'");
-    }
-    validate(*options.physics_grid, "physics grid");
+  if (!is_spring_model(name) && solved_on_another_grid(name, options)) {
+    fail_input("a physics grid applies to the mass-spring models only (spring-basic, "
+               "spring-bend, spring-dihedral), not to '" + std::string(name) + "'");
+  }
+  if (solved_on_another_grid(name, options)) {
+    const Grid physics = solved_grid(name, options);
+    validate(physics, "physics grid");
     ModelOptions inner = options;
-    inner.grid = *options.physics_grid;
-    inner.physics_grid.reset();
+    inner.grid = physics;
+    inner.physics_grid = physics;  // solved on that grid itself, not capped again
     return std::make_unique<ResampledModel>(options, make_model(name, inner));
   }
   if (name == "peel2d") return std::make_unique<Peel2d>(options);

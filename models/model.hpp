@@ -39,15 +39,38 @@ struct ModelOptions {
   /// Multiplies the stock's Young's modulus (stability sweeps, ×0.1 … ×10).
   double stiffness_scale = 1;
   /// Mass-spring models only: solve on this grid and resample each pose onto
-  /// `grid` (resample.hpp). None, or equal to `grid`: solve on `grid` itself.
-  /// CLI: --physics-grid.
+  /// `grid` (resample.hpp). Equal to `grid`: solve on `grid` itself. None: the
+  /// default, solved_grid() (a side of more than kSpringPhysicsSide vertices
+  /// is solved on kSpringPhysicsSide). CLI: --physics-grid.
   std::optional<Grid> physics_grid = std::nullopt;
 };
 
-/// True when @p o asks for the pose to be solved on a physics grid other than
+/// The mass-spring models' default physics resolution: an output grid with a
+/// side of more than this many vertices is solved with that side at this many
+/// and resampled (as fem-shell samples a grid finer than its 16-element mesh).
+/// Why 26: the grid the screen needs is not the grid the paper's physics needs.
+/// A 100×100 spring sheet costs a 30,000-unknown sparse factorization (~200 ms
+/// here) per Newton iteration, 2–10 s per pose; solved on 26×26 its poses are
+/// within 0.6 mm RMS (spring-dihedral) and 1.4 mm (spring-bend) of the 100×100
+/// sheet's across a turn, the cantilever's sag within 0.16% W of the heavy
+/// elastica, at 40–120 ms per pose (`bench/spring_resample_error`; on 34×34:
+/// 0.2 mm, but 95–270 ms). `--physics-grid NXxNY` with the output grid itself
+/// solves the full sheet.
+inline constexpr int kSpringPhysicsSide = 26;
+
+/// True for spring-basic, spring-bend and spring-dihedral.
+bool is_spring_model(std::string_view name);
+
+/// The grid model @p name is solved on with options @p o: o.physics_grid when
+/// set, else for a mass-spring model o.grid with each side capped at
+/// kSpringPhysicsSide; o.grid for every other model.
+Grid solved_grid(std::string_view name, const ModelOptions& o);
+
+/// True when model @p name with options @p o is solved on another grid than
 /// its output grid (make_model then builds a ResampledModel).
-inline bool solved_on_another_grid(const ModelOptions& o) {
-  return o.physics_grid && (o.physics_grid->nx != o.grid.nx || o.physics_grid->ny != o.grid.ny);
+inline bool solved_on_another_grid(std::string_view name, const ModelOptions& o) {
+  const Grid g = solved_grid(name, o);
+  return g.nx != o.grid.nx || g.ny != o.grid.ny;
 }
 
 /// One page model. Geometric models are pure functions of (sheet, pointer);

@@ -595,6 +595,7 @@ bool SpringModel::coarse_pose(const Vec3& to) {
     ModelOptions o = options();
     o.grid = {std::max(3, (g.nx - 1 + kCoarseFactor - 1) / kCoarseFactor + 1),
               std::max(3, (g.ny - 1 + kCoarseFactor - 1) / kCoarseFactor + 1)};
+    o.physics_grid = o.grid;  // that sheet itself (not resampled from kSpringPhysicsSide)
     // A budget of its own: the coarse model now poses at every small move (the
     // predictor), so a sheet it cannot pose must not cost the default budget
     // each time. At most 135 were used on the 100×100 drags of bench_springs

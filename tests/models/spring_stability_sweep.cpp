@@ -82,6 +82,7 @@ ModelOptions options(const std::string& solver, Grid grid, double dt, double sca
   ModelOptions o;
   o.sheet = {0.15, 0.22};
   o.grid = grid;
+  o.physics_grid = grid;  // the integrators on the sheet itself, not kSpringPhysicsSide
   o.spine = Spine::clamped;
   o.support = Support::none;
   o.solver = solver;

@@ -189,6 +189,49 @@ TEST(ResampledModel, PosesAreTheInnerModelsResampledWithTheCornerOnTarget) {
   }
 }
 
+TEST(ResampledModel, ByDefaultALargeGridIsSolvedWithItsSidesCappedAtThePhysicsSide) {
+  // Without --physics-grid a mass-spring model is solved on the output grid
+  // with each side capped at kSpringPhysicsSide (26) and resampled.
+  const auto inner_grid = [](const char* name, Grid out) {
+    ModelOptions o;
+    o.grid = out;
+    auto m = make_model(name, o);
+    auto* r = dynamic_cast<ResampledModel*>(m.get());
+    EXPECT_EQ(m->grid().nx, out.nx);
+    EXPECT_EQ(m->grid().ny, out.ny);
+    return r == nullptr ? Grid{0, 0} : r->inner().grid();
+  };
+  for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
+    const Grid big = inner_grid(name, {100, 100});
+    EXPECT_EQ(big.nx, kSpringPhysicsSide) << name;
+    EXPECT_EQ(big.ny, kSpringPhysicsSide) << name;
+    const Grid tall = inner_grid(name, {20, 60});  // only the side over the cap
+    EXPECT_EQ(tall.nx, 20) << name;
+    EXPECT_EQ(tall.ny, kSpringPhysicsSide) << name;
+    EXPECT_EQ(inner_grid(name, {26, 26}).nx, 0) << name;  // at the cap: the model itself
+    EXPECT_EQ(inner_grid(name, {16, 24}).nx, 0) << name;
+  }
+  ModelOptions o;
+  o.grid = {100, 100};
+  EXPECT_EQ(make_model("spring-dihedral", o)->solver(), "newton@26x26");
+  // The other models are solved on the grid asked for.
+  for (const char* other : {"cone", "fem-shell"})
+    EXPECT_EQ(dynamic_cast<ResampledModel*>(make_model(other, o).get()), nullptr) << other;
+  // A physics grid equal to the output grid: the sheet itself, however large.
+  o.physics_grid = o.grid;
+  auto itself = make_model("spring-dihedral", o);
+  EXPECT_EQ(dynamic_cast<ResampledModel*>(itself.get()), nullptr);
+  EXPECT_EQ(itself->solver(), "newton");
+  // A physics grid over the cap is taken as asked, not capped again.
+  o.physics_grid = Grid{34, 34};
+  auto m = make_model("spring-bend", o);
+  auto* r = dynamic_cast<ResampledModel*>(m.get());
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->inner().grid().nx, 34);
+  EXPECT_EQ(dynamic_cast<ResampledModel*>(&r->inner()), nullptr);
+  EXPECT_EQ(r->solver(), "newton@34x34");
+}
+
 TEST(ResampledModel, CantileverOnTheOutputGridMatchesTheHeavyElastica) {
   // The free cantilever (clamped spine, no support) of a 15 cm page (κ ≈ 8)
   // solved on 26×26 and drawn on 100×100: along the middle row within 1% of

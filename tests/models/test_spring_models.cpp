@@ -23,6 +23,7 @@ ModelOptions cantilever(double width, Grid grid = {16, 24}, const std::string& s
   ModelOptions o;
   o.sheet = {width, 0.22};
   o.grid = grid;
+  o.physics_grid = grid;  // the model solved on the grid itself (not kSpringPhysicsSide)
   o.spine = Spine::clamped;
   o.support = Support::none;
   o.solver = solver;
@@ -389,6 +390,7 @@ TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
   // of a 4× coarser model (a1a1eb8), 39 with a 2× coarser one.
   ModelOptions o;
   o.grid = {50, 50};
+  o.physics_grid = o.grid;  // the 50×50 sheet itself
   const long iterations = small_move_drag("spring-dihedral", o, 6);
   std::printf("spring-dihedral 50x50 drag: %ld Newton iterations in 6 poses\n", iterations);
   EXPECT_LE(iterations, 50);
@@ -405,6 +407,7 @@ TEST(SpringModels, FineGridCoarseModelStaysInStepAcrossJumpsAndResets) {
   // its target and the fine corner differ.)
   ModelOptions o;
   o.grid = {50, 50};
+  o.physics_grid = o.grid;  // the 50×50 sheet itself
   auto model = make_model("spring-dihedral", o);
   auto fresh = make_model("spring-dihedral", o);
   auto* m = dynamic_cast<SpringModel*>(model.get());

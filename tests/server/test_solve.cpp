@@ -127,6 +127,21 @@ TEST(Solve, PhysicsGridSolvesThereAndWritesTheOutputGrid) {
   }
 }
 
+TEST(Solve, ALargeGridIsSolvedOnTheDefaultPhysicsGridAndSaysSo) {
+  // Without --physics-grid, 60x40 for a mass-spring model is solved on 26x26
+  // (kSpringPhysicsSide) and the JSON says so; the grid asked for is written.
+  const SolveRun r = solve("--model spring-bend --grid 60x40 --pointer 0.12,0.02");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["grid"], nlohmann::json::array({60, 40}));
+  EXPECT_EQ(j["physics_grid"], nlohmann::json::array({26, 26}));
+  EXPECT_EQ(j["vertices"].size(), 60u * 40u);
+  // A geometric model has no physics grid.
+  const SolveRun cone = solve("--model cone --grid 60x40 --pointer 0.12,0.02");
+  ASSERT_EQ(cone.status, 0) << cone.out;
+  EXPECT_FALSE(nlohmann::json::parse(cone.out).contains("physics_grid"));
+}
+
 TEST(Solve, BadFlagsExitWithStatus2AndNameTheFlag) {
   const std::pair<const char*, const char*> bad[] = {
       {"--pointer 0.1,0", "--model"},
