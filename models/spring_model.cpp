@@ -206,6 +206,28 @@ void SpringModel::reset() {
   if (coarse_) coarse_->reset();
 }
 
+void SpringModel::set_edge_load(double newtons) {
+  if (!std::isfinite(newtons) || newtons < 0) fail_input("an edge load must be finite and >= 0 N");
+  const Grid& g = grid();
+  std::vector<double> load;
+  if (newtons > 0) {
+    // A line load along the free edge (column nx − 1), lumped by the
+    // trapezoidal rule: the edge's ny − 1 segments each carry P/(ny − 1), half
+    // to each end.
+    load.assign(free_->vertex_count(), 0.0);
+    for (int j = 0; j < g.ny; ++j)
+      load[j * g.nx + g.nx - 1] = newtons / (g.ny - 1) * ((j == 0 || j == g.ny - 1) ? 0.5 : 1.0);
+  }
+  free_->set_dead_load(load);
+  held_->set_dead_load(std::move(load));
+  weight_ = 0;
+  for (int v = 0; v < free_->vertex_count(); ++v)
+    weight_ += free_->parts().mass[v] * free_->parts().gravity;
+  weight_ += newtons;
+  edge_load_ = newtons;
+  reset();
+}
+
 std::string SpringModel::solver() const {
   if (!survey_) return "newton";
   switch (integrator_) {
@@ -590,6 +612,7 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
 }
 
 bool SpringModel::coarse_pose(const Vec3& to) {
+  if (edge_load_ > 0) return false;  // the coarse model carries no edge load
   const Grid& g = grid();
   if (!coarse_) {
     ModelOptions o = options();

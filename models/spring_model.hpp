@@ -83,6 +83,13 @@ class SpringModel : public PageModel {
   const Eigen::VectorXd& positions() const { return x_; }
   /// Resets to the flat rest state (and forgets the warm start).
   void reset();
+  /// A downward dead load of @p newtons (finite, ≥ 0; 0 removes it) along the
+  /// free edge x = W, besides gravity: the end-shear cantilever of Sze, Liu &
+  /// Lo 2004 (with --free, a clamped spine and no support). Resets the model.
+  /// The coarse model of a fine grid does not carry it, so with a load only
+  /// free poses are meant (a held pose then takes no coarse path).
+  /// @throws InvalidInput for a negative or non-finite load.
+  void set_edge_load(double newtons);
   /// The system with the corner held (true) or free (false): for tests.
   const SpringSystem& system(bool corner_held) const {
     return corner_held ? *held_ : *free_;
@@ -183,6 +190,7 @@ class SpringModel : public PageModel {
   /// move, for the secant predictor of the next small move.
   Eigen::VectorXd x_before_;
   Eigen::Vector3d last_move_ = Eigen::Vector3d::Zero();
+  double edge_load_ = 0;  ///< set_edge_load(), N
 };
 
 }  // namespace pageturn

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "models/dihedral_kernels.hpp"
+#include "models/error.hpp"
 
 namespace pageturn {
 
@@ -44,6 +45,15 @@ SpringSystem::SpringSystem(SpringParts parts, std::vector<char> fixed)
   mass_dofs_.resize(3 * n);
   for (int v = 0; v < n; ++v) mass_dofs_.segment<3>(3 * v).setConstant(parts_.mass[v]);
   build_pattern();
+}
+
+void SpringSystem::set_dead_load(std::vector<double> load) {
+  if (!load.empty() && static_cast<int>(load.size()) != parts_.vertex_count)
+    fail_input("a dead load needs one entry per vertex (" + std::to_string(parts_.vertex_count) +
+               "), got " + std::to_string(load.size()));
+  for (double f : load)
+    if (!std::isfinite(f)) fail_input("a dead load must be finite");
+  parts_.dead_load = std::move(load);
 }
 
 void SpringSystem::build_pattern() {
@@ -109,7 +119,7 @@ double SpringSystem::energy(const Eigen::VectorXd& x) const {
   }
   for (int v = 0; v < parts_.vertex_count; ++v) {
     const double z = x(3 * v + 2);
-    e += parts_.mass[v] * parts_.gravity * gravity_scale_ * z;
+    e += downward_load(v) * gravity_scale_ * z;
     if (parts_.support && !fixed_[v] && z < 0) e += 0.5 * parts_.support_stiffness * z * z;
   }
   return e;
@@ -150,8 +160,9 @@ double SpringSystem::gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) cons
   }
   for (int v = 0; v < parts_.vertex_count; ++v) {
     const double z = x(3 * v + 2);
-    e += parts_.mass[v] * parts_.gravity * gravity_scale_ * z;
-    g(3 * v + 2) += parts_.mass[v] * parts_.gravity * gravity_scale_;
+    const double load = downward_load(v) * gravity_scale_;
+    e += load * z;
+    g(3 * v + 2) += load;
     if (parts_.support && !fixed_[v] && z < 0) {
       e += 0.5 * parts_.support_stiffness * z * z;
       g(3 * v + 2) += parts_.support_stiffness * z;

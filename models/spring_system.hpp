@@ -77,6 +77,10 @@ struct SpringParts {
   /// fixed, column 1 free); false: the clamp fixes columns 0 and 1.
   bool ghost_clamp = false;
   double gravity = 9.81;          ///< m/s², along −z
+  /// A downward dead load on each vertex besides its weight, N (empty: none):
+  /// the end-shear cantilever's tip force (SpringModel::set_edge_load). Scaled
+  /// with gravity by set_gravity_scale (the static solver's load continuation).
+  std::vector<double> dead_load;
   bool support = true;            ///< z ≥ 0 penalty on
   double support_stiffness = 0;   ///< k_c, N/m
   double strain_limit = 0.1;      ///< τc of §4.1.2
@@ -105,6 +109,9 @@ class SpringSystem {
   /// solver's stiffness continuation. 1 is the physical sheet.
   void set_membrane_scale(double s) { membrane_scale_ = s; }
   double gravity_scale() const { return gravity_scale_; }
+  /// Replaces SpringParts::dead_load (one entry per vertex, N, finite; empty:
+  /// none). @throws InvalidInput for a wrong size or a non-finite entry.
+  void set_dead_load(std::vector<double> load);
 
   /// Total potential energy at @p x (3N, vertex-major).
   double energy(const Eigen::VectorXd& x) const;
@@ -188,6 +195,10 @@ class SpringSystem {
 
  private:
   void build_pattern();
+  /// The downward force on vertex @p v at full load: its weight and its dead load.
+  double downward_load(int v) const {
+    return parts_.mass[v] * parts_.gravity + (parts_.dead_load.empty() ? 0.0 : parts_.dead_load[v]);
+  }
   /// Offsets into a_'s values of the 3 columns of block (p, q) of free vertices.
   struct Block {
     int col[3];

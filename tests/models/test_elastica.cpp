@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "models/error.hpp"
+#include "tests/models/sze2004.hpp"
 
 namespace pageturn {
 namespace {
@@ -89,32 +90,20 @@ TEST(Elastica, RejectsBadLoads) {
 }
 
 TEST(Elastica, MatchesSze2004TipLoadedCantileverTable) {
-  const char* root = std::getenv("PAGETURN_SOURCE_DIR");
-  std::string path = std::string(root ? root : ".") + "/../shared/reference/sze2004-cantilever-end-shear.csv";
-  std::ifstream in(path);
-  if (!in) in.open("/work/shared/reference/sze2004-cantilever-end-shear.csv");
-  ASSERT_TRUE(in) << "reference table not found: " << path;
-  std::string line;
-  int rows = 0;
-  const double L = 10.0, EI = 100.0, Pmax = 4.0;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'p') continue;
-    std::istringstream ss(line);
-    double ratio, u, w;
-    char c;
-    ss >> ratio >> c >> u >> c >> w;
-    ASSERT_TRUE(ss) << line;
-    const auto e = tip_loaded_elastica(ratio * Pmax * L * L / EI);
+  const auto rows = reference::read_sze2004();
+  ASSERT_EQ(rows.size(), 20u) << "reference table sze2004-cantilever-end-shear.csv not found";
+  const double L = reference::kSzeLength;
+  for (const auto& row : rows) {
+    const double alpha = row.load_ratio * reference::kSzeMaxLoad * L * L / reference::kSzeBending;
+    const auto e = tip_loaded_elastica(alpha);
     // ABAQUS S4R on a 16x1 mesh: agree to 1% of the length.
-    EXPECT_NEAR(-L * e.tip_z(), w, 0.01 * L) << "P/Pmax " << ratio;
-    EXPECT_NEAR(L * (1.0 - e.tip_x()), u, 0.01 * L) << "P/Pmax " << ratio;
+    EXPECT_NEAR(-L * e.tip_z(), row.w, 0.01 * L) << "P/Pmax " << row.load_ratio;
+    EXPECT_NEAR(L * (1.0 - e.tip_x()), row.u, 0.01 * L) << "P/Pmax " << row.load_ratio;
     // and to 1.5% of the value itself where it is not tiny
-    if (w > 1.0) {
-      EXPECT_NEAR(-L * e.tip_z(), w, 0.015 * w) << "P/Pmax " << ratio;
+    if (row.w > 1.0) {
+      EXPECT_NEAR(-L * e.tip_z(), row.w, 0.015 * row.w) << "P/Pmax " << row.load_ratio;
     }
-    ++rows;
   }
-  EXPECT_EQ(rows, 20);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "models/fem_shell.hpp"
 #include "models/fem_solver.hpp"
 #include "models/model.hpp"
+#include "tests/models/sze2004.hpp"
 
 namespace pageturn {
 namespace {
@@ -91,42 +92,20 @@ TEST(FemReferences, SmallDeflectionCantileverTipIsPL3Over3EI) {
   }
 }
 
-std::vector<std::array<double, 3>> read_sze() {
-  const char* root = std::getenv("PAGETURN_SOURCE_DIR");
-  std::vector<std::string> candidates;
-  if (root) candidates.push_back(std::string(root) + "/../shared/reference/sze2004-cantilever-end-shear.csv");
-  candidates.push_back("/work/shared/reference/sze2004-cantilever-end-shear.csv");
-  for (const auto& path : candidates) {
-    std::ifstream in(path);
-    if (!in) continue;
-    std::vector<std::array<double, 3>> rows;
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#' || line[0] == 'p') continue;
-      std::array<double, 3> r{};
-      char c1 = 0, c2 = 0;
-      std::istringstream ss(line);
-      if (ss >> r[0] >> c1 >> r[1] >> c2 >> r[2]) rows.push_back(r);
-    }
-    return rows;
-  }
-  return {};
-}
-
 TEST(FemReferences, SzeLiuLoEndShearCantileverEveryRowWithinTwoPercent) {
-  const auto rows = read_sze();
+  const auto rows = reference::read_sze2004();
   if (rows.empty()) GTEST_SKIP() << "reference table sze2004-cantilever-end-shear.csv not found";
   ASSERT_EQ(rows.size(), 20u);
   ShellSolver s(sze_strip(16, 1));  // the reference's 16 × 1 mesh
   double worst = 0;
   for (const auto& row : rows) {
-    load_tip(s, row[0] * 4.0);  // P_max = 4, a dead (fixed-direction) load
+    load_tip(s, row.load_ratio * reference::kSzeMaxLoad);  // a dead (fixed-direction) load
     const auto r = s.solve_static(tight());  // warm start from the previous load
-    ASSERT_TRUE(r.converged) << r.message << " at P/Pmax " << row[0];
+    ASSERT_TRUE(r.converged) << r.message << " at P/Pmax " << row.load_ratio;
     const auto [u, w] = tip(s);
-    EXPECT_NEAR(u, row[1], 0.02 * row[1]) << "u at P/Pmax " << row[0];
-    EXPECT_NEAR(w, row[2], 0.02 * row[2]) << "w at P/Pmax " << row[0];
-    worst = std::max({worst, std::abs(u / row[1] - 1), std::abs(w / row[2] - 1)});
+    EXPECT_NEAR(u, row.u, 0.02 * row.u) << "u at P/Pmax " << row.load_ratio;
+    EXPECT_NEAR(w, row.w, 0.02 * row.w) << "w at P/Pmax " << row.load_ratio;
+    worst = std::max({worst, std::abs(u / row.u - 1), std::abs(w / row.w - 1)});
   }
   std::printf("Sze 2004 end shear, 16x1 elements: largest deviation %.2f %% over 20 rows\n",
               100 * worst);

@@ -362,12 +362,21 @@ TEST_P(SpringSystemFd, GradientAndHessianMatchFiniteDifferences) {
   const SpringSystem& sys = m->system(false);
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0, 0.002);
-  for (int trial = 0; trial < 2; ++trial) {
+  for (int trial = 0; trial < 3; ++trial) {
+    // The third trial with an edge load (SpringModel::set_edge_load) on top.
+    if (trial == 2) m->set_edge_load(0.01);
     VectorXd x = m->positions();
     for (Eigen::Index i = 0; i < x.size(); ++i)
       if (!sys.is_fixed(static_cast<int>(i / 3))) x(i) += n(rng);
     EXPECT_EQ(check_system(sys, x), sys.free_dofs());
   }
+  // The load is in the energy: its gradient on the free edge's z is larger.
+  VectorXd g_loaded, g_plain;
+  sys.gradient(m->positions(), g_loaded);
+  m->set_edge_load(0);
+  sys.gradient(m->positions(), g_plain);
+  const int edge_vertex = o.grid.nx * 2 + o.grid.nx - 1;  // row 2 of 5, last column
+  EXPECT_NEAR(g_loaded(3 * edge_vertex + 2) - g_plain(3 * edge_vertex + 2), 0.01 / (o.grid.ny - 1), 1e-12);
 }
 
 // Every sheet on the configurations where a kink or a degenerate element would

@@ -15,6 +15,7 @@
 #include "models/model.hpp"
 #include "models/spring_model.hpp"
 #include "tests/models/pose_checks.hpp"
+#include "tests/models/sze2004.hpp"
 
 namespace pageturn {
 namespace {
@@ -142,6 +143,97 @@ TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
   }
 }
 
+TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
+  // The end-shear cantilever of Sze, Liu & Lo 2004 (the published table:
+  // α = P L² / B up to 4) as a paper strip: L = 3 cm clamped at the spine,
+  // b = 1 cm across, office80, a dead load P = α B / L² along the free edge
+  // (SpringModel::set_edge_load), no support, α = 1, 2, 3, 4. The strip keeps
+  // its own weight (κ = q L³ / D ≈ 0.07), so the reference is the elastica under
+  // both loads, {κ, α} (models/elastica.hpp, itself checked against the table in
+  // test_elastica), and that elastica is within 1% of L of the table's rows.
+  // Measured, largest tip error (u or w) from the elastica / from the table:
+  // spring-dihedral 0.13 / 0.71% of L; spring-bend 2.34 / 2.98% (its
+  // tension-only membrane lets the narrow strip curl across, anticlastically,
+  // so it bends nearer the beam's E t³ b / 12 than the plate's D b, 11% less;
+  // it held 3.27% before its diagonal bend springs took the edge rows' half
+  // cells, spring_calibration.cpp); spring-basic 13% (reported: Provot's
+  // bending is quartic near flat).
+  const auto rows = reference::read_sze2004();
+  ASSERT_EQ(rows.size(), 20u) << "reference table sze2004-cantilever-end-shear.csv not found";
+  for (const char* name : {"spring-bend", "spring-dihedral", "spring-basic"}) {
+    ModelOptions o = cantilever(0.03, {16, 6});
+    o.sheet.height = 0.01;
+    auto model = make_model(name, o);
+    auto* m = dynamic_cast<SpringModel*>(model.get());
+    ASSERT_NE(m, nullptr);
+    const double L = o.sheet.width, b = o.sheet.height, d = m->stock().bending_stiffness();
+    const double kappa = m->stock().grammage * 9.81 * L * L * L / d;
+    const int nx = o.grid.nx, ny = o.grid.ny;
+    double worst_elastica = 0, worst_table = 0, deepest = 0;
+    int compared = 0;
+    for (const auto& row : rows) {
+      if (std::abs(std::remainder(row.load_ratio, 0.25)) > 1e-9) continue;  // α = 1, 2, 3, 4
+      const double alpha = row.load_ratio * reference::kSzeMaxLoad * reference::kSzeLength *
+                           reference::kSzeLength / reference::kSzeBending;
+      const double table_u = row.u / reference::kSzeLength, table_w = row.w / reference::kSzeLength;
+      const auto e = solve_elastica({kappa, alpha});
+      // The strip's weight moves the elastica off the weightless table by little.
+      EXPECT_NEAR(-e.tip_z(), table_w, 0.01) << "alpha " << alpha;
+      EXPECT_NEAR(1 - e.tip_x(), table_u, 0.01) << "alpha " << alpha;
+      m->set_edge_load(alpha * d * b / (L * L));
+      Pose p;
+      try {
+        m->pose_free(p);
+      } catch (const SolveError& err) {
+        ADD_FAILURE() << name << " alpha " << alpha << ": " << err.what();
+        continue;
+      }
+      ASSERT_TRUE(all_finite(p));
+      // The free edge's mean tip displacement, along the length (u) and down (w).
+      double u = 0, w = 0;
+      for (int j = 0; j < ny; ++j) {
+        u += (L - p.vertices[j * nx + nx - 1].x) / (ny * L);
+        w += -p.vertices[j * nx + nx - 1].z / (ny * L);
+      }
+      worst_elastica = std::max({worst_elastica, std::abs(w + e.tip_z()), std::abs(u - (1 - e.tip_x()))});
+      worst_table = std::max({worst_table, std::abs(w - table_w), std::abs(u - table_u)});
+      deepest = std::max(deepest, w);
+      ++compared;
+      std::printf("%s end shear alpha=%.0f kappa=%.3f: tip u/L %.4f w/L %.4f, elastica %.4f %.4f, "
+                  "Sze 2004 %.4f %.4f, %d iterations\n",
+                  name, alpha, kappa, u, w, 1 - e.tip_x(), -e.tip_z(), table_u, table_w, p.iterations);
+    }
+    std::printf("%s end shear: largest tip error %.2f%% of L from the elastica {kappa, alpha}, "
+                "%.2f%% from the table\n", name, 100 * worst_elastica, 100 * worst_table);
+    if (std::string(name) == "spring-basic") continue;  // measured and reported, not held to it
+    EXPECT_EQ(compared, 4) << name;
+    EXPECT_GT(deepest, 0.5) << name;  // it does bend far: a guard for the comparison
+    // The limit for the heavy cantilever's sag, 3% of the length;
+    // spring-dihedral, which keeps the plate's D, to a sixth of it.
+    EXPECT_LT(worst_elastica, std::string(name) == "spring-dihedral" ? 0.005 : 0.03) << name;
+  }
+}
+
+TEST(SpringModels, EdgeLoadIsValidatedAndRemovable) {
+  ModelOptions o = cantilever(0.03, {8, 4});
+  o.sheet.height = 0.01;
+  auto model = make_model("spring-dihedral", o);
+  auto* m = dynamic_cast<SpringModel*>(model.get());
+  ASSERT_NE(m, nullptr);
+  EXPECT_THROW(m->set_edge_load(-1e-3), InvalidInput);
+  EXPECT_THROW(m->set_edge_load(std::nan("")), InvalidInput);
+  EXPECT_THROW(m->set_edge_load(INFINITY), InvalidInput);
+  Pose plain, loaded, removed;
+  m->pose_free(plain);
+  m->set_edge_load(1e-3);
+  m->pose_free(loaded);
+  m->set_edge_load(0);
+  m->pose_free(removed);
+  const int tip = o.grid.nx - 1;
+  EXPECT_LT(loaded.vertices[tip].z, plain.vertices[tip].z - 0.05 * o.sheet.width);
+  EXPECT_NEAR(removed.vertices[tip].z, plain.vertices[tip].z, 1e-9);
+}
+
 TEST(SpringModels, BendCantileverConvergesUnderRefinement) {
   // spring-bend (fast solver) at κ ≈ 2.4 and 50 with 8, 16 and 32 columns:
   // the sag error falls as the grid is refined (measured: 1.14, 0.40, 0.11% of
@@ -200,9 +292,11 @@ TEST(SpringModels, BendFastSheetIsAtRestWhenFlat) {
 TEST(SpringModels, SurveyBdf2AndNewtonReachTheSameRest) {
   // spring-bend's BDF2 on eqs. 9–15 run to rest and the fast solver on the
   // prestressed sheet (spring_bend.hpp) land on the same cantilever: the two
-  // sheets differ only where a bend spring is nearly straight. Measured 0.78%
-  // of W apart on this coarse grid (each is 4–5% of W from the elastica here;
-  // BDF2 does not come to rest on finer grids within minutes).
+  // sheets differ only where a bend spring is nearly straight. Measured 1.19%
+  // of W apart on this coarse grid, each 3.7 / 2.6% of W from the elastica
+  // along the middle row (0.78% apart and 4.5 / 3.8% before the diagonal bend
+  // springs took the edges' half cells, spring_calibration.cpp); BDF2 does not
+  // come to rest on finer grids within minutes.
   ModelOptions o = cantilever(0.1, {5, 5});
   o.sheet.height = 0.1;
   auto fast = make_model("spring-bend", o);
@@ -219,7 +313,7 @@ TEST(SpringModels, SurveyBdf2AndNewtonReachTheSameRest) {
   const double worst = test::max_distance(a.vertices, b.vertices);
   std::printf("spring-bend 5x5: BDF2 %d steps vs Newton %d iterations, max distance %.2e m\n",
               b.iterations, a.iterations, worst);
-  EXPECT_LT(worst, 1e-2 * o.sheet.width);
+  EXPECT_LT(worst, 1.5e-2 * o.sheet.width);
   EXPECT_LT(a.vertices.back().z, -0.1 * o.sheet.width);  // it sagged
 }
 
