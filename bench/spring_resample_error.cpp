@@ -12,6 +12,7 @@
 // from the full model's, in mm; and the iterations of each place's first pose
 // (the first small move after a large one) beside the others'.
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -138,6 +139,7 @@ int main(int argc, char** argv) {
     }
     double sum2 = 0, worst = 0;
     long count = 0;
+    std::vector<double> place_worst(std::size(kPlaces), 0.0);  // largest distance per place
     for (std::size_t k = 0; k < d.poses.size(); ++k) {
       const auto& a = d.poses[k].vertices;
       const auto& b = full.poses[k].vertices;
@@ -146,6 +148,8 @@ int main(int argc, char** argv) {
         const double d2 = dx * dx + dy * dy + dz * dz;
         sum2 += d2;
         worst = std::max(worst, std::sqrt(d2));
+        double& pw = place_worst[k / kPosesPerPlace];
+        pw = std::max(pw, std::sqrt(d2));
         ++count;
       }
     }
@@ -154,6 +158,11 @@ int main(int argc, char** argv) {
                 label.c_str(), med, median_iterations(d.iterations), bench::median(full.ms) / med,
                 out.nx, out.ny, 1e3 * std::sqrt(sum2 / double(std::max(1L, count))), 1e3 * worst,
                 verdict);
+    // A place far off is the other branch of a bistable pose (the page's upper
+    // part flopped over on one grid and not on the other), not resampling error.
+    std::printf("                         largest distance at x = 0.95 / 0.5 / 0 / -0.5 W: %.1f / %.1f / "
+                "%.1f / %.1f mm\n", 1e3 * place_worst[0], 1e3 * place_worst[1], 1e3 * place_worst[2],
+                1e3 * place_worst[3]);
     print_iterations_by_kind(d);
   }
   if (!reference) return 1;

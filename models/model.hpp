@@ -51,10 +51,10 @@ struct ModelOptions {
 /// Why 26: the grid the screen needs is not the grid the paper's physics needs.
 /// A 100×100 spring sheet costs a 30,000-unknown sparse factorization (~200 ms
 /// here) per Newton iteration, 2–10 s per pose; solved on 26×26 its poses are
-/// within 0.6 mm RMS (spring-dihedral) and 1.4 mm (spring-bend) of the 100×100
-/// sheet's across a turn, the cantilever's sag within 0.16% W of the heavy
-/// elastica, at 40–120 ms per pose (`bench/spring_resample_error`; on 34×34:
-/// 0.2 mm, but 95–270 ms). `--physics-grid NXxNY` with the output grid itself
+/// within 0.6 mm RMS (spring-dihedral) of the 100×100 sheet's across a turn, and
+/// spring-bend's within 1–7 mm where the turn is not bistable, the cantilever's
+/// sag within 0.16% W of the heavy elastica, at 40–150 ms per pose
+/// (`bench/spring_resample_error`; on 34×34: 0.2 mm, but 95–420 ms). `--physics-grid NXxNY` with the output grid itself
 /// solves the full sheet.
 inline constexpr int kSpringPhysicsSide = 26;
 
