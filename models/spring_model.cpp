@@ -220,10 +220,7 @@ void SpringModel::set_edge_load(double newtons) {
   }
   free_->set_dead_load(load);
   held_->set_dead_load(std::move(load));
-  weight_ = 0;
-  for (int v = 0; v < free_->vertex_count(); ++v)
-    weight_ += free_->parts().mass[v] * free_->parts().gravity;
-  weight_ += newtons;
+  weight_ += newtons - edge_load_;  // the sheet's weight and its load (divergence bounds)
   edge_load_ = newtons;
   reset();
 }
