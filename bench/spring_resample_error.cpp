@@ -9,12 +9,13 @@
 // physics grid: the median CPU ms of those poses and their Newton iterations
 // (beside the target of <= 100 ms per pose at 100x100 and the full grid's own
 // figure), and over all of them the RMS and the largest distance of a vertex
-// from the full model's, in mm; and the iterations of each place's first pose
-// (the first small move after a large one) beside the others'.
+// from the full model's, in mm, and the largest at each place (a place far off
+// is the other branch of a bistable pose); and the iterations of each place's
+// first pose (the first small move after a large one) beside the others'.
 #include <algorithm>
-#include <iterator>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -145,11 +146,11 @@ int main(int argc, char** argv) {
       const auto& b = full.poses[k].vertices;
       for (std::size_t v = 0; v < a.size(); ++v) {
         const double dx = a[v].x - b[v].x, dy = a[v].y - b[v].y, dz = a[v].z - b[v].z;
-        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double d2 = dx * dx + dy * dy + dz * dz, dist = std::sqrt(d2);
         sum2 += d2;
-        worst = std::max(worst, std::sqrt(d2));
+        worst = std::max(worst, dist);
         double& pw = place_worst[k / kPosesPerPlace];
-        pw = std::max(pw, std::sqrt(d2));
+        pw = std::max(pw, dist);
         ++count;
       }
     }

@@ -130,12 +130,11 @@ Grid solved_grid(std::string_view name, const ModelOptions& o) {
 }
 
 std::unique_ptr<PageModel> make_model(std::string_view name, const ModelOptions& options) {
-  if (!is_spring_model(name) && solved_on_another_grid(name, options)) {
-    fail_input("a physics grid applies to the mass-spring models only (spring-basic, "
-               "spring-bend, spring-dihedral), not to '" + std::string(name) + "'");
-  }
-  if (solved_on_another_grid(name, options)) {
-    const Grid physics = solved_grid(name, options);
+  if (const Grid physics = solved_grid(name, options); physics != options.grid) {
+    if (!is_spring_model(name)) {
+      fail_input("a physics grid applies to the mass-spring models only (spring-basic, "
+                 "spring-bend, spring-dihedral), not to '" + std::string(name) + "'");
+    }
     validate(physics, "physics grid");
     ModelOptions inner = options;
     inner.grid = physics;

@@ -54,8 +54,8 @@ struct ModelOptions {
 /// within 0.6 mm RMS (spring-dihedral) of the 100×100 sheet's across a turn, and
 /// spring-bend's within 1–7 mm where the turn is not bistable, the cantilever's
 /// sag within 0.16% W of the heavy elastica, at 40–150 ms per pose
-/// (`bench/spring_resample_error`; on 34×34: 0.2 mm, but 95–420 ms). `--physics-grid NXxNY` with the output grid itself
-/// solves the full sheet.
+/// (`bench/spring_resample_error`; on 34×34: 0.2 mm, but 95–420 ms).
+/// `--physics-grid NXxNY` with the output grid itself solves the full sheet.
 inline constexpr int kSpringPhysicsSide = 26;
 
 /// True for spring-basic, spring-bend and spring-dihedral.
@@ -69,8 +69,7 @@ Grid solved_grid(std::string_view name, const ModelOptions& o);
 /// True when model @p name with options @p o is solved on another grid than
 /// its output grid (make_model then builds a ResampledModel).
 inline bool solved_on_another_grid(std::string_view name, const ModelOptions& o) {
-  const Grid g = solved_grid(name, o);
-  return g.nx != o.grid.nx || g.ny != o.grid.ny;
+  return solved_grid(name, o) != o.grid;
 }
 
 /// One page model. Geometric models are pure functions of (sheet, pointer);

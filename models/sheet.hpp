@@ -20,6 +20,7 @@ struct Grid {
   int nx = 16;
   int ny = 24;
   int vertex_count() const { return nx * ny; }
+  bool operator==(const Grid&) const = default;
 };
 
 /// "NXxNY", as the command line writes a grid.

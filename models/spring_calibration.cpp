@@ -48,11 +48,12 @@ std::vector<LatticeBond> provot_lattice(const Sheet& sheet, const Grid& grid) {
   // the middle vertices are the interior ones only, so the half cells of the
   // edge rows and of the free edge column (x = W) have no diagonal of their
   // own and are given to their neighbours' (×1.5; a side of three vertices,
-  // whose one middle row carries both halves, ×2; the spine side excepted). Without this the diagonals'
-  // share of D (C12 of C11, ~30% for ν ≈ 0.3) was short by one row of
-  // ny − 1: a strip of 6 rows sagged 11% too far under its own weight (the
-  // end-shear test). The spine column's half cell is the model's: a hinge
-  // carries no moment, the ghost column of a clamp (spring_bend.cpp) its own.
+  // whose one middle row carries both halves, ×2). Without this the
+  // diagonals' share of D (C12 of C11, ~30% for ν ≈ 0.3) was short by one row
+  // of ny − 1: a strip of 6 rows sagged 11% too far under its own weight (the
+  // end-shear test). The spine column's half cell is the model's (low_side
+  // false for x): a hinge carries no moment, the ghost column of a clamp
+  // (spring_bend.cpp) its own.
   auto diagonal_bend_share = [](int middle, int n, bool low_side) {
     const double low = (low_side && middle == 1) ? 0.5 : 0.0;
     const double high = middle == n - 2 ? 0.5 : 0.0;
@@ -74,7 +75,8 @@ std::vector<LatticeBond> provot_lattice(const Sheet& sheet, const Grid& grid) {
       if (j + 2 < ny)
         out.push_back({id(i, j), id(i, j + 2), 2 * h.hy, SpringFamily::bend_y, edge_share(i, nx)});
       if (i + 2 < nx && j + 2 < ny) {
-        const double share = diagonal_bend_share(i + 1, nx, false) * diagonal_bend_share(j + 1, ny, true);
+        const double share =
+            diagonal_bend_share(i + 1, nx, false) * diagonal_bend_share(j + 1, ny, true);
         out.push_back({id(i, j), id(i + 2, j + 2), 2 * d, SpringFamily::bend_diag, share});
         out.push_back({id(i + 2, j), id(i, j + 2), 2 * d, SpringFamily::bend_diag, share});
       }

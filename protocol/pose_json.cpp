@@ -29,10 +29,8 @@ std::string pose_to_json(const Pose& pose, const SolveReport& report) {
   j["page"] = {{"width", o.sheet.width}, {"height", o.sheet.height}};
   j["grid"] = json::array({pose.grid.nx, pose.grid.ny});
   // The grid the model was solved on, when it is not the output's (resample.hpp).
-  if (solved_on_another_grid(report.model, o)) {
-    const Grid g = solved_grid(report.model, o);
+  if (const Grid g = solved_grid(report.model, o); g != o.grid)
     j["physics_grid"] = json::array({g.nx, g.ny});
-  }
   j["paper"] = {{"name", stock.name},
                 {"E", stock.youngs_modulus},
                 {"nu", stock.poisson_ratio},

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <string>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "models/elastica.hpp"
 #include "models/error.hpp"
@@ -160,32 +162,42 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
   // bending is quartic near flat).
   const auto rows = reference::read_sze2004();
   ASSERT_EQ(rows.size(), 20u) << "reference table sze2004-cantilever-end-shear.csv not found";
+  ModelOptions o = cantilever(0.03, {16, 6});
+  o.sheet.height = 0.01;
+  const double L = o.sheet.width, b = o.sheet.height;
+  const double d = paper_stock(o.paper).bending_stiffness(), kappa = kappa_of(o);
+  // The table's rows at α = 1, 2, 3, 4, and the elastica under both loads.
+  struct Case {
+    double alpha, table_u, table_w;
+    ElasticaShape elastica;
+  };
+  std::vector<Case> cases;
+  for (const auto& row : rows) {
+    if (std::abs(std::remainder(row.load_ratio, 0.25)) > 1e-9) continue;
+    const double alpha = row.load_ratio * reference::kSzeMaxLoad * reference::kSzeLength *
+                         reference::kSzeLength / reference::kSzeBending;
+    Case c{alpha, row.u / reference::kSzeLength, row.w / reference::kSzeLength, solve_elastica({kappa, alpha})};
+    // The strip's weight moves the elastica off the weightless table by little.
+    EXPECT_NEAR(-c.elastica.tip_z(), c.table_w, 0.01) << "alpha " << alpha;
+    EXPECT_NEAR(1 - c.elastica.tip_x(), c.table_u, 0.01) << "alpha " << alpha;
+    cases.push_back(std::move(c));
+  }
+  ASSERT_EQ(cases.size(), 4u);
+  const int nx = o.grid.nx, ny = o.grid.ny;
   for (const char* name : {"spring-bend", "spring-dihedral", "spring-basic"}) {
-    ModelOptions o = cantilever(0.03, {16, 6});
-    o.sheet.height = 0.01;
     auto model = make_model(name, o);
     auto* m = dynamic_cast<SpringModel*>(model.get());
     ASSERT_NE(m, nullptr);
-    const double L = o.sheet.width, b = o.sheet.height, d = m->stock().bending_stiffness();
-    const double kappa = m->stock().grammage * 9.81 * L * L * L / d;
-    const int nx = o.grid.nx, ny = o.grid.ny;
     double worst_elastica = 0, worst_table = 0, deepest = 0;
     int compared = 0;
-    for (const auto& row : rows) {
-      if (std::abs(std::remainder(row.load_ratio, 0.25)) > 1e-9) continue;  // α = 1, 2, 3, 4
-      const double alpha = row.load_ratio * reference::kSzeMaxLoad * reference::kSzeLength *
-                           reference::kSzeLength / reference::kSzeBending;
-      const double table_u = row.u / reference::kSzeLength, table_w = row.w / reference::kSzeLength;
-      const auto e = solve_elastica({kappa, alpha});
-      // The strip's weight moves the elastica off the weightless table by little.
-      EXPECT_NEAR(-e.tip_z(), table_w, 0.01) << "alpha " << alpha;
-      EXPECT_NEAR(1 - e.tip_x(), table_u, 0.01) << "alpha " << alpha;
-      m->set_edge_load(alpha * d * b / (L * L));
+    for (const Case& c : cases) {
+      const ElasticaShape& e = c.elastica;
+      m->set_edge_load(c.alpha * d * b / (L * L));
       Pose p;
       try {
         m->pose_free(p);
       } catch (const SolveError& err) {
-        ADD_FAILURE() << name << " alpha " << alpha << ": " << err.what();
+        ADD_FAILURE() << name << " alpha " << c.alpha << ": " << err.what();
         continue;
       }
       ASSERT_TRUE(all_finite(p));
@@ -196,12 +208,18 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
         w += -p.vertices[j * nx + nx - 1].z / (ny * L);
       }
       worst_elastica = std::max({worst_elastica, std::abs(w + e.tip_z()), std::abs(u - (1 - e.tip_x()))});
-      worst_table = std::max({worst_table, std::abs(w - table_w), std::abs(u - table_u)});
+      worst_table = std::max({worst_table, std::abs(w - c.table_w), std::abs(u - c.table_u)});
       deepest = std::max(deepest, w);
       ++compared;
+      // Across the strip at mid-length: how much more the middle row sags than
+      // the edge rows (0 for a cross-section that stays straight).
+      const int i = nx / 2;
+      const double curl = p.vertices[(ny / 2) * nx + i].z / p.vertices[i].z - 1;
       std::printf("%s end shear alpha=%.0f kappa=%.3f: tip u/L %.4f w/L %.4f, elastica %.4f %.4f, "
-                  "Sze 2004 %.4f %.4f, %d iterations\n",
-                  name, alpha, kappa, u, w, 1 - e.tip_x(), -e.tip_z(), table_u, table_w, p.iterations);
+                  "Sze 2004 %.4f %.4f, %d iterations; mid-length middle row sags %.1f%% more than "
+                  "the edge\n",
+                  name, c.alpha, kappa, u, w, 1 - e.tip_x(), -e.tip_z(), c.table_u, c.table_w,
+                  p.iterations, 100 * curl);
     }
     std::printf("%s end shear: largest tip error %.2f%% of L from the elastica {kappa, alpha}, "
                 "%.2f%% from the table\n", name, 100 * worst_elastica, 100 * worst_table);
