@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include <Eigen/CholmodSupport>
 
@@ -13,22 +14,56 @@ namespace {
 /// CG iterations per solve that a fresh factor of a nearby matrix needs anyway.
 constexpr int kBaselineIterations = 2;
 
-/// Keeps CHOLMOD on the calling thread. CHOLMOD 3 (SuiteSparse 5.12, Debian 12)
-/// runs loops of its supernodal factorization in OpenMP teams of a fixed
-/// CHOLMOD_OMP_NUM_THREADS = 4 threads, whatever the machine, and libgomp's
-/// idle team threads spin. Every caller here already runs one solver per core
-/// (the precompute sweeps a lattice line per core), so on this 2-core machine
-/// the demo precompute ran 8 threads on 2 cores: 112 s user + 19.5 s system CPU
-/// for 74 s wall on 2 threads, against 78 + 2.5 s for 81 s wall on one. An
-/// OpenMP max-active-levels of 0 makes every parallel region the calling thread
-/// meets inactive, run by that thread alone (OpenMP 5.0 §2.6.1, whatever its
-/// num_threads clause); it is a per-thread setting in libgomp, so it is set once
-/// per thread. Looked up at run time: the OpenMP runtime is whichever CHOLMOD
-/// was linked with (none: nothing to do), not something this build links.
+/// Keeps CHOLMOD and its BLAS on the calling thread, and makes them safe to
+/// call from several threads at once (the precompute runs one solver per core).
+///
+/// - CHOLMOD 3 (SuiteSparse 5.12, Debian 12) runs loops of its supernodal
+///   factorization in OpenMP teams of a fixed 4 threads whatever the machine,
+///   and libgomp's idle team threads spin: with one solver per core that
+///   oversubscribes the cores. An OpenMP max-active-levels of 0 makes every
+///   parallel region the calling thread meets run on that thread alone (OpenMP
+///   5.0 §2.6.1); it is a per-thread setting in libgomp, so it is set once per
+///   thread.
+/// - OpenBLAS's threaded build would split each dense supernode update over
+///   the cores too; it is told to use one thread (a process-wide setting).
+/// - OpenBLAS's serial build (libopenblas0-serial) is not safe to call from two
+///   threads at once: two lattice lines swept in parallel gave a different
+///   table on every run. When that build is the one loaded, calls are
+///   serialized by blas_lock() (correct, but no parallel speed-up); scripts/setup
+///   installs the threaded build, which needs no lock.
+/// Looked up at run time: the OpenMP runtime and the BLAS are whichever CHOLMOD
+/// was linked with, not something this build links.
+struct BlasRuntime {
+  bool needs_lock = false;
+  std::mutex mutex;
+  BlasRuntime() {
+    using SetThreads = void (*)(int);
+    using GetParallel = int (*)();
+    if (const auto set_threads =
+            reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+      set_threads(1);
+    if (const auto get_parallel =
+            reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel")))
+      needs_lock = get_parallel() == 0;  // 0: the serial build
+  }
+};
+
+BlasRuntime& blas_runtime() {
+  static BlasRuntime runtime;
+  return runtime;
+}
+
+/// Held around every CHOLMOD call: empty unless the BLAS is OpenBLAS's serial build.
+std::unique_lock<std::mutex> blas_lock() {
+  BlasRuntime& rt = blas_runtime();
+  return rt.needs_lock ? std::unique_lock<std::mutex>(rt.mutex) : std::unique_lock<std::mutex>();
+}
+
 void keep_cholmod_on_this_thread() {
   thread_local bool done = false;
   if (done) return;
   done = true;
+  (void)blas_runtime();
   using SetLevels = void (*)(int);
   static const auto set_levels =
       reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
@@ -73,6 +108,7 @@ bool ReusedFactorSolver::solve(const Matrix& a, const Eigen::VectorXd& b, Eigen:
     return true;
   }
   auto& llt = factor_->llt;
+  const auto lock = blas_lock();
   const bool stale = refactor_after > 0 && excess_ > refactor_after;
   if (have_factor_ && !stale && a.rows() == size_ && a.nonZeros() == nonzeros_) {
     // Preconditioned CG with the previous factor as the preconditioner.

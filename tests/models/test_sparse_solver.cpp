@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -111,6 +113,33 @@ TEST(ReusedFactorSolver, CholmodRunsOnTheCallingThreadOnly) {
   ASSERT_TRUE(s.solve(a, Eigen::VectorXd::Ones(a.rows()), x));
   EXPECT_EQ(s.factorizations(), 1);
   EXPECT_EQ(thread_count(), before) << "CHOLMOD started threads of its own";
+}
+
+
+TEST(ReusedFactorSolver, SolversOnTwoThreadsGiveTheSameBitsAsOne) {
+  // The precompute sweeps one lattice line per core, each with its own solver:
+  // a line's poses must not depend on what the other thread is doing (a BLAS
+  // that is not safe to call from two threads at once broke this).
+  const Matrix a = grid_matrix(20, 0.5, 0.3), a2 = grid_matrix(20, 0.6, 0.4);
+  Eigen::VectorXd b(a.rows());
+  for (Eigen::Index k = 0; k < b.size(); ++k) b(k) = std::sin(0.37 * double(k));
+  auto run = [&](Eigen::VectorXd& out) {
+    for (int rep = 0; rep < 40; ++rep) {
+      ReusedFactorSolver s;
+      Eigen::VectorXd x1, x2;
+      ASSERT_TRUE(s.solve(a, b, x1));
+      ASSERT_TRUE(s.solve(a2, b, x2));
+      out = x1 + x2;
+    }
+  };
+  Eigen::VectorXd alone, first, second;
+  run(alone);
+  std::thread t([&] { run(first); });
+  run(second);
+  t.join();
+  ASSERT_EQ(alone.size(), a.rows());
+  EXPECT_EQ(0, std::memcmp(alone.data(), first.data(), sizeof(double) * alone.size()));
+  EXPECT_EQ(0, std::memcmp(alone.data(), second.data(), sizeof(double) * alone.size()));
 }
 
 }  // namespace
