@@ -16,3 +16,10 @@ endfunction()
 add_subdirectory(models)
 add_subdirectory(protocol)
 add_subdirectory(server)
+
+# The golden poses (tests/golden/golden.cpp): every model's output as recorded.
+add_executable(test_golden golden/golden.cpp)
+target_link_libraries(test_golden PRIVATE pageturn::cache GTest::gtest pageturn::warnings)
+target_compile_definitions(test_golden PRIVATE PAGETURN_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_golden DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PAGETURN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
