@@ -22,7 +22,10 @@ include(spdlog)
 
 add_subdirectory(models)
 add_subdirectory(protocol)
+add_subdirectory(cache)
 add_subdirectory(server)
+add_subdirectory(cli)
+add_subdirectory(tools)
 
 if(PAGETURN_BUILD_TESTS)
   enable_testing()

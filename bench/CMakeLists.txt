@@ -17,16 +17,8 @@ add_dependencies(pageturn_load pageturn)
 
 # Turn-cache accuracy table (interpolated vs direct solve, memory per lattice).
 add_executable(cache_accuracy cache_accuracy.cpp)
-target_link_libraries(cache_accuracy PRIVATE pageturn::cache pageturn::warnings)
+target_link_libraries(cache_accuracy PRIVATE pageturn::cli pageturn::warnings)
 
-# Unit costs of a mass-spring step (gradient, assembly, factorization, solve) and
-# the floor they put under the 100x100 targets (not Google Benchmark: one state).
-add_executable(spring_step_costs spring_step_costs.cpp)
-target_link_libraries(spring_step_costs PRIVATE pageturn::models pageturn::warnings)
-
-# A two-grid preconditioner on the fine-grid static Newton matrix, against its
-# factorization (a measurement of the direction the 100x100 targets need).
-add_executable(spring_two_grid spring_two_grid.cpp)
-target_link_libraries(spring_two_grid PRIVATE pageturn::models pageturn::warnings)
+# A mass-spring model solved on a physics grid against the output grid itself.
 add_executable(spring_resample_error spring_resample_error.cpp)
 target_link_libraries(spring_resample_error PRIVATE pageturn::models pageturn::warnings)

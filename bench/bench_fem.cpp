@@ -25,9 +25,12 @@
 #include <string>
 #include <vector>
 
-#include "models/error.hpp"
-#include "models/fem_shell.hpp"
-#include "models/model.hpp"
+#include "models/core/error.hpp"
+#include "models/shell/fem_shell.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
+
+using namespace pageturn::shell;
 
 namespace {
 

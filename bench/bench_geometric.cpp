@@ -25,8 +25,9 @@
 #include <string_view>
 #include <vector>
 
-#include "models/model.hpp"
-#include "models/resample.hpp"
+#include "models/core/model.hpp"
+#include "models/core/resample.hpp"
+#include "models/registry.hpp"
 
 namespace {
 

@@ -31,11 +31,13 @@
 #include <vector>
 
 #include "bench/spring_bench.hpp"
-#include "models/error.hpp"
-#include "models/model.hpp"
-#include "models/spring_model.hpp"
+#include "models/core/error.hpp"
+#include "models/core/model.hpp"
+#include "models/springs/spring_model.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn {
+using namespace pageturn::springs;
 namespace {
 
 using bench::cpu_seconds;

@@ -28,10 +28,12 @@
 #include <string>
 #include <vector>
 
-#include "models/error.hpp"
-#include "server/cache_store.hpp"
-#include "server/cli.hpp"
-#include "server/precompute.hpp"
+#include "models/core/error.hpp"
+#include "models/registry.hpp"
+#include "cache/store.hpp"
+#include "cli/args.hpp"
+#include "cache/precompute.hpp"
+#include "cli/precompute.hpp"
 
 namespace {
 
@@ -193,7 +195,7 @@ int main(int argc, char** argv) {
     if (auto m = flags.get("models")) {
       models = split(*m, ',');
     } else {
-      for (auto name : available_model_names())
+      for (auto name : model_names())
         if (!is_live_model(name)) models.emplace_back(name);
       if (models.empty()) models = {"peel3d", "cone"};  // stand-ins before the physical models
     }

@@ -36,7 +36,8 @@
 #include <thread>
 #include <vector>
 
-#include "models/model.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
 #include "protocol/frame.hpp"
 #include "server/beast.hpp"
 

@@ -9,12 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "models/error.hpp"
-#include "models/model.hpp"
-#include "models/resample.hpp"
-#include "models/spring_model.hpp"
+#include "models/core/error.hpp"
+#include "models/core/model.hpp"
+#include "models/core/resample.hpp"
+#include "models/springs/spring_model.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn::bench {
+using namespace pageturn::springs;
 
 /// CPU time of the process, s (CHOLMOD runs on the calling thread, so other
 /// processes on the machine affect it little).

@@ -21,8 +21,9 @@
 #include <vector>
 
 #include "bench/spring_bench.hpp"
-#include "models/error.hpp"
-#include "models/model.hpp"
+#include "models/core/error.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
 
 using namespace pageturn;
 

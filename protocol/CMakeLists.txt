@@ -1,5 +1,5 @@
+# The wire: JSON control messages, binary mesh frames, the pose as JSON/OBJ.
 add_library(pageturn_protocol
-  cache_file.cpp
   frame.cpp
   messages.cpp
   pose_json.cpp

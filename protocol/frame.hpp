@@ -14,10 +14,10 @@
 #include <variant>
 #include <vector>
 
-#include "models/mesh.hpp"
-#include "models/pointer.hpp"
-#include "models/pose.hpp"
-#include "models/vec.hpp"
+#include "models/core/mesh.hpp"
+#include "models/core/pointer.hpp"
+#include "models/core/pose.hpp"
+#include "models/core/vec.hpp"
 #include "protocol/messages.hpp"
 
 namespace pageturn::protocol {

@@ -11,8 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "models/error.hpp"
-#include "models/model.hpp"
+#include "models/core/error.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn::protocol {
 namespace {

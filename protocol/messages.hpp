@@ -16,8 +16,9 @@
 #include <variant>
 #include <vector>
 
-#include "models/pointer.hpp"
-#include "models/sheet.hpp"
+#include "models/core/pointer.hpp"
+#include "models/core/sheet.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn::protocol {
 

@@ -1,6 +1,7 @@
 #include "protocol/pose_json.hpp"
 
 #include <nlohmann/json.hpp>
+#include "models/registry.hpp"
 
 namespace pageturn {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
-#include "models/model.hpp"
-#include "models/pose.hpp"
+#include "models/core/model.hpp"
+#include "models/core/pose.hpp"
 
 namespace pageturn {
 

@@ -5,7 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "models/error.hpp"
+#include "models/core/error.hpp"
 #include "server/http_session.hpp"
 
 namespace pageturn::server {

@@ -3,7 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "models/model.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
 #include "protocol/messages.hpp"
 
 namespace pageturn::server {

@@ -5,8 +5,9 @@
 
 #include <spdlog/spdlog.h>
 
-#include "models/error.hpp"
-#include "server/cache_store.hpp"
+#include "models/core/error.hpp"
+#include "models/registry.hpp"
+#include "cache/store.hpp"
 
 namespace pageturn::server {
 
@@ -51,12 +52,11 @@ OpenedSource open_pose_source(std::string_view model, const ModelOptions& option
                               const std::filesystem::path& cache_dir,
                               std::size_t inline_max_vertices) {
   using protocol::ErrorCode;
-  const auto all = model_names();
-  if (std::find(all.begin(), all.end(), model) == all.end())
+  const ModelInfo* info = find_model(model);
+  if (info == nullptr)
     return {nullptr, protocol::make_error(ErrorCode::unknown_model,
                                           "unknown model '" + std::string(model) + "'")};
-  const auto live = available_model_names();
-  if (is_live_model(model) && std::find(live.begin(), live.end(), model) != live.end()) {
+  if (info->live()) {
     try {
       const bool expensive =
           static_cast<std::size_t>(options.grid.vertex_count()) > inline_max_vertices;
@@ -72,8 +72,8 @@ OpenedSource open_pose_source(std::string_view model, const ModelOptions& option
 
 std::vector<std::string> served_models(const std::filesystem::path& cache_dir) {
   std::vector<std::string> out;
-  for (auto name : available_model_names())
-    if (is_live_model(name)) out.emplace_back(name);
+  for (const ModelInfo& m : model_registry())
+    if (m.live()) out.emplace_back(m.name);
   if (const auto store = cache_store(cache_dir))
     for (const auto& name : store->models())
       if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);

@@ -10,8 +10,8 @@
 #include <string>
 #include <string_view>
 
-#include "models/model.hpp"
-#include "models/pose.hpp"
+#include "models/core/model.hpp"
+#include "models/core/pose.hpp"
 #include "protocol/messages.hpp"
 
 namespace pageturn::server {

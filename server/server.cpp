@@ -8,7 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "models/error.hpp"
+#include "models/core/error.hpp"
 #include "server/beast.hpp"
 #include "server/listener.hpp"
 #include "server/shared_state.hpp"

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "models/error.hpp"
+#include "models/core/error.hpp"
 
 namespace pageturn::server {
 

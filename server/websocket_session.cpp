@@ -11,7 +11,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "models/error.hpp"
+#include "models/core/error.hpp"
 #include "protocol/frame.hpp"
 
 namespace pageturn::server {

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "models/pose.hpp"
+#include "models/core/pose.hpp"
 #include "protocol/messages.hpp"
 #include "server/beast.hpp"
 #include "server/pose_source.hpp"

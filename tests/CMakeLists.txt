@@ -15,7 +15,9 @@ endfunction()
 
 add_subdirectory(models)
 add_subdirectory(protocol)
+add_subdirectory(cache)
 add_subdirectory(server)
+add_subdirectory(cli)
 
 # The golden poses (tests/golden/golden.cpp): every model's output as recorded.
 add_executable(test_golden golden/golden.cpp)

@@ -23,9 +23,10 @@
 #include <string>
 #include <vector>
 
-#include "models/error.hpp"
-#include "models/model.hpp"
-#include "server/precompute.hpp"
+#include "models/core/error.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
+#include "cache/precompute.hpp"
 
 namespace pageturn {
 namespace {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "models/mesh.hpp"
-#include "models/pose.hpp"
+#include "models/core/mesh.hpp"
+#include "models/core/pose.hpp"
 
 namespace pageturn::test {
 

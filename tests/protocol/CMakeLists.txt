@@ -4,6 +4,3 @@ pageturn_add_test(test_protocol_messages
 pageturn_add_test(test_protocol_frame
   SOURCES test_frame.cpp
   LIBS pageturn::protocol)
-pageturn_add_test(test_protocol_cache_file
-  SOURCES test_cache_file.cpp
-  LIBS pageturn::protocol)

@@ -13,7 +13,8 @@
 #include <random>
 #include <string>
 
-#include "models/model.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn::protocol {
 namespace {
@@ -140,7 +141,7 @@ void expect_round_trip(const Pose& pose, Encoding enc, bool allow_profile, std::
 
 TEST(Frame, EveryLiveModelRoundTripsInEveryEncodingAndKind) {
   const Sheet sheet;
-  for (std::string_view name : available_model_names()) {
+  for (std::string_view name : model_names()) {
     if (!is_live_model(name)) continue;
     for (Grid grid : {Grid{16, 24}, Grid{2, 2}, Grid{7, 3}}) {
       auto model = make_model(name, ModelOptions{sheet, grid});
@@ -292,7 +293,7 @@ TEST(Frame, Q16ErrorForTheDefaultPageIsAsStatedInProtocolMd) {
   EXPECT_LT(q16_error_bound(0.0, 0.22) * 1e3, 0.0017);
   // The box claim, over a sweep of every live model.
   const double tol = 1e-9;
-  for (std::string_view name : available_model_names()) {
+  for (std::string_view name : model_names()) {
     if (!is_live_model(name)) continue;
     auto model = make_model(name, ModelOptions{sheet, Grid{16, 24}});
     Pose pose;

@@ -11,7 +11,8 @@
 #include <string>
 #include <variant>
 
-#include "models/model.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn::protocol {
 namespace {

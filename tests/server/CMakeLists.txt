@@ -7,9 +7,6 @@ pageturn_add_test(test_server_static_files
 pageturn_add_test(test_server_metrics
   SOURCES test_metrics.cpp
   LIBS pageturn::server)
-pageturn_add_test(test_server_serve_args
-  SOURCES test_serve_args.cpp
-  LIBS pageturn::server)
 
 add_library(pageturn_test_client STATIC client.cpp)
 target_link_libraries(pageturn_test_client PUBLIC pageturn::server PRIVATE pageturn::warnings)
@@ -32,25 +29,8 @@ if(NODE_EXECUTABLE)
     TIMEOUT 60)
 endif()
 
-# The turn cache (tests/server/test_cache_store.cpp, test_precompute.cpp).
-pageturn_add_test(test_cache_store
-  SOURCES test_cache_store.cpp
-  LIBS pageturn::cache)
-pageturn_add_test(test_precompute
-  SOURCES test_precompute.cpp
-  LIBS pageturn::cache)
-# test_precompute runs the real binary (killed mid-run, then resumed).
-add_dependencies(test_precompute pageturn)
-# scripts/precompute-demo (what scripts/serve runs first) on a tiny grid.
-add_test(NAME PrecomputeDemo.FirstStartOnly
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_precompute_demo.sh $<TARGET_FILE:pageturn>)
 # The turn cache served end to end by the in-process server.
 pageturn_add_test(test_serve_cache
   SOURCES test_serve_cache.cpp
   LIBS pageturn_test_client pageturn::server pageturn::cache)
 
-# `pageturn solve`, run as the real binary (tests/server/test_solve.cpp).
-pageturn_add_test(test_solve
-  SOURCES test_solve.cpp
-  LIBS pageturn::cli nlohmann_json::nlohmann_json)
-add_dependencies(test_solve pageturn)

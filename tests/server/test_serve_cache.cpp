@@ -18,10 +18,11 @@
 
 #include "protocol/frame.hpp"
 #include "protocol/messages.hpp"
-#include "server/cache_store.hpp"
-#include "server/precompute.hpp"
+#include "cache/store.hpp"
+#include "cache/precompute.hpp"
 #include "server/server.hpp"
 #include "tests/server/client.hpp"
+#include "models/registry.hpp"
 
 namespace pageturn {
 namespace {

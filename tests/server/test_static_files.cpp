@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "models/error.hpp"
+#include "models/core/error.hpp"
 #include "server/static_files.hpp"
 
 namespace pageturn::server {

@@ -1,0 +1,218 @@
+#include "cache/store.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <utility>
+
+#include "models/core/error.hpp"
+#include "models/registry.hpp"
+#include "cache/precompute.hpp"
+
+namespace pageturn::server {
+
+namespace fs = std::filesystem;
+
+std::shared_ptr<const CacheTable> CacheTable::open(const fs::path& path,
+                                                   const cache::CacheKey* expected) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail_input("cannot open '" + path.string() + "': " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    ::close(fd);
+    fail_input("cannot stat '" + path.string() + "': " + std::strerror(errno));
+  }
+  std::shared_ptr<CacheTable> t(new CacheTable());
+  t->path_ = path;
+  t->size_ = static_cast<std::size_t>(st.st_size);
+  if (t->size_ > 0) {
+    void* p = ::mmap(nullptr, t->size_, PROT_READ, MAP_SHARED, fd, 0);
+    if (p == MAP_FAILED) {
+      ::close(fd);
+      fail_input("cannot map '" + path.string() + "': " + std::strerror(errno));
+    }
+    t->data_ = static_cast<const std::uint8_t*>(p);
+  }
+  ::close(fd);  // the mapping keeps the file
+  const std::span<const std::uint8_t> bytes(t->data_, t->size_);
+  t->file_ = expected ? std::make_unique<cache::CacheFile>(bytes, *expected)
+                      : std::make_unique<cache::CacheFile>(bytes);
+  return t;
+}
+
+CacheTable::~CacheTable() {
+  if (data_) ::munmap(const_cast<std::uint8_t*>(data_), size_);
+}
+
+void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target) const {
+  const cache::CacheKey& k = key();
+  const Vec2 c = cache::lattice_coords(k.sheet, k.lattice, planar);
+  // Cell (a0, b0) with weights: bilinear in the lattice coordinates.
+  const int a0 = std::clamp(static_cast<int>(std::floor(c.x)), 0, k.lattice.along - 2);
+  const int b0 = std::clamp(static_cast<int>(std::floor(c.y)), 0, k.lattice.across - 2);
+  const double s = std::clamp(c.x - a0, 0.0, 1.0), t = std::clamp(c.y - b0, 0.0, 1.0);
+  const cache::CacheFile::PoseView p00 = file_->pose(a0, b0), p10 = file_->pose(a0 + 1, b0),
+                                   p01 = file_->pose(a0, b0 + 1), p11 = file_->pose(a0 + 1, b0 + 1);
+  const double w00 = (1 - s) * (1 - t), w10 = s * (1 - t), w01 = (1 - s) * t, w11 = s * t;
+  const int n = k.grid.vertex_count();
+  out.resize(static_cast<std::size_t>(n));
+  if (target)
+    *target = w00 * p00.target + w10 * p10.target + w01 * p01.target + w11 * p11.target;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 v = w00 * p00.vertex(i) + w10 * p10.vertex(i) + w01 * p01.vertex(i) +
+                   w11 * p11.vertex(i);
+    out[static_cast<std::size_t>(i)] = v;
+  }
+}
+
+namespace {
+
+ModelOptions with_grid(ModelOptions o, Grid grid) {
+  if (grid.nx >= 2 && grid.ny >= 2) o.grid = grid;
+  return o;
+}
+
+}  // namespace
+
+CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
+    : PageModel(with_grid(cache::model_options(table->key()), grid)),
+      table_(std::move(table)),
+      resampler_(table_->key().grid, this->grid(), options().support == Support::stack) {}
+
+void CachedModel::pose_bottom(const Target& target, Pose& out) {
+  out.kind = PoseKind::grid;
+  out.polygons.clear();
+  out.iterations = 0;  // no solver ran: an interpolation
+  const Grid from = table_->key().grid, to = grid();
+  if (from.nx == to.nx && from.ny == to.ny) {
+    table_->interpolate(target.planar, out.vertices, &out.target.position);
+    return;
+  }
+  // Another grid than the table's: the table's surface resampled at the
+  // material coordinates (u, v) of the session's grid, by the C¹ cubic through
+  // every table vertex (models/resample.hpp), z clamped at the stack.
+  table_->interpolate(target.planar, scratch_, &out.target.position);
+  resampler_.resample(scratch_, out.vertices);
+}
+
+namespace {
+
+bool same_settings_but_grid(const cache::CacheKey& k, std::string_view model,
+                            const ModelOptions& o) {
+  return k.model == model && k.sheet.width == o.sheet.width && k.sheet.height == o.sheet.height &&
+         k.paper == o.paper &&
+         k.spine == o.spine && k.support == o.support && k.solver_option == o.solver &&
+         k.tolerance_option == o.tolerance && k.time_step == o.time_step &&
+         k.stiffness_scale == o.stiffness_scale && k.max_iterations == o.max_iterations;
+}
+
+bool same_settings(const cache::CacheKey& k, std::string_view model, const ModelOptions& o) {
+  return same_settings_but_grid(k, model, o) && k.grid.nx == o.grid.nx && k.grid.ny == o.grid.ny;
+}
+
+}  // namespace
+
+CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
+    : dir_(std::move(dir)) {
+  const std::string current(version.empty() ? pageturn_version() : version);
+  if (dir_.empty()) return;
+  std::error_code ec;
+  if (!fs::is_directory(dir_, ec)) {
+    if (log) log("turn cache: '" + dir_.string() + "' is not a directory; nothing is cached");
+    return;
+  }
+  std::vector<fs::path> paths;
+  for (const auto& entry : fs::directory_iterator(dir_, ec))
+    if (entry.path().extension() == cache::kFileExtension) paths.push_back(entry.path());
+  std::sort(paths.begin(), paths.end());
+  for (const auto& path : paths) {
+    try {
+      auto table = CacheTable::open(path);
+      // The key this build would make for the same settings: refuses stale files
+      // (another version, stock constants, solver or tolerance).
+      const cache::CacheKey& k = table->key();
+      const auto instance = pageturn::make_model(k.model, cache::model_options(k));
+      const cache::CacheKey expected = cache::make_key(
+          k.model, cache::model_options(k), k.lattice, instance->solver(), instance->tolerance(),
+          current);
+      const std::string diff = cache::key_difference(k, expected);
+      if (!diff.empty())
+        throw cache::CacheFileError(cache::Damage::wrong_key, "stale cache: " + diff);
+      if (log)
+        log("turn cache: serving " + k.model + " from '" + path.string() + "' (" +
+            std::to_string(table->bytes()) + " bytes)" +
+            (table->file().unconverged_count() > 0
+                 ? "; warning: " + std::to_string(table->file().unconverged_count()) + " of " +
+                       std::to_string(k.lattice.point_count()) +
+                       " lattice poses did not converge and hold a neighbour's pose"
+                 : std::string()));
+      tables_.push_back(std::move(table));
+    } catch (const InvalidInput& e) {
+      refused_.push_back({path, e.what()});
+      if (log) log("turn cache: refusing '" + path.string() + "': " + e.what());
+    }
+  }
+}
+
+std::shared_ptr<const CacheTable> CacheStore::find(std::string_view model,
+                                                   const ModelOptions& options) const {
+  std::shared_ptr<const CacheTable> best;
+  for (const auto& t : tables_)
+    if (same_settings(t->key(), model, options) &&
+        (!best || t->key().lattice.point_count() > best->key().lattice.point_count()))
+      best = t;
+  return best;
+}
+
+std::shared_ptr<const CacheTable> CacheStore::find_any_grid(std::string_view model,
+                                                            const ModelOptions& options) const {
+  if (auto exact = find(model, options)) return exact;
+  std::shared_ptr<const CacheTable> best;
+  auto size = [](const cache::CacheKey& k) {
+    return static_cast<long>(k.grid.vertex_count()) * k.lattice.point_count();
+  };
+  for (const auto& t : tables_)
+    if (same_settings_but_grid(t->key(), model, options) && (!best || size(t->key()) > size(best->key())))
+      best = t;
+  return best;
+}
+
+std::unique_ptr<PageModel> CacheStore::make_model(std::string_view model,
+                                                  const ModelOptions& options) const {
+  auto table = find_any_grid(model, options);
+  if (!table) return nullptr;
+  return std::make_unique<CachedModel>(std::move(table), options.grid);
+}
+
+std::string CacheStore::precompute_command(std::string_view model,
+                                           const ModelOptions& options) const {
+  return pageturn::precompute_command(model, options, with_default_band(model, kDefaultLattice),
+                                     dir_);
+}
+
+std::vector<std::string> CacheStore::models() const {
+  std::vector<std::string> out;
+  for (const auto& t : tables_)
+    if (std::find(out.begin(), out.end(), t->key().model) == out.end())
+      out.push_back(t->key().model);
+  return out;
+}
+
+std::shared_ptr<const CacheStore> CacheStore::shared(const fs::path& dir, const Log& log) {
+  static std::mutex mutex;
+  static std::map<fs::path, std::shared_ptr<const CacheStore>> stores;
+  std::lock_guard lock(mutex);
+  auto& store = stores[dir];
+  if (!store) store = std::make_shared<const CacheStore>(dir, log);
+  return store;
+}
+
+}  // namespace pageturn::server

@@ -1,0 +1,129 @@
+#pragma once
+/// @file The server's turn-cache store (DESIGN.md, "Turn cache"): every valid
+/// cache file of a directory, mapped read-only once at start-up and shared by all
+/// sessions and threads (immutable after construction: no locks). A grab on a
+/// cached model is answered by interpolating, bilinearly in the lattice's lens
+/// coordinates (protocol/cache_file.hpp), the four lattice poses around the
+/// pointer's target; the top corner is the bottom table mirrored (PageModel::pose
+/// does that). A damaged, truncated, stale or foreign file is refused with a log
+/// line naming it and never served; the rest is served as usual.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "models/core/model.hpp"
+#include "models/core/resample.hpp"
+#include "models/registry.hpp"
+#include "cache/format.hpp"
+
+namespace pageturn::server {
+
+/// One validated cache file, mapped read-only (PROT_READ, MAP_SHARED).
+class CacheTable {
+ public:
+  /// Maps and validates @p path; with @p expected, also refuses another key.
+  /// @throws cache::CacheFileError (the reason) or InvalidInput (I/O).
+  static std::shared_ptr<const CacheTable> open(const std::filesystem::path& path,
+                                                const cache::CacheKey* expected = nullptr);
+  ~CacheTable();
+  CacheTable(const CacheTable&) = delete;
+  CacheTable& operator=(const CacheTable&) = delete;
+
+  const cache::CacheKey& key() const { return file_->key(); }
+  const std::filesystem::path& path() const { return path_; }
+  std::size_t bytes() const { return size_; }
+  /// The validated file (its lattice poses).
+  const cache::CacheFile& file() const { return *file_; }
+
+  /// The interpolated vertices (bottom-corner frame, grid order) for a target in
+  /// the lens: bilinear in the lattice coordinates of @p planar, and the model's
+  /// target interpolated the same way into @p target when given. Thread-safe.
+  void interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target = nullptr) const;
+
+ private:
+  CacheTable() = default;
+  std::filesystem::path path_;
+  const std::uint8_t* data_ = nullptr;
+  std::size_t size_ = 0;
+  std::unique_ptr<cache::CacheFile> file_;
+};
+
+/// A PageModel answering from a table: the same target (target_for), mirroring
+/// and progress as the live model, with the vertices interpolated. One per
+/// session (cheap: it holds only the shared table).
+class CachedModel final : public PageModel {
+ public:
+  /// Serves @p table at @p grid (the table's own grid when {0, 0} or equal; any
+  /// other grid is the table's surface resampled in material coordinates by the
+  /// C¹ cubic of models/resample.hpp: the physical model's resolution is the
+  /// table's).
+  explicit CachedModel(std::shared_ptr<const CacheTable> table, Grid grid = {0, 0});
+  std::string_view name() const override { return table_->key().model; }
+  PoseKind kind() const override { return PoseKind::grid; }
+  std::string solver() const override { return table_->key().solver; }
+  double tolerance() const override { return table_->key().tolerance; }
+  const CacheTable& table() const { return *table_; }
+
+ protected:
+  void pose_bottom(const Target& target, Pose& out) override;
+
+ private:
+  std::shared_ptr<const CacheTable> table_;
+  std::vector<Vec3> scratch_;  // the table's grid, before resampling
+  /// Onto another grid (its taps made once per session: a division per vertex
+  /// was a sixth of the server's CPU under load).
+  GridResampler resampler_;
+};
+
+/// Every cache file (*.ptcache) of a directory.
+class CacheStore {
+ public:
+  using Log = std::function<void(const std::string&)>;
+  struct Refused {
+    std::filesystem::path path;
+    std::string reason;
+  };
+
+  /// Opens every *.ptcache file of @p dir (none when empty or missing). A file is
+  /// served when it is valid and its key is the one this build would make: the
+  /// model is available, the stock's constants, the model's solver and tolerance
+  /// and @p version are the current ones. Each refused file is logged with its
+  /// path and reason through @p log.
+  explicit CacheStore(std::filesystem::path dir, const Log& log = {},
+                      std::string_view version = {});
+
+  const std::filesystem::path& dir() const { return dir_; }
+  /// The table for (model, options), the densest lattice when several; or null.
+  std::shared_ptr<const CacheTable> find(std::string_view model, const ModelOptions& options) const;
+  /// The table for (model, options) at its grid if there is one, else for the
+  /// same settings at another grid (the largest), or null.
+  std::shared_ptr<const CacheTable> find_any_grid(std::string_view model,
+                                                  const ModelOptions& options) const;
+  /// A CachedModel for (model, options) at options.grid (from find_any_grid: a
+  /// table of another grid is resampled), or null when not cached.
+  std::unique_ptr<PageModel> make_model(std::string_view model, const ModelOptions& options) const;
+  /// The precompute command that would fill the cache for (model, options).
+  std::string precompute_command(std::string_view model, const ModelOptions& options) const;
+  /// Models with at least one table.
+  std::vector<std::string> models() const;
+  const std::vector<std::shared_ptr<const CacheTable>>& tables() const { return tables_; }
+  const std::vector<Refused>& refused() const { return refused_; }
+
+  /// The store of @p dir shared by the whole process: opened (and its refusals
+  /// logged through @p log) at the first call for that directory.
+  static std::shared_ptr<const CacheStore> shared(const std::filesystem::path& dir,
+                                                  const Log& log = {});
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::shared_ptr<const CacheTable>> tables_;
+  std::vector<Refused> refused_;
+};
+
+}  // namespace pageturn::server

@@ -1,0 +1,64 @@
+/// pageturn: one program, subcommands serve, solve, precompute (DESIGN.md).
+
+#include <exception>
+#include <iostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "models/core/error.hpp"
+#include "cli/serve.hpp"
+#include "cache/precompute.hpp"
+#include "cli/precompute.hpp"
+#include "cli/solve.hpp"
+
+namespace {
+
+constexpr std::string_view kUsage = R"(usage: pageturn <command> [flags]
+
+commands:
+  serve   [--port 8080] [--address 127.0.0.1|0.0.0.0] [--web-root web] [--cache-dir DIR]
+          [--threads N] [--workers N] [--max-sessions N] [--max-grid N]
+          [--idle-timeout SECONDS] [--log-level trace|debug|info|warn|error]
+  solve   --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
+          (--pointer X,Y [--corner bottom|top] | --free)
+          [--spine hinged|clamped] [--support stack|none]
+          [--format json|obj] [--out FILE]
+          [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
+          exit status: 0 ok, 2 bad input, 3 the model did not converge
+  precompute --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
+          [--spine hinged|clamped] [--support stack|none] [--lattice AxB]
+          [--band LO,HI] [--threads N] [--keep-going]
+          [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
+          --cache-dir DIR
+  --help, --version
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> all(argv + 1, argv + argc);
+  if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
+    std::cout << kUsage;
+    return all.empty() ? 2 : 0;
+  }
+  if (all[0] == "--version") {
+    std::cout << "pageturn " << PAGETURN_VERSION << '\n';
+    return 0;
+  }
+  const std::string command = all[0];
+  const std::vector<std::string> rest(all.begin() + 1, all.end());
+  try {
+    if (command == "solve") return pageturn::run_solve(rest);
+    if (command == "precompute") return pageturn::run_precompute(rest);
+    if (command == "serve") return pageturn::run_serve(rest);
+    std::cerr << "pageturn: unknown command '" << command << "'\n" << kUsage;
+    return 2;
+  } catch (const pageturn::InvalidInput& e) {
+    std::cerr << "pageturn " << command << ": " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "pageturn " << command << ": internal error: " << e.what() << '\n';
+    return 1;
+  }
+}

@@ -1,0 +1,90 @@
+#include "models/core/model.hpp"
+
+#include <algorithm>
+#include <utility>
+
+#include "models/core/error.hpp"
+
+namespace pageturn {
+
+namespace {
+
+/// Mirror y ↦ H − y of a bottom-corner pose, giving the top-corner pose. Grid rows
+/// swap (row j of the result is row ny−1−j mirrored), which keeps each vertex's
+/// texture coordinate and the triangles' winding as they were.
+void mirror_to_top(const Sheet& sheet, Pose& pose) {
+  const double h = sheet.height;
+  auto flip = [h](Vec3& p) { p.y = h - p.y; };
+  if (pose.kind == PoseKind::grid) {
+    const int nx = pose.grid.nx, ny = pose.grid.ny;
+    for (int j = 0; j < ny / 2; ++j) {
+      std::swap_ranges(pose.vertices.begin() + j * nx, pose.vertices.begin() + (j + 1) * nx,
+                       pose.vertices.begin() + (ny - 1 - j) * nx);
+    }
+    for (auto& v : pose.vertices) flip(v);
+  }
+  for (auto& poly : pose.polygons) {
+    for (auto& p : poly.points) flip(p);
+    for (auto& t : poly.uv) t.y = 1.0 - t.y;
+    std::reverse(poly.points.begin(), poly.points.end());
+    std::reverse(poly.uv.begin(), poly.uv.end());
+  }
+  if (pose.crease.present) {
+    pose.crease.from.y = h - pose.crease.from.y;
+    pose.crease.to.y = h - pose.crease.to.y;
+  }
+}
+
+}  // namespace
+
+bool finite(const Pose& pose) {
+  for (const auto& v : pose.vertices)
+    if (!finite(v)) return false;
+  for (const auto& poly : pose.polygons) {
+    for (const auto& p : poly.points)
+      if (!finite(p)) return false;
+    for (const auto& t : poly.uv)
+      if (!finite(t)) return false;
+  }
+  return finite(pose.target.position);
+}
+
+PageModel::PageModel(ModelOptions options) : options_(std::move(options)) {
+  validate(options_.sheet);
+  validate(options_.grid);
+  (void)paper_stock(options_.paper);
+}
+
+Target PageModel::make_target(const Pointer& pointer) const {
+  return target_for(options_.sheet, pointer);
+}
+
+void PageModel::pose(const Pointer& pointer, Pose& out) {
+  const Target target = make_target(pointer);
+  out.grid = options_.grid;
+  out.target = target;
+  out.iterations = 1;
+  out.rows_identical = false;
+  out.crease.present = false;
+  pose_bottom(target, out);
+  out.progress =
+      std::clamp((options_.sheet.width - target.position.x) / (2 * options_.sheet.width), 0.0, 1.0);
+  if (target.corner == Corner::top) mirror_to_top(options_.sheet, out);
+}
+
+void PageModel::pose_free(Pose& out) {
+  // A geometric model has no gravity: the free page lies at rest.
+  pose(Pointer{options_.sheet.width, 0.0, Corner::bottom}, out);
+}
+
+void PageModel::describe_free_corner(const Vec3& corner, Pose& out) const {
+  out.target = Target{};
+  out.target.planar = {corner.x, corner.y};
+  out.target.position = corner;
+  out.crease.present = false;
+  out.rows_identical = false;
+  const double w = options_.sheet.width;
+  out.progress = std::clamp((w - corner.x) / (2 * w), 0.0, 1.0);
+}
+
+}  // namespace pageturn

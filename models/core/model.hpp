@@ -1,0 +1,103 @@
+#pragma once
+/// @file The page-model interface and the options every model takes. The models
+/// by name, and the factory, are in models/registry.hpp.
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "models/core/pose.hpp"
+#include "models/core/sheet.hpp"
+
+namespace pageturn {
+
+/// How the spine column is held (physical models; geometric models always keep
+/// the spine column on the Y axis).
+enum class Spine : unsigned char { hinged, clamped };
+/// Whether the pages beneath hold the sheet up (no vertex below z = 0).
+enum class Support : unsigned char { stack, none };
+
+struct ModelOptions {
+  Sheet sheet;
+  Grid grid;
+  std::string paper = "office80";
+  Spine spine = Spine::hinged;
+  Support support = Support::stack;
+  // Physical models only (geometric models ignore these). 0 means "the model's
+  // default", which each model documents and reports through solver()/tolerance().
+  /// "fast" (static Newton on the total energy) or "survey" (the survey's own
+  /// integrator: explicit Euler, BDF2 or Newmark). CLI: --solver.
+  std::string solver = "fast";
+  /// Integration time step of the survey integrators, s. CLI: --dt.
+  double time_step = 0;
+  /// At rest when every free vertex's residual force is at most tolerance × its
+  /// weight (and, for the integrators, its speed ≤ tolerance × 1 m/s). CLI: --tol.
+  double tolerance = 0;
+  /// Iteration budget per pose (Newton iterations or time steps).
+  int max_iterations = 0;
+  /// Multiplies the stock's Young's modulus (stability sweeps, ×0.1 … ×10).
+  double stiffness_scale = 1;
+  /// Mass-spring models only: solve on this grid and resample each pose onto
+  /// `grid` (resample.hpp). Equal to `grid`: solve on `grid` itself. None: the
+  /// default, solved_grid() in registry.hpp (each side capped at the model's
+  /// ModelInfo::physics_side). CLI: --physics-grid.
+  std::optional<Grid> physics_grid = std::nullopt;
+};
+
+/// One page model. Geometric models are pure functions of (sheet, pointer);
+/// physical ones hold state and warm-start from their previous pose, so pose()
+/// is not const. Not thread-safe: one instance per session or thread.
+class PageModel {
+ public:
+  explicit PageModel(ModelOptions options);
+  virtual ~PageModel() = default;
+  PageModel(const PageModel&) = delete;
+  PageModel& operator=(const PageModel&) = delete;
+
+  virtual std::string_view name() const = 0;
+  virtual PoseKind kind() const = 0;
+
+  /// Poses the sheet with the held corner driven to the pointer's target. Writes
+  /// into @p out, reusing its buffers (no allocation once warmed up).
+  /// @throws InvalidInput for a non-finite pointer.
+  void pose(const Pointer& pointer, Pose& out);
+
+  /// Poses the sheet with nothing but spine, support and gravity acting on it.
+  /// Geometric models have no gravity: they lie flat at rest.
+  virtual void pose_free(Pose& out);
+
+  /// The solver and the tolerance it converges to, recorded in the turn cache's
+  /// key (DESIGN.md, "Turn cache") so that a cache made by another solver or
+  /// tolerance is refused. Geometric models are closed forms (tolerance 0);
+  /// physical models override both.
+  virtual std::string solver() const { return "closed-form"; }
+  virtual double tolerance() const { return 0.0; }
+
+  const ModelOptions& options() const { return options_; }
+  const Sheet& sheet() const { return options_.sheet; }
+  const Grid& grid() const { return options_.grid; }
+
+  /// pose_bottom() of this model, for a model that wraps another
+  /// (ResampledModel): the target is already in the bottom-corner frame and
+  /// the result is not mirrored.
+  void pose_in_bottom_frame(const Target& target, Pose& out) { pose_bottom(target, out); }
+
+ protected:
+  /// Poses for a target in the bottom-corner frame; pose() mirrors the result
+  /// for the top corner. Implementations fill kind, vertices or polygons, crease
+  /// (in the bottom-corner frame) and iterations; pose() fills the rest.
+  virtual void pose_bottom(const Target& target, Pose& out) = 0;
+  /// The target for a pointer: the shared target_for() by default; peel2d, which
+  /// is flat, uses the planar one.
+  virtual Target make_target(const Pointer& pointer) const;
+  /// For a physical model's pose_free(): the target, progress and flags of a
+  /// pose whose corner came to rest at @p corner by itself.
+  void describe_free_corner(const Vec3& corner, Pose& out) const;
+
+ private:
+  ModelOptions options_;
+};
+
+}  // namespace pageturn

@@ -1,0 +1,124 @@
+#include "models/core/pointer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "models/core/error.hpp"
+
+namespace pageturn {
+
+namespace {
+
+/// Nearest point of the disc (c, r) to p; p itself when inside.
+Vec2 onto_disc(Vec2 p, Vec2 c, double r) {
+  const Vec2 d = p - c;
+  const double len = norm(d);
+  if (len <= r) return p;
+  return c + (r / len) * d;
+}
+
+bool in_disc(Vec2 p, Vec2 c, double r) {
+  // A relative slack of a few ulps so that a point just projected onto one circle
+  // still counts as inside it. Squared, so that the common case needs no root.
+  const Vec2 d = p - c;
+  return d.x * d.x + d.y * d.y <= r * r * (1.0 + 4e-12);
+}
+
+/// The points outside the lens: onto the arc of the first circle, of the second,
+/// or onto their intersections.
+[[gnu::noinline]] Vec2 onto_lens(const Sheet& sheet, Vec2 p, double diag) {
+  const double w = sheet.width;
+  const Vec2 d{0, 0};
+  const Vec2 a{0, sheet.height};
+  const Vec2 p1 = onto_disc(p, d, w);
+  const Vec2 p2 = onto_disc(p, a, diag);
+  if (in_disc(p1, a, diag)) return p1;
+  if (in_disc(p2, d, w)) return p2;
+  // Both circles bind: they meet at (W, 0) and (−W, 0) (x² + y² = W² and
+  // x² + (y − H)² = W² + H² give y = 0), so the nearest of those two.
+  // |p − (W,0)|² − |p − (−W,0)|² = −4W·p.x: the sign of x decides, exactly
+  // even where both distances round to the same huge number.
+  return p.x >= 0 ? Vec2{w, 0} : Vec2{-w, 0};
+}
+
+/// constrain_corner for a finite @p p; the common case (inside the lens) inline.
+inline Vec2 constrain(const Sheet& sheet, Vec2 p, bool& mapped) {
+  const double w = sheet.width;
+  const double diag = std::sqrt(sheet.width * sheet.width + sheet.height * sheet.height);
+  if (in_disc(p, {0, 0}, w) && in_disc(p, {0, sheet.height}, diag)) {
+    mapped = false;
+    return p;
+  }
+  const Vec2 out = onto_lens(sheet, p, diag);
+  mapped = (out.x != p.x || out.y != p.y);
+  return out;
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void fail_pointer(Vec2 p) {
+  fail_input("pointer must be finite, got (" + std::to_string(p.x) + ", " +
+             std::to_string(p.y) + ")");
+}
+
+}  // namespace
+
+Vec3 Target::book(const Sheet& sheet) const {
+  if (corner == Corner::top) return {position.x, sheet.height - position.y, position.z};
+  return position;
+}
+
+Vec2 constrain_corner(const Sheet& sheet, Vec2 p, bool* mapped) {
+  if (!finite(p)) fail_input("pointer must be finite");
+  bool moved = false;
+  const Vec2 out = constrain(sheet, p, moved);
+  if (mapped) *mapped = moved;
+  return out;
+}
+
+double wrap_angle(double width, double rho) {
+  // Solve sin β / β = q for β ∈ [0, π]; sinc is strictly decreasing there.
+  const double q = std::clamp(rho / width, 0.0, 1.0);
+  if (q >= 1.0) return 0.0;
+  if (q <= 0.0) return std::numbers::pi;
+  // Start from the series sinc β ≈ 1 − β²/6 near rest, or the linear end near π,
+  // then safeguarded Newton on f(β) = sin β − q β.
+  double lo = 0.0, hi = std::numbers::pi;
+  double b = q > 0.5 ? std::sqrt(6.0 * (1.0 - q)) : std::numbers::pi * (1.0 - q);
+  b = std::clamp(b, 1e-9, std::numbers::pi);
+  for (int k = 0; k < 60; ++k) {
+    const double f = std::sin(b) - q * b;
+    if (f > 0) lo = b; else hi = b;
+    const double df = std::cos(b) - q;
+    double next = df != 0.0 ? b - f / df : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - b) <= 1e-15 * std::numbers::pi) return next;
+    b = next;
+  }
+  return b;
+}
+
+double corner_height(double width, double rho) {
+  const double b = wrap_angle(width, rho);
+  if (b < 1e-8) return 0.5 * width * b;  // (1 − cos β)/β → β/2
+  return width * (1.0 - std::cos(b)) / b;
+}
+
+Target planar_target_for(const Sheet& sheet, const Pointer& pointer) {
+  Vec2 p{pointer.x, pointer.y};
+  if (!finite(p)) fail_pointer(p);
+  if (pointer.corner == Corner::top) p.y = sheet.height - p.y;
+  Target t;
+  t.corner = pointer.corner;
+  t.planar = constrain(sheet, p, t.mapped);  // finite: h − y of a finite y is finite
+  t.position = {t.planar.x, t.planar.y, 0.0};
+  return t;
+}
+
+Target target_for(const Sheet& sheet, const Pointer& pointer) {
+  Target t = planar_target_for(sheet, pointer);
+  t.position.z = corner_height(sheet.width, norm(t.planar));
+  return t;
+}
+
+}  // namespace pageturn

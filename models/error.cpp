@@ -1,7 +1,0 @@
-#include "models/error.hpp"
-
-namespace pageturn {
-
-void fail_input(const std::string& message) { throw InvalidInput(message); }
-
-}  // namespace pageturn

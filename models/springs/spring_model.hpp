@@ -1,0 +1,199 @@
+#pragma once
+/// @file The common machinery of the three mass-spring models: boundary
+/// conditions, the driven corner, warm starts, the four solvers and divergence
+/// handling. Each model (spring_basic, spring_bend, spring_dihedral) builds its
+/// SpringParts and names its survey integrator.
+///
+/// Boundary conditions (DESIGN.md):
+/// - spine `hinged`: column i = 0 fixed at rest (free to rotate about it);
+///   `clamped`: column 0 fixed and the tangent along +x held by a fixed ghost
+///   column at x = −hx whose bend elements see the mirror image of column 1
+///   (the second-order clamped condition w₋₁ = w₁ of finite differences;
+///   spring-bend, spring-dihedral), or columns 0 and 1 fixed (spring-basic,
+///   first order in h).
+/// - support `stack`: the z ≥ 0 penalty of spring_system.hpp; `none`: off.
+/// - gravity along −z on the lumped masses.
+/// - the grabbed corner (vertex (nx−1, 0) in the bottom-corner frame) is a hard
+///   constraint: fixed at the target. Why hard: the survey drives it with "a
+///   sequence of forces sufficient to bring it to the point" (§6.2) — which is
+///   what a fixed vertex's reaction force is, exactly, with no drive stiffness to
+///   tune (a stiff spring would either miss the target or add the stiffest mode
+///   of the system, which is what limits explicit Euler's time step).
+///   The corner is moved there along a path, not in one jump: the pointer's
+///   planar position is interpolated from where the corner is to the target and
+///   mapped through the shared target_for() (tearing constraint, heuristic
+///   height), so an abrupt jump across the page becomes a turn over the spine,
+///   never a straight line through it. The static solver takes that path in
+///   substeps of at most 0.1 W (continuation), the integrators move the corner at
+///   0.5 m/s along it (constant speed in arc length), at most one grid spacing
+///   per time step.
+///
+/// Solvers (ModelOptions::solver):
+/// - "fast": static Newton on the total potential energy, the equilibrium the
+///   integrators settle to. Sparse Cholesky (CHOLMOD) reused across iterations
+///   and poses as a CG preconditioner (sparse_solver.hpp), Levenberg–Marquardt
+///   shift μM (a backward-Euler-like step of size 1/√μ), the projected Hessian
+///   for an iteration where H + μM is indefinite, and acceptance by the ratio of
+///   actual to predicted energy decrease; on grids of 2,500 vertices or more a
+///   2× coarser model (with its own, down to fewer vertices) follows the
+///   corner: a large move is first solved on it, and a small one starts from
+///   the fine pose moved by its change. Warm-started.
+/// - "survey": the model's integrator (explicit Euler + strain limit, BDF2,
+///   Newmark), run until at rest.
+/// At rest: every free vertex's residual force ≤ tol × its weight (and for the
+/// integrators, every speed ≤ tol × 1 m/s). Defaults: tol = 1e-2 (fast), 1e-3
+/// (survey).
+///
+/// Divergence (non-finite value, strain of a stretch spring or triangle area
+/// past 50%, kinetic energy above ten times the work gravity could do over the
+/// page's size, or mechanical energy rising for 50 steps after the corner
+/// stopped) and non-convergence within the iteration budget throw SolveError
+/// after resetting the state to the last pose that converged (rest at start).
+/// A pose is only written on success, and it is always finite.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "models/core/model.hpp"
+#include "models/springs/system.hpp"
+
+namespace pageturn::springs {
+
+/// The survey integrator of a model.
+enum class Integrator : unsigned char { explicit_euler, bdf2, newmark };
+
+class SpringModel : public PageModel {
+ public:
+  PoseKind kind() const override { return PoseKind::grid; }
+  void pose_free(Pose& out) override;
+  /// "newton" for --solver fast, else "explicit-euler", "bdf2" or "newmark".
+  std::string solver() const override;
+  double tolerance() const override { return tol_; }
+  /// The time step of the survey integrator in use (s).
+  double time_step() const { return dt_; }
+  bool uses_survey_integrator() const { return survey_; }
+
+  /// The current state (3N positions, vertex-major, bottom-corner frame).
+  const Eigen::VectorXd& positions() const { return x_; }
+  /// Resets to the flat rest state (and forgets the warm start).
+  void reset();
+  /// A downward dead load of @p newtons (finite, ≥ 0; 0 removes it) along the
+  /// free edge x = W, besides gravity: the end-shear cantilever of Sze, Liu &
+  /// Lo 2004 (with --free, a clamped spine and no support). Resets the model.
+  /// The coarse model of a fine grid does not carry it, so with a load only
+  /// free poses are meant (a held pose then takes no coarse path).
+  /// @throws InvalidInput for a negative or non-finite load.
+  void set_edge_load(double newtons);
+  /// The system with the corner held (true) or free (false): for tests.
+  const SpringSystem& system(bool corner_held) const {
+    return corner_held ? *held_ : *free_;
+  }
+  /// The sparse solver (its factorization and CG counters, for benchmarks).
+  const solvers::ReusedFactorSolver& linear_solver() const { return solver_; }
+  /// The stock after ModelOptions::stiffness_scale.
+  const PaperStock& stock() const { return stock_; }
+  /// Called after every time step of the survey integrator (benchmarks time the
+  /// steps one by one with it); empty: none.
+  void set_step_observer(std::function<void()> f) { step_observer_ = std::move(f); }
+
+ protected:
+  SpringModel(const ModelOptions& options, Integrator survey);
+  /// The same model with options @p o: the coarse model of a fine grid
+  /// (coarse_pose()), made by the model itself.
+  virtual std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const = 0;
+  /// Called by the concrete model's constructor with its elements; sets the
+  /// masses' support stiffness and fixed sets, picks the defaults.
+  void init(SpringParts parts, double default_survey_dt);
+  /// Parts with the grid's lumped vertex masses (spring_calibration.hpp) and the
+  /// absolute damping of eq. 5, 2 ζ ω1 m per vertex (ω1 the page's slowest mode),
+  /// and no elements yet.
+  SpringParts lumped_parts(double damping_ratio) const;
+  void pose_bottom(const Target& target, Pose& out) override;
+
+ private:
+  void run(bool held, const Vec3& target, Pose& out);
+  int solve_static(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
+  /// Newton to @p tol within @p budget iterations; false when it did not get
+  /// there (state left where it stopped). Throws only on non-finite values.
+  /// @p inexact: Eisenstat–Walker forcing of the linear solves (see the .cpp).
+  bool newton(SpringSystem& sys, double tol, int budget, int& iterations, bool inexact = false);
+  /// newton()'s trial point x_ + @p alpha · @p p (p on the free dofs) into
+  /// @p xt, with every free vertex below the stack put on it and added to
+  /// @p contact (copied into @p contact_t).
+  void trial_point(const SpringSystem& sys, const Eigen::VectorXd& p, double alpha,
+                   const std::vector<char>& contact, Eigen::VectorXd& xt,
+                   std::vector<char>& contact_t) const;
+  /// After newton() refused step @p p (gᵀp = @p gp, pᵀ(H)p = @p php): the first
+  /// of x_ + p/2, p/4, … that lowers the energy enough, taken into x_, @p e,
+  /// @p g and @p contact; false (nothing changed) when none does.
+  bool backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double gp, double php, double& e,
+                 Eigen::VectorXd& g, std::vector<char>& contact);
+  /// A large move at a fine grid: the same pose solved on a coarse grid,
+  /// prolonged, then Newton at this grid (see the .cpp). False: not applicable
+  /// or did not converge (state restored by the caller).
+  bool coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations);
+  /// Newton to tol_ at full gravity and the physical membrane, within
+  /// @p budget, its iterations added to @p iterations; true when it converged
+  /// and the strain is within the bound (state left where it stopped).
+  bool newton_at_full_load(SpringSystem& sys, int budget, bool inexact, int& iterations);
+  /// Puts the free vertices where beam theory has a free sheet in the air:
+  /// on the stock's heavy elastica (clamped) or hanging straight down
+  /// (hinged). The static solver's starting point (see the .cpp); false if
+  /// there is none.
+  bool free_start(const SpringSystem& sys);
+  /// Poses coarse_ (made on first use) with its corner at @p to; false if it fails.
+  bool coarse_pose(const Vec3& to);
+  /// Bilinear interpolation of a vector on coarse_'s vertices onto this grid's.
+  void prolong(const Eigen::VectorXd& xc, Eigen::VectorXd& out) const;
+  /// @p start moved by coarse_'s change from corner @p from to @p to.
+  bool coarse_change_predictor(const Eigen::VectorXd& start, const Vec3& from, const Vec3& to,
+                               Eigen::VectorXd& pred);
+  /// Makes @p cand a starting point for Newton: the fixed vertices as in x_
+  /// (the corner on its target), nothing below the stack.
+  void as_start(const SpringSystem& sys, Eigen::VectorXd& cand) const;
+  /// as_start(), then @p cand replaces x_ if it is finite and its energy is
+  /// below @p e (x_'s), which becomes its energy.
+  void take_start_if_lower(const SpringSystem& sys, Eigen::VectorXd& cand, double& e);
+  int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
+  void set_corner(bool held, const Vec3& p);
+  Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
+  [[noreturn]] void fail(const std::string& why);
+  void fill(Pose& out, int iterations) const;
+
+  Integrator integrator_;
+  PaperStock stock_;
+  bool survey_ = false;
+  double dt_ = 0, tol_ = 0;
+  int budget_ = 0;
+  int corner_ = 0;
+  std::unique_ptr<SpringSystem> held_, free_;
+  Eigen::VectorXd rest_, x_, v_, x_good_, v_good_;
+  solvers::ReusedFactorSolver solver_;
+  std::function<void()> step_observer_;
+  /// The coarse model of coarse_lift() and coarse_change_predictor() (same kind
+  /// and options), created on use.
+  std::unique_ptr<SpringModel> coarse_;
+  /// backtrack()'s trial state (kept to reuse its storage).
+  Eigen::VectorXd bt_x_;
+  std::vector<char> bt_contact_;
+  /// The corner target coarse_ is at rest with; none before its first pose,
+  /// after a failed one and after reset().
+  std::optional<Eigen::Vector3d> coarse_target_;
+  double weight_ = 0;  ///< the page's total weight, N
+  /// Gravity level the current state is at rest under (0 flat at rest, 1 after
+  /// any pose): the static solver's load continuation starts from it.
+  double gravity_level_ = 0, gravity_level_good_ = 0;
+  /// The static solver's last pose: the state it started from and the corner's
+  /// move, for the secant predictor of the next small move.
+  Eigen::VectorXd x_before_;
+  Eigen::Vector3d last_move_ = Eigen::Vector3d::Zero();
+  double edge_load_ = 0;  ///< set_edge_load(), N
+};
+
+}  // namespace pageturn::springs

@@ -1,0 +1,335 @@
+// The server's turn-cache store: mapped tables, interpolation, mirroring,
+// refusal of damaged and stale files, many concurrent readers.
+
+#include "cache/store.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tests/temp_dir.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "cache/precompute.hpp"
+#include "models/registry.hpp"
+
+namespace pageturn::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A scratch directory for one test (tests/temp_dir.hpp).
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("pageturn-cache-store") {}
+};
+
+void write_bytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+ModelOptions options(Grid grid = {8, 10}) {
+  ModelOptions o;
+  o.grid = grid;
+  return o;
+}
+
+/// Writes the cache for (model, options, lattice) into @p dir; returns its key.
+cache::CacheKey write_cache(const fs::path& dir, std::string_view model, const ModelOptions& o,
+                            cache::Lattice lattice) {
+  const cache::CacheKey key = precompute_key(model, o, lattice);
+  write_bytes(dir / cache::file_name(key), compute_cache_file(key, 2));
+  return key;
+}
+
+double max_error(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double e = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) e = std::max(e, norm(a[i] - b[i]));
+  return e;
+}
+
+TEST(CacheStore, ServesAValidFileAndAnswersLatticePointsExactly) {
+  TempDir dir;
+  const auto key = write_cache(dir.path(), "peel3d", options(), {12, 5});
+  std::vector<std::string> log;
+  const CacheStore store(dir.path(), [&](const std::string& line) { log.push_back(line); });
+  ASSERT_EQ(store.tables().size(), 1u);
+  EXPECT_TRUE(store.refused().empty());
+  EXPECT_EQ(store.models(), std::vector<std::string>{"peel3d"});
+  auto model = store.make_model("peel3d", options());
+  ASSERT_TRUE(model);
+  EXPECT_EQ(model->name(), "peel3d");
+  const auto& table = dynamic_cast<const CachedModel&>(*model).table();
+  EXPECT_EQ(table.key(), key);
+  Pose pose;
+  for (int a = 0; a < key.lattice.along; ++a)
+    for (int b = 0; b < key.lattice.across; ++b) {
+      const Vec2 p = cache::lattice_point(key.sheet, key.lattice, a, b);
+      model->pose({p.x, p.y, Corner::bottom}, pose);
+      EXPECT_LT(max_error(pose.vertices, table.file().vertices(a, b)), 1e-8) << a << " " << b;
+    }
+}
+
+TEST(CacheStore, APointerBeyondTheBandIsServedTheBandsEdge) {
+  // A table on a band (a physical model's default): a pointer between the band's
+  // upper edge and the lens' upper arc gets the pose at the edge, with the target
+  // saying where the corner went, never an extrapolation.
+  TempDir dir;
+  const auto key = write_cache(dir.path(), "cone", options(), {12, 5, 0.1, 0.5});
+  const CacheStore store(dir.path());
+  auto model = store.make_model("cone", options());
+  ASSERT_TRUE(model);
+  Pose beyond, edge;
+  int checked = 0;
+  for (int a = 1; a + 1 < key.lattice.along; ++a) {
+    const Vec2 top = cache::lattice_point(key.sheet, key.lattice, a, key.lattice.across - 1);
+    model->pose({top.x, top.y + 0.02, Corner::bottom}, beyond);
+    model->pose({top.x, top.y, Corner::bottom}, edge);
+    EXPECT_LT(max_error(beyond.vertices, edge.vertices), 1e-12) << a;
+    EXPECT_LT(max_error(edge.vertices, store.tables()[0]->file().vertices(a, key.lattice.across - 1)),
+              1e-8);
+    EXPECT_LT(norm(beyond.target.position - edge.target.position), 1e-12);
+    ++checked;
+  }
+  EXPECT_EQ(checked, key.lattice.along - 2);
+}
+
+TEST(CacheStore, PoseHasTheLiveModelsTargetProgressAndMirror) {
+  TempDir dir;
+  write_cache(dir.path(), "cone", options(), {24, 6});
+  const CacheStore store(dir.path());
+  auto cached = store.make_model("cone", options());
+  ASSERT_TRUE(cached);
+  auto live = make_model("cone", options());
+  const Sheet sheet;
+  Pose c, l, top;
+  for (Vec2 p : {Vec2{0.1, 0.03}, Vec2{-0.05, 0.08}, Vec2{0.3, -0.2}, Vec2{0.0, 0.0}}) {
+    cached->pose({p.x, p.y, Corner::bottom}, c);
+    live->pose({p.x, p.y, Corner::bottom}, l);
+    EXPECT_TRUE(finite(c));
+    EXPECT_EQ(c.kind, PoseKind::grid);
+    EXPECT_DOUBLE_EQ(c.progress, l.progress);
+    // The model's own target (cone moves it to the nearest reachable pose),
+    // interpolated like the vertices.
+    EXPECT_NEAR(c.target.position.x, l.target.position.x, 0.01);
+    EXPECT_NEAR(c.target.position.z, l.target.position.z, 0.01);
+    // The top corner is the bottom table mirrored: row j of the top pose is row
+    // ny−1−j of the bottom pose with y ↦ H − y.
+    cached->pose({p.x, sheet.height - p.y, Corner::top}, top);
+    const int nx = c.grid.nx, ny = c.grid.ny;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const Vec3 b = c.vertices[(ny - 1 - j) * nx + i];
+        const Vec3 t = top.vertices[j * nx + i];
+        EXPECT_NEAR(t.x, b.x, 1e-12);
+        EXPECT_NEAR(t.y, sheet.height - b.y, 1e-12);
+        EXPECT_NEAR(t.z, b.z, 1e-12);
+      }
+    // The spine column stays on the Y axis (as in every model).
+    for (int j = 0; j < ny; ++j) EXPECT_NEAR(c.vertices[j * nx].x, 0.0, 1e-5);
+  }
+}
+
+TEST(CacheStore, InterpolationConvergesWithTheLatticeDensity) {
+  // Between lattice points the interpolated pose approaches the direct solve as
+  // the lattice gets denser: the RMS vertex error falls (bench/cache_accuracy
+  // prints the full table, max and RMS, for every model).
+  double previous = HUGE_VAL;
+  for (cache::Lattice lattice : {cache::Lattice{8, 3}, cache::Lattice{16, 5}, cache::Lattice{48, 12}}) {
+    TempDir dir;
+    write_cache(dir.path(), "cone", options(), lattice);
+    const CacheStore store(dir.path());
+    auto cached = store.make_model("cone", options());
+    auto live = make_model("cone", options());
+    const Sheet sheet;
+    double sum2 = 0;
+    int n = 0;
+    Pose c, l;
+    for (int k = 0; k < 40; ++k) {
+      // The same test points for every density (lens coordinates of a fixed lattice).
+      const Vec2 p = cache::lens_point(sheet, {8, 5}, 0.3 + 0.06 * k, 0.1 + 0.02 * k);
+      cached->pose({p.x, p.y, Corner::bottom}, c);
+      live->pose({p.x, p.y, Corner::bottom}, l);
+      for (std::size_t i = 0; i < c.vertices.size(); ++i, ++n) {
+        const double e = norm(c.vertices[i] - l.vertices[i]);
+        sum2 += e * e;
+      }
+    }
+    const double rms = std::sqrt(sum2 / n);
+    EXPECT_LT(rms, previous) << lattice.along << "x" << lattice.across;
+    previous = rms;
+  }
+  EXPECT_LT(previous, 0.003);  // 3 mm RMS at 48x12
+}
+
+TEST(CacheStore, RefusesDamagedAndForeignFilesAndServesTheRest) {
+  TempDir dir;
+  const auto key = write_cache(dir.path(), "cone", options(), {10, 4});
+  const auto good = compute_cache_file(key, 1);
+  auto truncated = good;
+  truncated.resize(good.size() / 2);
+  auto flipped = good;
+  flipped[good.size() - 100] ^= 0x10;
+  write_bytes(dir.path() / "a_truncated.ptcache", truncated);
+  write_bytes(dir.path() / "b_flipped.ptcache", flipped);
+  write_bytes(dir.path() / "c_empty.ptcache", {});
+  write_bytes(dir.path() / "d_text.ptcache", {'h', 'e', 'l', 'l', 'o'});
+  // A valid file made by another pageturn version: stale.
+  auto stale_key = key;
+  stale_key.version = "0.0.1";
+  stale_key.lattice = {12, 4};
+  write_bytes(dir.path() / cache::file_name(stale_key), compute_cache_file(stale_key, 1));
+  write_bytes(dir.path() / "ignored.txt", {'x'});  // not a cache file name: not looked at
+  std::vector<std::string> log;
+  const CacheStore store(dir.path(), [&](const std::string& line) { log.push_back(line); });
+  ASSERT_EQ(store.tables().size(), 1u);
+  EXPECT_EQ(store.tables()[0]->key(), key);
+  ASSERT_EQ(store.refused().size(), 5u);
+  auto reason_of = [&](const std::string& name) {
+    for (const auto& r : store.refused())
+      if (r.path.filename() == name) return r.reason;
+    return std::string("(not refused)");
+  };
+  EXPECT_NE(reason_of("a_truncated.ptcache").find("truncated"), std::string::npos);
+  EXPECT_NE(reason_of("b_flipped.ptcache").find("checksum"), std::string::npos);
+  EXPECT_NE(reason_of("c_empty.ptcache").find("empty"), std::string::npos);
+  EXPECT_NE(reason_of("d_text.ptcache").find("not a pageturn cache"), std::string::npos);
+  EXPECT_NE(reason_of(cache::file_name(stale_key)).find("pageturn version is 0.0.1"),
+            std::string::npos)
+      << reason_of(cache::file_name(stale_key));
+  // Every refusal is logged with the file's path.
+  for (const auto& r : store.refused()) {
+    bool named = false;
+    for (const auto& line : log) named |= line.find(r.path.string()) != std::string::npos &&
+                                          line.find("refusing") != std::string::npos;
+    EXPECT_TRUE(named) << r.path;
+  }
+  // The valid file is still served.
+  EXPECT_TRUE(store.make_model("cone", options()));
+}
+
+TEST(CacheStore, NotCachedGivesTheCommandThatFillsIt) {
+  TempDir dir;
+  write_cache(dir.path(), "cone", options(), {10, 4});
+  const CacheStore store(dir.path());
+  EXPECT_FALSE(store.find("cone", options({16, 24})));
+  EXPECT_FALSE(store.find("peel3d", options()));
+  ModelOptions o = options();
+  o.paper = "survey";
+  EXPECT_FALSE(store.find("cone", o));
+  o = options();
+  o.support = Support::none;
+  EXPECT_FALSE(store.find("cone", o));
+  const std::string cmd = store.precompute_command("fem-shell", options({16, 24}));
+  EXPECT_EQ(cmd, "pageturn precompute --model fem-shell --page 0.15x0.22 --grid 16x24 --paper "
+                 "office80 --lattice " +
+                     std::to_string(kDefaultLattice.along) + "x" +
+                     std::to_string(kDefaultLattice.across) + " --cache-dir " +
+                     dir.path().string());
+  // A missing directory is an empty store, not an error.
+  const CacheStore none(dir.path() / "missing");
+  EXPECT_TRUE(none.tables().empty());
+}
+
+TEST(CacheStore, AnotherGridIsTheTableResampled) {
+  // The viewer asks for the grid that fits the window; a table of another grid
+  // for the same settings serves it, resampled in material coordinates by the
+  // cubic of models/resample.hpp.
+  TempDir dir;
+  write_cache(dir.path(), "cone", options({8, 10}), {10, 4});
+  const CacheStore store(dir.path());
+  EXPECT_FALSE(store.find("cone", options({15, 19})));  // no exact table
+  auto same = store.make_model("cone", options({8, 10}));
+  auto fine = store.make_model("cone", options({15, 19}));
+  ASSERT_TRUE(same && fine);
+  EXPECT_FALSE(store.make_model("cone", [] { auto o = options({15, 19}); o.paper = "survey"; return o; }()));
+  Pose a, b;
+  for (const Pointer& p : {Pointer{0.11, 0.02, Corner::bottom}, Pointer{-0.03, 0.05, Corner::top}}) {
+    same->pose(p, a);
+    fine->pose(p, b);
+    ASSERT_EQ(b.grid.nx, 15);
+    ASSERT_EQ(b.vertices.size(), 15u * 19u);
+    double worst_node = 0, worst_mid = 0, worst_linear = 0;
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 8; ++i) {
+        // (2i, 2j) of the fine grid is (i, j) of the table; between two table
+        // vertices inside a row, the Catmull-Rom midpoint (−P₋₁ + 9P₀ + 9P₁ − P₂)/16.
+        worst_node = std::max(worst_node, norm(b.vertices[2 * j * 15 + 2 * i] - a.vertices[j * 8 + i]));
+        if (i >= 1 && i < 6) {
+          const Vec3* r = &a.vertices[j * 8];
+          const Vec3 mid = (1.0 / 16) * (9.0 * (r[i] + r[i + 1]) - (r[i - 1] + r[i + 2]));
+          worst_mid = std::max(worst_mid, norm(b.vertices[2 * j * 15 + 2 * i + 1] - mid));
+          worst_linear =
+              std::max(worst_linear, norm(b.vertices[2 * j * 15 + 2 * i + 1] - 0.5 * (r[i] + r[i + 1])));
+        }
+      }
+    EXPECT_LT(worst_node, 1e-12);
+    EXPECT_LT(worst_mid, 1e-12);
+    EXPECT_GT(worst_linear, 1e-6);  // not the chord: the cone's rows are curved
+    for (const auto& v : b.vertices) EXPECT_GE(v.z, 0.0);  // the stack
+  }
+}
+
+TEST(CacheStore, PrefersTheDensestLattice) {
+  TempDir dir;
+  write_cache(dir.path(), "cone", options(), {10, 4});
+  write_cache(dir.path(), "cone", options(), {20, 6});
+  const CacheStore store(dir.path());
+  ASSERT_EQ(store.tables().size(), 2u);
+  EXPECT_EQ(store.find("cone", options())->key().lattice, (cache::Lattice{20, 6}));
+}
+
+TEST(CacheStore, ManyConcurrentReadersOfOneMapping) {
+  TempDir dir;
+  write_cache(dir.path(), "peel3d", options({12, 16}), {16, 6});
+  const auto store = CacheStore::shared(dir.path());
+  EXPECT_EQ(store, CacheStore::shared(dir.path()));  // one store per directory
+  const Sheet sheet;
+  std::vector<Vec2> pointers;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ux(-0.2, 0.2), uy(-0.1, 0.25);
+  for (int k = 0; k < 500; ++k) pointers.push_back({ux(rng), uy(rng)});
+  // Reference answers from one reader.
+  std::vector<std::vector<Vec3>> expected;
+  {
+    auto model = store->make_model("peel3d", options({12, 16}));
+    Pose pose;
+    for (Vec2 p : pointers) {
+      model->pose({p.x, p.y, Corner::bottom}, pose);
+      expected.push_back(pose.vertices);
+    }
+  }
+  constexpr int kReaders = 16;
+  std::atomic<int> mismatches{0}, poses{0};
+  std::vector<std::thread> readers;
+  for (int r = 0; r < kReaders; ++r)
+    readers.emplace_back([&, r] {
+      auto model = store->make_model("peel3d", options({12, 16}));  // one per session
+      Pose pose;
+      for (int round = 0; round < 4; ++round)
+        for (std::size_t k = 0; k < pointers.size(); ++k) {
+          const std::size_t i = (k * 7 + static_cast<std::size_t>(r) * 31) % pointers.size();
+          model->pose({pointers[i].x, pointers[i].y, Corner::bottom}, pose);
+          {
+            bool same = pose.vertices.size() == expected[i].size();
+            for (std::size_t v = 0; same && v < pose.vertices.size(); ++v)
+              same = pose.vertices[v].x == expected[i][v].x &&
+                     pose.vertices[v].y == expected[i][v].y &&
+                     pose.vertices[v].z == expected[i][v].z;
+            if (!same) ++mismatches;
+          }
+          ++poses;
+        }
+    });
+  for (auto& t : readers) t.join();
+  EXPECT_EQ(mismatches.load(), 0);
+  EXPECT_EQ(poses.load(), kReaders * 4 * 500);
+}
+
+}  // namespace
+}  // namespace pageturn::server

@@ -1,0 +1,199 @@
+// `pageturn solve` (DESIGN.md, "Command line"): the flags, their validation, and
+// the JSON and OBJ it writes, run as the real binary.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "models/core/error.hpp"
+#include "models/core/model.hpp"
+#include "models/registry.hpp"
+#include "cli/args.hpp"
+
+namespace pageturn {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SolveRun {
+  int status = -1;
+  std::string out;
+};
+
+/// Runs `pageturn solve <args>` with stderr folded into the output.
+SolveRun solve(const std::string& args) {
+  const char* dir = std::getenv("PAGETURN_BINARY_DIR");
+  const std::string bin = (fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "server/pageturn").string();
+  SolveRun r;
+  FILE* p = popen((bin + " solve " + args + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(Solve, JsonHasEveryFieldOfDesignAndTheModelsPose) {
+  for (const std::string model : {"peel3d", "cylinder", "cone"}) {
+    const SolveRun r = solve("--model " + model + " --grid 7x9 --pointer 0.05,0.03");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["model"], model);
+    EXPECT_DOUBLE_EQ(j["page"]["width"].get<double>(), 0.15);
+    EXPECT_DOUBLE_EQ(j["page"]["height"].get<double>(), 0.22);
+    EXPECT_EQ(j["grid"], nlohmann::json::array({7, 9}));
+    EXPECT_DOUBLE_EQ(j["paper"]["E"].get<double>(), 3.5e9);
+    EXPECT_DOUBLE_EQ(j["paper"]["nu"].get<double>(), 0.33);
+    EXPECT_DOUBLE_EQ(j["paper"]["thickness"].get<double>(), 1e-4);
+    EXPECT_DOUBLE_EQ(j["paper"]["grammage"].get<double>(), 0.08);
+    EXPECT_EQ(j["target"].size(), 3u);
+    EXPECT_EQ(j["iterations"], 1);
+    EXPECT_TRUE(j["seconds"].is_number());
+    // The vertices are the model's own pose, to the last digit (round-trip JSON).
+    ModelOptions o;
+    o.grid = {7, 9};
+    Pose pose;
+    make_model(model, o)->pose({0.05, 0.03}, pose);
+    ASSERT_EQ(j["vertices"].size(), pose.vertices.size());
+    for (std::size_t k = 0; k < pose.vertices.size(); ++k) {
+      EXPECT_EQ(j["vertices"][k][0].get<double>(), pose.vertices[k].x);
+      EXPECT_EQ(j["vertices"][k][1].get<double>(), pose.vertices[k].y);
+      EXPECT_EQ(j["vertices"][k][2].get<double>(), pose.vertices[k].z);
+    }
+  }
+}
+
+TEST(Solve, Peel2dWritesPolygonsWithTextureCoordinates) {
+  const SolveRun r = solve("--model peel2d --pointer 0.02,0.05 --corner top");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j.contains("vertices"));
+  ASSERT_EQ(j["polygons"].size(), 3u);
+  EXPECT_EQ(j["polygons"][0]["side"], "front");
+  EXPECT_EQ(j["polygons"][1]["side"], "back");
+  EXPECT_EQ(j["polygons"][2]["side"], "beneath");
+  for (const auto& p : j["polygons"]) EXPECT_EQ(p["points"].size(), p["uv"].size());
+  EXPECT_EQ(j["corner"], "top");
+  EXPECT_TRUE(j["crease"].is_object());
+}
+
+TEST(Solve, ObjHasTextureCoordinatesAndBothSides) {
+  const fs::path out = fs::temp_directory_path() / ("pageturn-solve-" + std::to_string(::getpid()) + ".obj");
+  const SolveRun r = solve("--model cylinder --grid 4x3 --pointer -0.04,0 --format obj --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream f(out);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  fs::remove(out);
+  int v = 0, vt = 0, faces = 0;
+  std::string line;
+  while (std::getline(ss, line)) {
+    v += line.rfind("v ", 0) == 0;
+    vt += line.rfind("vt ", 0) == 0;
+    faces += line.rfind("f ", 0) == 0;
+  }
+  EXPECT_EQ(v, 12);
+  EXPECT_EQ(vt, 12);
+  EXPECT_EQ(faces, 2 * 2 * 3 * 2);  // two triangles a cell, 6 cells, two sides
+}
+
+TEST(Solve, PhysicsGridSolvesThereAndWritesTheOutputGrid) {
+  // spring-dihedral solved on 9x13 and written on 17x25: the JSON says both
+  // grids, and every other vertex is the 9x13 pose's own.
+  const SolveRun r = solve("--model spring-dihedral --grid 17x25 --physics-grid 9x13 --pointer 0.1,0.02");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["grid"], nlohmann::json::array({17, 25}));
+  EXPECT_EQ(j["physics_grid"], nlohmann::json::array({9, 13}));
+  ASSERT_EQ(j["vertices"].size(), 17u * 25u);
+  const SolveRun coarse = solve("--model spring-dihedral --grid 9x13 --pointer 0.1,0.02");
+  ASSERT_EQ(coarse.status, 0) << coarse.out;
+  const auto c = nlohmann::json::parse(coarse.out);
+  EXPECT_FALSE(c.contains("physics_grid"));
+  EXPECT_EQ(j["iterations"], c["iterations"]);
+  for (int jj = 0; jj < 13; ++jj) {
+    for (int i = 0; i < 9; ++i) {
+      const auto& a = j["vertices"][(2 * jj) * 17 + 2 * i];
+      const auto& b = c["vertices"][jj * 9 + i];
+      for (int d = 0; d < 3; ++d) EXPECT_NEAR(a[d].get<double>(), b[d].get<double>(), 1e-8);
+    }
+  }
+}
+
+TEST(Solve, ALargeGridIsSolvedOnTheDefaultPhysicsGridAndSaysSo) {
+  // Without --physics-grid, 60x40 for a mass-spring model is solved on 26x26
+  // (kSpringPhysicsSide) and the JSON says so; the grid asked for is written.
+  const SolveRun r = solve("--model spring-bend --grid 60x40 --pointer 0.12,0.02");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["grid"], nlohmann::json::array({60, 40}));
+  EXPECT_EQ(j["physics_grid"], nlohmann::json::array({26, 26}));
+  EXPECT_EQ(j["vertices"].size(), 60u * 40u);
+  // A geometric model has no physics grid.
+  const SolveRun cone = solve("--model cone --grid 60x40 --pointer 0.12,0.02");
+  ASSERT_EQ(cone.status, 0) << cone.out;
+  EXPECT_FALSE(nlohmann::json::parse(cone.out).contains("physics_grid"));
+}
+
+TEST(Solve, BadFlagsExitWithStatus2AndNameTheFlag) {
+  const std::pair<const char*, const char*> bad[] = {
+      {"--pointer 0.1,0", "--model"},
+      {"--model cone", "--pointer"},
+      {"--model cone --pointer 0.1,0 --free", "exactly one"},
+      {"--model cone --pointer nan,0", "--pointer"},
+      {"--model cone --pointer 0.1", "--pointer"},
+      {"--model cone --pointer 0.1,0 --grid 1x9", "grid"},
+      {"--model cone --pointer 0.1,0 --grid 16x24x2", "--grid"},
+      {"--model cone --pointer 0.1,0 --page 0x0.2", "width"},
+      {"--model cone --pointer 0.1,0 --page 0.1xinf", "--page"},
+      {"--model cone --pointer 0.1,0 --paper vellum", "vellum"},
+      {"--model origami --pointer 0.1,0", "origami"},
+      {"--model cone --pointer 0.1,0 --format png", "--format"},
+      {"--model cone --pointer 0.1,0 --corner left", "--corner"},
+      {"--model cone --pointer 0.1,0 --spine glued", "--spine"},
+      {"--model cone --pointer 0.1,0 --support air", "--support"},
+      {"--model cone --pointer 0.1,0 --solver magic", "--solver"},
+      {"--model cone --pointer 0.1,0 --dt -1", "--dt"},
+      {"--model cone --pointer 0.1,0 --tol 0", "--tol"},
+      {"--model cone --pointer 0.1,0 --colour red", "--colour"},
+      {"--model cone --model peel2d --pointer 0.1,0", "twice"},
+      {"--model cone --free --corner top", "--corner"},
+      {"--model cone --pointer 0.1,0 --out /nonexistent/dir/x.json", "--out"},
+      {"--model spring-dihedral --pointer 0.1,0 --physics-grid 1x9", "--physics-grid"},
+      {"--model spring-dihedral --pointer 0.1,0 --physics-grid 9", "--physics-grid"},
+      {"--model cone --pointer 0.1,0 --physics-grid 8x12", "mass-spring models only"},
+      {"--model fem-shell --pointer 0.1,0 --physics-grid 8x12", "mass-spring models only"},
+  };
+  for (const auto& [args, mentions] : bad) {
+    const SolveRun r = solve(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(mentions), std::string::npos) << args << "\n" << r.out;
+  }
+}
+
+TEST(Cli, ArgsAcceptBothFormsAndRefuseTheRest) {
+  const cli::Args a({"--grid=10x12", "--page", "0.2x0.3", "--free"}, {"free"}, {"grid", "page"});
+  EXPECT_EQ(*a.get("grid"), "10x12");
+  EXPECT_EQ(*a.get("page"), "0.2x0.3");
+  EXPECT_TRUE(a.has("free"));
+  EXPECT_THROW(cli::Args({"--grid"}, {}, {"grid"}), InvalidInput);
+  EXPECT_THROW(cli::Args({"grid"}, {}, {"grid"}), InvalidInput);
+  EXPECT_THROW(cli::Args({"--free=1"}, {"free"}, {}), InvalidInput);
+  EXPECT_EQ(cli::parse_grid("100x100").nx, 100);
+  EXPECT_THROW(cli::parse_grid("300x10"), InvalidInput);
+  EXPECT_THROW(cli::parse_grid("10x"), InvalidInput);
+  EXPECT_THROW(cli::parse_int("--n", "12abc", 0, 100), InvalidInput);
+  EXPECT_THROW(cli::parse_double("--x", "1e999"), InvalidInput);
+  EXPECT_DOUBLE_EQ(cli::parse_pointer("-0.05,0.1").x, -0.05);
+}
+
+}  // namespace
+}  // namespace pageturn
