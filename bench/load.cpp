@@ -506,7 +506,7 @@ int run_bench(int argc, char** argv) {
   int sessions = 1000, idle = 10000, server_threads = 1;
   double rate = 60, seconds = 5, warmup = 1;
   bool pin = std::thread::hardware_concurrency() >= 2;
-  std::string pageturn = exe_dir() + "/../server/pageturn";
+  std::string pageturn = exe_dir() + "/../pageturn";
   std::string web_root = PAGETURN_SOURCE_DIR "/web";
   std::string model = "cone";
   std::string cache_dir;  // with a cache-served --model: the server's --cache-dir

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The whole demo precompute, timed from a fresh cache dir, beside the issue's
 # target (scripts/serve's first start: under three minutes on this 2-core machine).
-#   bench/precompute_demo_time.sh [PAGETURN_BIN]     (default build/release/server/pageturn)
+#   bench/precompute_demo_time.sh [PAGETURN_BIN]     (default build/release/pageturn)
 # Any GRID / LATTICE / MODELS environment is passed on to scripts/precompute-demo.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-export PAGETURN_BIN=${1:-${PAGETURN_BIN:-$root/build/release/server/pageturn}}
+export PAGETURN_BIN=${1:-${PAGETURN_BIN:-$root/build/release/pageturn}}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 start=$(date +%s.%N)

@@ -13,5 +13,5 @@ RUN npm ci --prefix web --omit=dev --no-audit --no-fund \
  && cmake --build --preset release
 EXPOSE 8080
 # The turn cache is a shared read-only volume filled by `pageturn precompute`.
-CMD ["build/release/server/pageturn", "serve", "--address", "0.0.0.0", "--port", "8080", \
+CMD ["build/release/pageturn", "serve", "--address", "0.0.0.0", "--port", "8080", \
      "--web-root", "web", "--cache-dir", "/cache"]

@@ -29,7 +29,7 @@ struct SolveRun {
 /// Runs `pageturn solve <args>` with stderr folded into the output.
 SolveRun solve(const std::string& args) {
   const char* dir = std::getenv("PAGETURN_BINARY_DIR");
-  const std::string bin = (fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "server/pageturn").string();
+  const std::string bin = (fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "pageturn").string();
   SolveRun r;
   FILE* p = popen((bin + " solve " + args + " 2>&1").c_str(), "r");
   if (!p) return r;

@@ -16,7 +16,7 @@ import { fileURLToPath } from 'node:url';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const sourceDir = process.env.PAGETURN_SOURCE_DIR ?? path.resolve(here, '../..');
 const binaryDir = process.env.PAGETURN_BINARY_DIR ?? path.join(sourceDir, 'build/release');
-const pageturn = path.join(binaryDir, 'server/pageturn');
+const pageturn = path.join(binaryDir, 'pageturn');
 const nginxBin = ['/usr/sbin/nginx', '/usr/bin/nginx'].find((p) => fs.existsSync(p));
 const WebSocket = createRequire(path.join(sourceDir, 'web/package.json'))('ws');
 

@@ -152,7 +152,7 @@ std::string run_command(const std::string& command) {
 ServeProcess::ServeProcess(const std::vector<std::string>& args) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe");
-  const std::string binary = binary_dir() + "/server/pageturn";
+  const std::string binary = binary_dir() + "/pageturn";
   std::vector<std::string> argv{binary, "serve", "--port", "0"};
   argv.insert(argv.end(), args.begin(), args.end());
   pid_ = fork();

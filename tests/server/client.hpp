@@ -65,7 +65,7 @@ HttpReply http_get(unsigned short port, const std::string& target, const std::st
 /// `pageturn serve` as a child process on a free port.
 class ServeProcess {
  public:
-  /// Starts build/server/pageturn serve --port 0 @p args and waits for its
+  /// Starts build/release/pageturn serve --port 0 @p args and waits for its
   /// "listening on" line.
   explicit ServeProcess(const std::vector<std::string>& args);
   ~ServeProcess();

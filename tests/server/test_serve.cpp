@@ -76,7 +76,7 @@ using test::grab;
 json solve(const std::string& model, int nx, int ny, double x, double y, const std::string& corner) {
   char pointer[64];
   std::snprintf(pointer, sizeof pointer, "%.17g,%.17g", x, y);
-  const std::string cmd = test::binary_dir() + "/server/pageturn solve --model " + model +
+  const std::string cmd = test::binary_dir() + "/pageturn solve --model " + model +
                           " --grid " + std::to_string(nx) + "x" + std::to_string(ny) +
                           " --pointer " + pointer + " --corner " + corner + " --format json";
   return json::parse(test::run_command(cmd));

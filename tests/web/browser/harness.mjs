@@ -8,7 +8,7 @@ import { fileURLToPath } from 'node:url';
 
 export const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../..');
 export const binaryDir = process.env.PAGETURN_BINARY_DIR || path.join(repo, 'build/release');
-export const binary = path.join(binaryDir, 'server/pageturn');
+export const binary = path.join(binaryDir, 'pageturn');
 
 /** false, or why the tests that need the server are skipped (only: no binary). */
 export const skipReason = existsSync(binary)
