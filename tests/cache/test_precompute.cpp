@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 
 fs::path binary() {
   const char* dir = std::getenv("PAGETURN_BINARY_DIR");
-  return fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "server" / "pageturn";
+  return fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "pageturn";
 }
 
 /// A scratch directory for one test (tests/temp_dir.hpp).
