@@ -1,5 +1,8 @@
-/// pageturn: one program, subcommands serve, solve, precompute (DESIGN.md).
+/// pageturn: one program, subcommands serve, solve, precompute
+/// (docs/architecture.md, "Command line"). The models it lists come from the
+/// registry (models/registry.hpp).
 
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -7,6 +10,7 @@
 #include <vector>
 
 #include "models/core/error.hpp"
+#include "models/registry.hpp"
 #include "cli/serve.hpp"
 #include "cache/precompute.hpp"
 #include "cli/precompute.hpp"
@@ -25,6 +29,7 @@ commands:
           [--spine hinged|clamped] [--support stack|none]
           [--format json|obj] [--out FILE]
           [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
+          [--physics-grid NXxNY]
           exit status: 0 ok, 2 bad input, 3 the model did not converge
   precompute --model NAME [--page WxH] [--grid NXxNY] [--paper STOCK]
           [--spine hinged|clamped] [--support stack|none] [--lattice AxB]
@@ -34,12 +39,32 @@ commands:
   --help, --version
 )";
 
+/// The usage, with the models table from the registry.
+std::string usage() {
+  std::string out(kUsage);
+  out += "\nmodels (--model NAME):\n";
+  for (const pageturn::ModelInfo& m : pageturn::model_registry()) {
+    std::string line = "  " + std::string(m.name);
+    line.resize(std::max<std::size_t>(line.size() + 1, 19), ' ');
+    line += m.live() ? "live  " : "cache ";
+    line += "survey " + std::string(m.survey);
+    if (!m.survey_integrator.empty())
+      line += "; --solver survey: " + std::string(m.survey_integrator);
+    if (m.physics_side > 0)
+      line += "; --physics-grid (default: sides over " + std::to_string(m.physics_side) +
+              " solved at " + std::to_string(m.physics_side) + ")";
+    out += line + "\n";
+  }
+  out += "  The geometric (live) models take no paper, spine, support or solver flags.\n";
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::vector<std::string> all(argv + 1, argv + argc);
   if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
-    std::cout << kUsage;
+    std::cout << usage();
     return all.empty() ? 2 : 0;
   }
   if (all[0] == "--version") {
@@ -52,7 +77,7 @@ int main(int argc, char** argv) {
     if (command == "solve") return pageturn::run_solve(rest);
     if (command == "precompute") return pageturn::run_precompute(rest);
     if (command == "serve") return pageturn::run_serve(rest);
-    std::cerr << "pageturn: unknown command '" << command << "'\n" << kUsage;
+    std::cerr << "pageturn: unknown command '" << command << "'\n" << usage();
     return 2;
   } catch (const pageturn::InvalidInput& e) {
     std::cerr << "pageturn " << command << ": " << e.what() << '\n';

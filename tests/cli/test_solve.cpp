@@ -26,12 +26,12 @@ struct SolveRun {
   std::string out;
 };
 
-/// Runs `pageturn solve <args>` with stderr folded into the output.
-SolveRun solve(const std::string& args) {
+/// Runs `pageturn <command> <args>` with stderr folded into the output.
+SolveRun run(const std::string& command, const std::string& args) {
   const char* dir = std::getenv("PAGETURN_BINARY_DIR");
   const std::string bin = (fs::path(dir ? dir : PAGETURN_TEST_BINARY_DIR) / "pageturn").string();
   SolveRun r;
-  FILE* p = popen((bin + " solve " + args + " 2>&1").c_str(), "r");
+  FILE* p = popen((bin + " " + command + " " + args + " 2>&1").c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf{};
   std::size_t n;
@@ -39,6 +39,23 @@ SolveRun solve(const std::string& args) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+/// Runs `pageturn solve <args>`.
+SolveRun solve(const std::string& args) { return run("solve", args); }
+
+TEST(Cli, HelpListsEveryModelOfTheRegistryWithHowItIsServed) {
+  const SolveRun r = run("--help", "");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const ModelInfo& m : model_registry()) {
+    const std::string row = "\n  " + std::string(m.name) + " ";
+    const auto at = r.out.find(row);
+    ASSERT_NE(at, std::string::npos) << m.name << " is not in the help:\n" << r.out;
+    const std::string line = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
+    EXPECT_NE(line.find(m.live() ? " live " : " cache "), std::string::npos) << line;
+    EXPECT_EQ(line.find("--physics-grid") != std::string::npos, m.physics_side > 0) << line;
+  }
+  EXPECT_NE(r.out.find("[--physics-grid NXxNY]"), std::string::npos);
 }
 
 TEST(Solve, JsonHasEveryFieldOfDesignAndTheModelsPose) {
