@@ -152,6 +152,14 @@ Records compute() {
     o.grid = Grid{32, 30};
     drag(out, model, o, "resampled", {kDrag[0], kDrag[1]});
   }
+  // A grid the coarse model serves (at least 2,500 vertices): the first lift
+  // through the coarse grid, then a small move from the coarse model's change.
+  {
+    ModelOptions o;
+    o.grid = Grid{50, 50};
+    o.physics_grid = o.grid;
+    drag(out, "spring-dihedral", o, "fine", {{0.13, 0.01, Corner::bottom}, {0.125, 0.012, Corner::bottom}});
+  }
   // Cache tables: a geometric and a physical model, small lattices.
   for (auto [model, lattice] :
        {std::pair{"cylinder", cache::Lattice{6, 3}}, std::pair{"spring-dihedral", cache::Lattice{6, 3}},
