@@ -19,7 +19,7 @@ SpringBasic::SpringBasic(const ModelOptions& options)
   // vertex of the sheet, so on a bend of curvature κ the spring spans the
   // two-segment polyline turned by φ = κ h = κ L/2 at its middle, and its chord
   // is shortened by δ = L (1 − cos(φ/2)) ≈ L φ²/8 = L³κ²/32 (not the arc's
-  // L³κ²/24: that made the springs store 9/16 of the intended energy). It
+  // L³κ²/24, with which the springs would store 9/16 of the intended energy). It
   // stores ½ k_b δ² = ½ k_b L⁶ κ⁴ / 1024; equal to the plate at κ = κ_ref when
   //   k_b = 1024 k̃ / (L⁴ κ_ref²).
   // (At κ < κ_ref the spring is softer than the plate, at κ > κ_ref stiffer:

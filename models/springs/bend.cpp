@@ -39,8 +39,8 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   // Matching the plate's ½ k̃ L² κ_n² = 2 k̃ φ² (k̃ = lattice(D, νD)/4) gives
   //   K = 2 k̃ / (3 h) = (4/3) k̃ / L   (newtons).
   // Grid independent: k̃ scales like D, L like h and the count of springs per
-  // area like 1/h². (Without the 4/3 the cantilever sagged 28% too far at
-  // κ ≈ 1: the 3.5% of W of the issue-5 measurement.)
+  // area like 1/h². (Without the 4/3 the cantilever sags 28% too far at
+  // κ ≈ 1, 3.5% of W.)
   const LatticeSprings bend = bending_lattice(p, h);
   const double w1 = fundamental_frequency(p, sheet());
   const BendQuartic& fb = bend_quartic();

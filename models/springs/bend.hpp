@@ -9,7 +9,7 @@
 namespace pageturn::springs {
 
 /// Why the fast solver's sheet differs from eqs. 10–11 (and where it does not).
-/// Measured (issue 5): Newton/LM on eqs. 10–11 never converged, and BDF2 took
+/// Newton/LM on eqs. 10–11 as written does not converge, and BDF2 takes
 /// minutes to come to rest. The energy is conservative and its Hessian exact
 /// (test_spring_kernels), but
 /// - a bend spring's energy is linear in its chord's shortening, K L f_b(1)(1 − s)
@@ -25,7 +25,7 @@ namespace pageturn::springs {
 ///   bend spring's −12 K/2h is the bending stiffness). At the flat state the
 ///   self-stress is switched off (no spring is compressed), and in compression
 ///   the tension-only springs (eq. 10) have no stiffness at all. In Newton's
-///   softened-membrane stages a bend spring's push then stretched the sheet
+///   softened-membrane stages a bend spring's push then stretches the sheet
 ///   (a uniform push with nothing to balance it at rest: 37% strain at ×1e-4).
 /// So with --solver fast the self-stress is built in at rest: each bend spring
 /// is pre-compressed to s = 1 − σ (rest length L/(1 − σ), K scaled so that it
@@ -43,9 +43,9 @@ namespace pageturn::springs {
 /// inextensible sheet does not reach. The survey's sheet and this one differ
 /// where a bend spring is nearly straight; the calibration of K is the same.
 /// The stretch/shear springs stay tension-only (eq. 10): Hooke
-/// both ways was tried and converged the cantilever as well, but on the first
+/// both ways converges the cantilever as well, but on the first
 /// pose of a drag from the flat sheet (16×24, pointer 1 cm up the edge) Newton
-/// stayed in the flat, in-plane-compressed saddle with a spring stretched 50%,
+/// stays in the flat, in-plane-compressed saddle with a spring stretched 50%,
 /// where the tension-only sheet goes slack and converges (31/31 poses).
 /// --solver survey is eqs. 9–15 as the survey states them: no pre-compression,
 /// no prestress springs, BDF2.

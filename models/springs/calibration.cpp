@@ -49,8 +49,8 @@ std::vector<LatticeBond> provot_lattice(const Sheet& sheet, const Grid& grid) {
   // edge rows and of the free edge column (x = W) have no diagonal of their
   // own and are given to their neighbours' (×1.5; a side of three vertices,
   // whose one middle row carries both halves, ×2). Without this the
-  // diagonals' share of D (C12 of C11, ~30% for ν ≈ 0.3) was short by one row
-  // of ny − 1: a strip of 6 rows sagged 11% too far under its own weight (the
+  // diagonals' share of D (C12 of C11, ~30% for ν ≈ 0.3) would be short by one
+  // row of ny − 1: a strip of 6 rows sags 11% too far under its own weight (the
   // end-shear test). The spine column's half cell is the model's (low_side
   // false for x): a hinge carries no moment, the ghost column of a clamp
   // (spring_bend.cpp) its own.

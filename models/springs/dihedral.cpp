@@ -53,14 +53,14 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
   // diagonal v00–v11 of the viewer's mesh, and v10–v01), each carrying half of
   // the bending and area energy. Why both: with one diagonal, a y-edge hinge
   // sees the vertices (i−1, j) and (i+1, j+1) across it, so it measures the
-  // curvature along a skewed direction and couples bending to twist; measured
-  // on the heavy-elastica cantilever (κ = 1, 2.4) the sag error then grew with
+  // curvature along a skewed direction and couples bending to twist: on the
+  // heavy-elastica cantilever (κ = 1, 2.4) the sag error then grows with
   // refinement (8, 16, 32 columns: 0.7, 2.2, 5.4% of W at κ = 1) and the tip
-  // tilted across the width by 7–12% of W. The mirrored triangulation has the
+  // tilts across the width by 7–12% of W. The mirrored triangulation has the
   // mirrored skew, so the union is symmetric and the coupling cancels; for a
   // cylinder either one alone already stores 3 K_bend κ² per cell (above), so
   // half of each gives the same K_bend = D/6. (Alternating the diagonal cell by
-  // cell instead was measured softer by 15–50%: it lets cells fold along their
+  // cell instead is softer by 15–50%: it lets cells fold along their
   // diagonals.) The membrane springs are then the lattice of
   // spring_calibration.hpp exactly, with both diagonals.
   struct Side1 {
