@@ -76,8 +76,9 @@ class CachedModel final : public PageModel {
  private:
   std::shared_ptr<const CacheTable> table_;
   std::vector<Vec3> scratch_;  // the table's grid, before resampling
-  /// Onto another grid (its taps made once per session: a division per vertex
-  /// was a sixth of the server's CPU under load).
+  /// Onto another grid (its taps made once per session, not per pose: a
+  /// division per vertex of every pose would cost about a sixth of the
+  /// server's CPU under load).
   GridResampler resampler_;
 };
 

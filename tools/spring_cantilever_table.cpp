@@ -1,4 +1,4 @@
-// The heavy-elastica cantilever table of the mass-spring models (issue 5), a
+// The heavy-elastica cantilever table of the mass-spring models, a
 // driver outside ctest for the runs too slow for it (spring-basic's explicit
 // Euler takes 0.5–2 min per κ at 16×24). For each page width it poses the free
 // cantilever (clamped spine, no support, page height 0.22 m) and prints the

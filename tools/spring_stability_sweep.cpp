@@ -1,4 +1,4 @@
-// Stability sweep of the three mass-spring models (issue 5), a driver outside
+// Stability sweep of the three mass-spring models, a driver outside
 // ctest (minutes at 16×24 and 100×100; the ctest sweep is the 5×5 one in
 // test_spring_models). For every model × solver × grid × time step ×
 // stiffness it poses the free cantilever (clamped spine, no support) and then

@@ -156,8 +156,8 @@ double element_energy(const std::array<QuadratureSample, N>& samples, const Shel
 ///   with W_i = [−ŷ_i, x̂_i], and second derivatives
 ///   ∂²/∂u_i∂θ_j = w_P,i w_R,j W_j,  ∂²/∂θ_i² = −w_R,i (a_P·d_i) I₂.
 ///
-/// Cost (profiled with callgrind on bench_fem, the assembly was a third of a
-/// Newton iteration): the material part BᵀĈB is built on the lower triangle
+/// Cost (the assembly is a large share of a Newton iteration; callgrind on
+/// bench_fem shows it): the material part BᵀĈB is built on the lower triangle
 /// only, column by column as contiguous axpys (Ĉ applied once per column, the
 /// membrane rows skipped in the rotation columns where they are zero), and
 /// mirrored once per element, instead of a full 40 × 8 × 40 general product; the
