@@ -240,7 +240,7 @@ TEST(ResampledModel, ByDefaultALargeGridIsSolvedWithItsSidesCappedAtThePhysicsSi
 TEST(ResampledModel, CantileverOnTheOutputGridMatchesTheHeavyElastica) {
   // The free cantilever (clamped spine, no support) of a 15 cm page (κ ≈ 8)
   // solved on 26×26 and drawn on 100×100: along the middle row within 1% of
-  // the page width of the heavy elastica (the limit is 3%), and no
+  // the page width of the heavy elastica (the accuracy target is 3%), and no
   // farther from it than the 26×26 pose itself is at its own vertices plus the
   // interpolation's share.
   ModelOptions o = resampled({100, 100}, {26, 26});

@@ -130,7 +130,8 @@ INSTANTIATE_TEST_SUITE_P(Kappa, SpringCantilever,
 
 TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
   // κ ≈ 2.4 with 8, 16 and 32 columns: the sag error falls as the grid is
-  // refined (with one triangulation it grew: 0.7, 2.2, 5.4% at κ = 1).
+  // refined, which both triangulations together give (with one alone its twist
+  // coupling makes the error grow: 0.7, 2.2, 5.4% at κ = 1).
   double previous = 1.0;
   for (int nx : {8, 16, 32}) {
     const ModelOptions o = cantilever(0.1, {nx, 24});
@@ -160,7 +161,7 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
   // spring-dihedral 0.13 / 0.71% of L; spring-bend 2.34 / 2.98% (its
   // tension-only membrane lets the narrow strip curl across, anticlastically,
   // so it bends nearer the beam's E t³ b / 12 than the plate's D b, 11% less;
-  // it held 3.27% before its diagonal bend springs took the edge rows' half
+  // its diagonal bend springs carry the edge rows' half
   // cells, spring_calibration.cpp); spring-basic 13% (reported: Provot's
   // bending is quartic near flat).
   const auto rows = reference::read_sze2004();
@@ -229,7 +230,7 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
     if (std::string(name) == "spring-basic") continue;  // measured and reported, not held to it
     EXPECT_EQ(compared, 4) << name;
     EXPECT_GT(deepest, 0.5) << name;  // it does bend far: a guard for the comparison
-    // The limit for the heavy cantilever's sag, 3% of the length;
+    // The accuracy target for the heavy cantilever's sag, 3% of the length;
     // spring-dihedral, which keeps the plate's D, to a sixth of it.
     EXPECT_LT(worst_elastica, std::string(name) == "spring-dihedral" ? 0.005 : 0.03) << name;
   }
@@ -315,7 +316,7 @@ TEST(SpringModels, SurveyBdf2AndNewtonReachTheSameRest) {
   // prestressed sheet (spring_bend.hpp) land on the same cantilever: the two
   // sheets differ only where a bend spring is nearly straight. Measured 1.19%
   // of W apart on this coarse grid, each 3.7 / 2.6% of W from the elastica
-  // along the middle row (0.78% apart and 4.5 / 3.8% before the diagonal bend
+  // along the middle row (with the calibration in which the diagonal bend
   // springs took the edges' half cells, spring_calibration.cpp); BDF2 does not
   // come to rest on finer grids within minutes.
   ModelOptions o = cantilever(0.1, {5, 5});
@@ -356,7 +357,7 @@ TEST(SpringModels, SpringBasicCantileverMeasured) {
 
 TEST(SpringModels, SpringBasicNewtonPosesTheFreeCantileverAtTheDefaultGrid) {
   // From flat its Hessian is singular (no bending stiffness at the flat
-  // state) and the load continuation failed at 16×24; the static solver starts
+  // state) and the load continuation fails at 16×24; the static solver starts
   // a cold free cantilever on the heavy elastica instead. The gentle and the
   // strongly nonlinear end (κ ≈ 1 and 50): at rest, and the model's own error
   // against the elastica, which explicit Euler measured (11.4% of W at κ ≈ 1,
@@ -430,12 +431,11 @@ TEST_P(SmoothSpringDrag, FastSolverFollowsADragAcrossThePage) {
   // reader turns it, at the default grid, in steps of 0.073 W (the
   // precompute's lattice spacing): every pose converges (warm-started from the
   // last), with the corner on its target, the spine in place and nothing below
-  // the stack; the page ends on the left. spring-basic lost the pose at
-  // x = −0.136 m here (the page's upper part flopping over): every pose went
-  // through the softened membrane, which meets that flop at each stage; now
-  // most poses are Newton straight from the last (kDirectMoveSmooth) and that
-  // one, where the softened path still fails, the corner walked there at the
-  // physical stiffness (solve_static).
+  // the stack; the page ends on the left. At x = −0.136 m here the page's
+  // upper part flops over, which the softened membrane meets at each of its
+  // stages: most poses are Newton straight from the last (kDirectMoveSmooth),
+  // and that one, where the softened path fails, the corner walked there at
+  // the physical stiffness (solve_static); this guards spring-basic's drag.
   ModelOptions o;  // 16x24, hinged, stack
   auto model = make_model(GetParam(), o);
   const double w = o.sheet.width;
@@ -500,9 +500,9 @@ TEST(SpringModels, FineGridDragStartsFromTheCoarseModelsChange) {
   // fine pose moved by the coarse model's change (solve_static): the lift-off
   // line of the contacts moves a few columns per pointer step, which Newton's
   // active set does about a column per iteration. A drag in 0.01 W steps at
-  // 50×50, spring-dihedral: 74 Newton iterations for these six poses from the
-  // warm pose and its secant extrapolation alone (f98feed), 55 with the change
-  // of a 4× coarser model (a1a1eb8), 39 with a 2× coarser one.
+  // 50×50, spring-dihedral: the bound holds only with the 2× coarser model's
+  // change (~39 Newton iterations for these six poses); from the warm pose and
+  // its secant extrapolation alone they take ~74, with a 4× coarser model ~55.
   ModelOptions o;
   o.grid = {50, 50};
   o.physics_grid = o.grid;  // the 50×50 sheet itself
@@ -548,8 +548,8 @@ TEST(SpringModels, FineGridCoarseModelStaysInStepAcrossJumpsAndResets) {
 TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
   // A cold pose far from the sheet at rest (pageturn solve --model spring-basic
   // --pointer -0.12,0.01): the softened-membrane path meets the flop of the
-  // page's upper part at every stage and failed after 680 iterations; the
-  // corner walked there at the physical stiffness converges.
+  // page's upper part at every stage and fails; the corner walked there at
+  // the physical stiffness converges.
   ModelOptions o;
   auto model = make_model("spring-basic", o);
   Pose p;
@@ -561,8 +561,8 @@ TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
 
 TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
   // spring-bend's Newton on the prestressed sheet (spring_bend.hpp) through a
-  // drag from the outer edge to past the spine, 10×10 (it converged on none of
-  // these poses on eqs. 10–11 as they stand): every pose converges, warm
+  // drag from the outer edge to past the spine, 10×10 (on eqs. 10–11 as they
+  // stand it converges on none of these poses): every pose converges, warm
   // started, with the corner on its target and nothing below the stack.
   ModelOptions o;
   o.grid = {10, 10};
@@ -588,8 +588,9 @@ TEST(SpringModels, BendNewtonBacktracksThroughItsKinks) {
   // Newton step that makes slack tension-only springs taut raises the energy
   // where the quadratic model promised a fall; it is shortened along the same
   // direction (SpringModel::backtrack) instead of raising μ eightfold per
-  // refused iteration, and the direct attempt has 40 iterations. Without
-  // both (before 48d67ac) this drag took 847 Newton iterations, now ~280.
+  // refused iteration, and the direct attempt has 40 iterations. The bound
+  // keeps both: with them this drag takes ~280 Newton iterations, without
+  // them ~850.
   ModelOptions o;
   o.grid = {10, 10};
   const long iterations = small_move_drag("spring-bend", o, 10);
@@ -721,7 +722,7 @@ TEST(SpringModels, AbruptPointerJumpAcrossThePage) {
 TEST(SpringModels, BendNewtonSettlesEveryAbruptJump) {
   // spring-bend's static Newton falls back to the projected Hessian where the
   // exact one is indefinite; with the integrators' smooth projection instead
-  // (a slack tension-only spring priced as a stretched one) it lost these
+  // (a slack tension-only spring priced as a stretched one) it loses these
   // jumps at 5×5 (E ×0.1: the second, E ×1: the fourth; the stability sweep,
   // spring_stability_sweep). Each must converge with the corner on its target.
   for (const double scale : {0.1, 1.0}) {
@@ -743,7 +744,7 @@ TEST(SpringModels, BendNewtonSettlesEveryAbruptJump) {
 TEST(SpringModels, FreeSheetHangsStraightDownFromAHingedSpine) {
   // A free hinge carries no moment: the equilibrium of every bending law is
   // the sheet hanging straight down from the spine, rows unstretched. From the
-  // flat sheet spring-basic's Newton failed to get there (no bending stiffness
+  // flat sheet spring-basic's Newton fails to get there (no bending stiffness
   // at flat); the static solver starts a cold free sheet hanging instead.
   for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
     ModelOptions o = cantilever(0.15, {16, 24});
