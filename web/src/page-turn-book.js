@@ -9,7 +9,8 @@
  *   manifest  URL of a IIIF Presentation 3.0/2.x manifest or of a JSON array of image URLs
  *   images    whitespace-separated image URLs (instead of manifest)
  *   server    WebSocket URL or host of the server ("" = this page's host, "none" = offline)
- *   model     peel2d | peel3d | cylinder | cone | spring-basic | … (default cone)
+ *   model     the model to ask the server for (default cone); the model menu offers
+ *             only what the server names in its ready message (ready.models)
  *   paper     paper stock (default office80)
  *
  * API: next(), prev(), goTo(pageIndex), properties spread, spreadCount,
@@ -25,7 +26,6 @@ import { Connection, serverUrl } from './connection.js';
 import { expandProfile, isNewerSeq, nextSeq } from './frame.js';
 import { peel2dFrame, constrainCorner } from './peel2d.js';
 
-const MODELS = ['peel2d', 'peel3d', 'cylinder', 'cone', 'spring-basic', 'spring-bend', 'spring-dihedral', 'fem-shell'];
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 
 const STYLE = `
@@ -59,6 +59,9 @@ function pathPoint(a, b, t, lift) {
 }
 
 export class PageTurnBook extends HTMLElement {
+  /** No server reachable (or server="none"): the browser's peel2d turns the pages. */
+  #offline = false;
+
   static get observedAttributes() {
     return ['manifest', 'images', 'server', 'model'];
   }
@@ -117,7 +120,6 @@ export class PageTurnBook extends HTMLElement {
     }
     this.resizer = new ResizeObserver(() => this.#resize());
     this.resizer.observe(this);
-    this.#fillModels(MODELS);
     this.#resize();
     this.#connect();
     this.#load();
@@ -245,6 +247,9 @@ export class PageTurnBook extends HTMLElement {
     this.connection?.dispose();
     this.connection = null;
     const server = this.getAttribute('server') ?? '';
+    this.#offline = server === 'none';
+    this.serverModel = null;
+    this.#fillMenu();
     if (server === 'none') {
       this.#status('offline', 'Offline: pages turn with the built-in peel2d');
       return;
@@ -256,20 +261,22 @@ export class PageTurnBook extends HTMLElement {
     c.addEventListener('state', (ev) => {
       const { state, retryIn, reason } = ev.detail;
       if (state === 'offline') {
-        this.#status('offline', `Server ${reason ?? 'unreachable'}: pages turn with the built-in peel2d; retrying in ${(retryIn / 1000).toFixed(1)} s`);
+        this.#status('offline', `Server ${(reason ?? 'unreachable').replace(/^server /i, '')}: pages turn with the built-in peel2d; retrying in ${(retryIn / 1000).toFixed(1)} s`);
       } else if (state === 'connecting') {
         this.#status('connecting', 'Connecting to the page server…');
       }
       this.connectionState = state;
+      if (state === 'offline') this.#offline = true;
+      if (state !== 'ready') this.#fillMenu(); // on ready: the ready listener fills it
       this.dispatchEvent(new CustomEvent('connection', { detail: { state } }));
     });
     c.addEventListener('ready', (ev) => {
       const r = ev.detail;
       c.fellBack = false;
-      if (Array.isArray(r.models) && r.models.length) this.#fillModels(r.models);
-      this.ui.model.value = r.model;
+      this.#offline = false;
       if (Array.isArray(r.grid)) this.grid = r.grid;
       this.serverModel = r.model;
+      this.#fillMenu();
       this.#status('ready', `Live: ${r.model} (${r.source ?? 'live'}), grid ${this.grid.join('×')}`);
     });
     c.addEventListener('frame', (ev) => this.#onFrame(ev.detail));
@@ -296,18 +303,47 @@ export class PageTurnBook extends HTMLElement {
     this.ui.status.dataset.state = state;
   }
 
-  #fillModels(models) {
+  /**
+   * The model menu offers only what a server has named. Connected: the last
+   * ready's `models` (and its `model`, the one in force). Otherwise the one model
+   * in use, disabled: before the first ready the model asked for ("connecting");
+   * with no server reachable, or server="none", the browser's own peel2d, which is
+   * then what turns the pages.
+   */
+  #fillMenu() {
     const sel = this.ui.model;
-    const current = sel.value || this.model;
-    sel.replaceChildren(...models.map((m) => new Option(m, m)));
-    if (!models.includes(current)) sel.append(new Option(current, current));
-    sel.value = current;
+    const ready = this.connection?.live ? this.connection.ready : null;
+    let options;
+    let value;
+    if (ready) {
+      const models = (Array.isArray(ready.models) ? ready.models : []).filter((m) => typeof m === 'string' && m);
+      if (typeof ready.model === 'string' && ready.model && !models.includes(ready.model)) models.push(ready.model);
+      options = models.map((m) => new Option(m, m));
+      value = ready.model;
+      sel.title = 'The models this page server serves';
+    } else if (this.#offline) {
+      options = [new Option('peel2d (in this browser)', 'peel2d')];
+      value = 'peel2d';
+      sel.title = 'No page server: the browser turns the pages itself (peel2d)';
+    } else {
+      options = [new Option(`${this.model} (connecting…)`, this.model)];
+      value = this.model;
+      sel.title = 'The models are listed once the page server answers';
+    }
+    sel.replaceChildren(...options);
+    sel.value = value;
+    sel.disabled = !ready || options.length < 2;
   }
 
   #switchModel(name) {
     if (!name) return;
-    this.ui.model.value = name;
-    if (this.connection?.live) this.connection.model({ model: name, page: this.sheet, grid: this.grid });
+    if (!this.connection?.live) {
+      this.#fillMenu();
+      return;
+    }
+    // Shown at once if the server named it; the server answers ready or error.
+    if ([...this.ui.model.options].some((o) => o.value === name)) this.ui.model.value = name;
+    this.connection.model({ model: name, page: this.sheet, grid: this.grid });
   }
 
   /** Sends the page size and grid again (after a new book or a resize). */
