@@ -94,8 +94,8 @@ TEST(FemReferences, SmallDeflectionCantileverTipIsPL3Over3EI) {
 
 TEST(FemReferences, SzeLiuLoEndShearCantileverEveryRowWithinTwoPercent) {
   const auto rows = reference::read_sze2004();
-  if (rows.empty()) GTEST_SKIP() << "reference table sze2004-cantilever-end-shear.csv not found";
-  ASSERT_EQ(rows.size(), 20u);
+  ASSERT_EQ(rows.size(), 20u) << "the reference table " << reference::sze2004_path()
+                              << " is missing or incomplete";
   ShellSolver s(sze_strip(16, 1));  // the reference's 16 × 1 mesh
   double worst = 0;
   for (const auto& row : rows) {

@@ -88,7 +88,8 @@ TEST(Elastica, RejectsBadLoads) {
 
 TEST(Elastica, MatchesSze2004TipLoadedCantileverTable) {
   const auto rows = reference::read_sze2004();
-  ASSERT_EQ(rows.size(), 20u) << "reference table sze2004-cantilever-end-shear.csv not found";
+  ASSERT_EQ(rows.size(), 20u) << "the reference table " << reference::sze2004_path()
+                              << " is missing or incomplete";
   const double L = reference::kSzeLength;
   for (const auto& row : rows) {
     const double alpha = row.load_ratio * reference::kSzeMaxLoad * L * L / reference::kSzeBending;

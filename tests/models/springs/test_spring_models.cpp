@@ -165,7 +165,8 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
   // cells, spring_calibration.cpp); spring-basic 13% (reported: Provot's
   // bending is quartic near flat).
   const auto rows = reference::read_sze2004();
-  ASSERT_EQ(rows.size(), 20u) << "reference table sze2004-cantilever-end-shear.csv not found";
+  ASSERT_EQ(rows.size(), 20u) << "the reference table " << reference::sze2004_path()
+                              << " is missing or incomplete";
   ModelOptions o = cantilever(0.03, {16, 6});
   o.sheet.height = 0.01;
   const double L = o.sheet.width, b = o.sheet.height;
