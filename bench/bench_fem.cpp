@@ -1,7 +1,7 @@
 // fem-shell per pose and per solver iteration, beside the survey's Table 1
 // (Java, 2.8 GHz Pentium 4: 6.1 s per iteration × ~500 iterations per posture at
-// 10×10; 100×100 "infeasible") and the targets of DESIGN.md (≤ 50 ms per pose at
-// 10×10, ≤ 10 s at 100×100).
+// 10×10; 100×100 "infeasible") and the project's targets (docs/architecture.md,
+// "Targets": ≤ 50 ms per pose at 10×10, ≤ 10 s at 100×100).
 //
 //   build/release/bench/bench_fem --benchmark_repetitions=3
 //       --benchmark_report_aggregates_only=true
@@ -15,8 +15,8 @@
 //   s_per_iteration      time per pose / iterations_per_pose
 //   vs_survey            survey's seconds per pose / ours (how many times faster;
 //                        10×10 only: Table 1 has no 100×100 FEM figure)
-//   vs_target            DESIGN.md target per pose / ours (≥ 1 meets the target)
-// @note The 100×100 grid is sampled from a 16 × 16-element mesh (fem_mesh.hpp,
+//   vs_target            target per pose / ours (≥ 1 meets the target)
+// @note The 100×100 grid is sampled from a 16 × 16-element mesh (models/shell/mesh.hpp,
 // kMaxElementsPerSide); 20×30 is 10 × 15 elements, 10×10 is 5 × 5.
 
 #include <benchmark/benchmark.h>

@@ -1,5 +1,6 @@
 // Time per pose of the four geometric models, beside the survey's Table 1
-// (Java, 2.8 GHz Pentium 4) and the targets of DESIGN.md.
+// (Java, 2.8 GHz Pentium 4) and the project's targets (docs/architecture.md,
+// "Targets").
 //
 //   build/release/bench/bench_geometric --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true
@@ -37,7 +38,7 @@ struct Figures {
   const char* model;
   double survey_10;   // s per pose at 10×10 (Table 1)
   double survey_100;  // s per pose at 100×100
-  double target_100;  // s per pose at 100×100 (DESIGN.md)
+  double target_100;  // s per pose at 100×100 (docs/architecture.md, "Targets")
 };
 
 constexpr Figures kFigures[] = {
@@ -93,7 +94,7 @@ void pose_benchmark(benchmark::State& state, const Figures& f, Grid grid) {
                  std::to_string(f.target_100 * 1e6) + " us");
 }
 
-/// Resampling one pose onto another grid (models/resample.hpp): what the server
+/// Resampling one pose onto another grid (models/core/resample.hpp): what the server
 /// adds to a cached pose served at the session's grid, and ResampledModel to a
 /// pose solved on a physics grid. A cone pose on @p from, onto @p to.
 void resample_benchmark(benchmark::State& state, Grid from, Grid to) {

@@ -10,13 +10,14 @@
 //                             time step timed on its own: CPU ms per step
 //                             (median and mean), factorizations, CG iterations;
 //   100x100 is as make_model builds it: solved on 26x26 (kSpringPhysicsSide,
-//   models/model.hpp) and each pose resampled onto 100x100
-//   (models/resample.hpp; bench/spring_resample_error measures what that
+//   models/registry.cpp) and each pose resampled onto 100x100
+//   (models/core/resample.hpp; bench/spring_resample_error measures what that
 //   costs in accuracy);
 //   <model>/100x100@<px>x<py>, <model>-survey/100x100@<px>x<py>
 //                             the same, solved on a px×py physics grid;
 //                             @100x100 is the 100x100 sheet itself.
-// Each case prints the survey's Table 1 figure and the DESIGN.md target beside
+// Each case prints the survey's Table 1 figure and the target (docs/architecture.md,
+// "Targets") beside
 // its own in the label. Times are CPU time of the process (CHOLMOD runs on the
 // serial OpenBLAS), so other processes on the machine affect them little.
 #include <benchmark/benchmark.h>

@@ -241,8 +241,9 @@ int main(int argc, char** argv) {
       std::printf("\nWorst test points:\n");
       for (const auto& d : details) std::printf("  %s\n", d.c_str());
     }
-    std::printf("\nDESIGN.md: q16 quantization alone is <= 1.7 um on a 0.22 m page; the cache must be\n"
-                "served at the cost of an interpolation (the live cone at 16x24: see bench_geometric).\n");
+    std::printf("\nFor scale: q16 quantization alone is <= 1.7 um on a 0.22 m page (protocol/PROTOCOL.md\n"
+                "7.3); the cache must be served at the cost of an interpolation (the live cone at 16x24:\n"
+                "see bench_geometric).\n");
     return 0;
   } catch (const InvalidInput& e) {
     std::fprintf(stderr, "cache_accuracy: %s\n", e.what());

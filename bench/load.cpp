@@ -1,7 +1,8 @@
 /// Load generator for `pageturn serve`, with a bare Beast WebSocket echo of the
-/// same bytes as the baseline measured in the same run (DESIGN.md, "Targets":
-/// 1,000 readers at 60 Hz with 16x24 q16 frames get >= 0.8x the echo's messages
-/// per second and <= 1.5x its p99 latency; 10,000 idle connections in <= 500 MB).
+/// same bytes as the baseline measured in the same run (docs/architecture.md,
+/// "Targets": 1,000 readers at 60 Hz with 16x24 q16 frames get >= 0.8x the
+/// echo's messages per second and <= 1.5x its p99 latency; 10,000 idle
+/// connections in <= 500 MB).
 ///
 ///   pageturn_load [--sessions 1000] [--rate 60] [--seconds 5] [--warmup 1]
 ///                 [--idle 10000] [--server-threads 1] [--no-pin] [--model cone] [--repeat N]
@@ -596,9 +597,9 @@ int run_bench(int argc, char** argv) {
     const double msg_ratio = e.msgs_per_s > 0 ? s.msgs_per_s / e.msgs_per_s : 0;
     const double p99_ratio = e.p99 > 0 ? s.p99 / e.p99 : 0;
     const double cpu_ratio = e.cpu_us_per_msg > 0 ? s.cpu_us_per_msg / e.cpu_us_per_msg : 0;
-    std::printf("\nratio messages/s  %.3f   (DESIGN.md target >= 0.8)  %s\n", msg_ratio,
+    std::printf("\nratio messages/s  %.3f   (target >= 0.8)  %s\n", msg_ratio,
                 msg_ratio >= 0.8 ? "met" : "NOT met");
-    std::printf("ratio p99 latency %.3f   (DESIGN.md target <= 1.5)  %s\n", p99_ratio,
+    std::printf("ratio p99 latency %.3f   (target <= 1.5)  %s\n", p99_ratio,
                 p99_ratio <= 1.5 ? "met" : "NOT met");
     std::printf("ratio CPU per message %.3f (server CPU per frame sent / echo CPU per message)\n", cpu_ratio);
     std::printf("server's mean pose time in the window: %.1f us (its /metrics)\n", s.pose_us);
@@ -613,7 +614,8 @@ int run_bench(int argc, char** argv) {
                 "(target <= 1.5: %s), CPU per message ratio %.3f\n",
                 repeat, m, m >= 0.8 ? "met" : "NOT met", p, p <= 1.5 ? "met" : "NOT met", c);
   }
-  std::printf("(DESIGN.md's own echo measurement: 52,000 round trips/s, p99 19.7 ms)\n");
+  std::printf("(for scale, a bare echo measured earlier on this machine: 52,000 round trips/s, "
+              "p99 19.7 ms)\n");
 
   if (idle > 0) {
     Child idle_srv = Child::start({pageturn, "serve", "--port", "0", "--threads", threads, "--workers", "1",
@@ -625,7 +627,7 @@ int run_bench(int argc, char** argv) {
     const long sessions_open = i.sessions_open;
     idle_srv.stop();
     std::printf("\nidle: %llu of %d connections ready (hello answered), %ld sessions open; "
-                "server RSS %.1f MB (%.1f MB at start)   (DESIGN.md target <= 500 MB)  %s\n",
+                "server RSS %.1f MB (%.1f MB at start)   (target <= 500 MB)  %s\n",
                 static_cast<unsigned long long>(i.ready), idle, sessions_open, i.rss_kb / 1024.0,
                 base / 1024.0, i.rss_kb >= 0 && i.rss_kb <= 500 * 1024 && i.ready == static_cast<std::uint64_t>(idle) ? "met" : "NOT met");
   }

@@ -1,7 +1,8 @@
 #pragma once
-/// @file What the mass-spring benchmarks (bench_springs, spring_step_costs,
-/// spring_two_grid) share: process CPU time, the median, the scene of the
-/// survey integrators' runs, and the command line's grid and model.
+/// @file What the mass-spring benchmarks and tools (bench_springs,
+/// spring_resample_error, tools/spring_step_costs) share: process CPU time, the
+/// median, the scene of the survey integrators' runs, and the command line's
+/// grid and model.
 #include <algorithm>
 #include <cstdio>
 #include <ctime>

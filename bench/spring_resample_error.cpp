@@ -1,5 +1,5 @@
 // Run time against error of solving a mass-spring model on a coarser physics
-// grid and resampling its poses onto the output grid (models/resample.hpp),
+// grid and resampling its poses onto the output grid (models/core/resample.hpp),
 // against the model solved on the output grid itself.
 //   spring_resample_error [MODEL] [NXxNY] [PXxPY ...]
 //   (default spring-dihedral 100x100 26x26 34x34 51x51)

@@ -75,7 +75,7 @@ inline constexpr double kPhysicalBandBelow = 0.1, kPhysicalBandAbove = 0.5;
 void validate(const Lattice& lattice);
 
 /// The lattice's lens coordinates. The reachable region of the bottom corner (the
-/// tearing-constraint lens of models/pointer.hpp, bottom-corner frame) is
+/// tearing-constraint lens of models/core/pointer.hpp, bottom-corner frame) is
 ///   |P| ≤ W  and  |P − (0, H)| ≤ √(W² + H²),
 /// bounded above by the arc y = √(W² − x²) and below by the arc
 /// y = H − √(W² + H² − x²); both meet at (±W, 0). The point with lens

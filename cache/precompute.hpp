@@ -1,7 +1,8 @@
 #pragma once
-/// @file `pageturn precompute`: fills the turn cache (DESIGN.md, "Turn cache").
+/// @file The precompute that fills the turn cache (docs/architecture.md, "Turn
+/// cache"; the command's flags are cli/precompute.hpp).
 ///
-/// The lattice (protocol/cache_file.hpp, lens coordinates) has B lines across the
+/// The lattice (cache/format.hpp, lens coordinates) has B lines across the
 /// turn, each of A pointer positions from the corner at rest (φ = 0) to the turned
 /// corner (φ = π). Each line is swept in order by its own fresh model instance, so
 /// every pose warm-starts from its converged neighbour on the line, and a line's

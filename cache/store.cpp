@@ -98,7 +98,7 @@ void CachedModel::pose_bottom(const Target& target, Pose& out) {
   }
   // Another grid than the table's: the table's surface resampled at the
   // material coordinates (u, v) of the session's grid, by the C¹ cubic through
-  // every table vertex (models/resample.hpp), z clamped at the stack.
+  // every table vertex (models/core/resample.hpp), z clamped at the stack.
   table_->interpolate(target.planar, scratch_, &out.target.position);
   resampler_.resample(scratch_, out.vertices);
 }

@@ -1,12 +1,12 @@
 #pragma once
-/// @file The server's turn-cache store (DESIGN.md, "Turn cache"): every valid
-/// cache file of a directory, mapped read-only once at start-up and shared by all
-/// sessions and threads (immutable after construction: no locks). A grab on a
+/// @file The server's turn-cache store (docs/architecture.md, "Turn cache"): every
+/// valid cache file of a directory, mapped read-only once at start-up and shared by
+/// all sessions and threads (immutable after construction: no locks). A grab on a
 /// cached model is answered by interpolating, bilinearly in the lattice's lens
-/// coordinates (protocol/cache_file.hpp), the four lattice poses around the
-/// pointer's target; the top corner is the bottom table mirrored (PageModel::pose
-/// does that). A damaged, truncated, stale or foreign file is refused with a log
-/// line naming it and never served; the rest is served as usual.
+/// coordinates (cache/format.hpp), the four lattice poses around the pointer's
+/// target; the top corner is the bottom table mirrored (PageModel::pose does that).
+/// A damaged, truncated, stale or foreign file is refused with a log line naming it
+/// and never served; the rest is served as usual.
 
 #include <cstddef>
 #include <cstdint>
@@ -61,7 +61,7 @@ class CachedModel final : public PageModel {
  public:
   /// Serves @p table at @p grid (the table's own grid when {0, 0} or equal; any
   /// other grid is the table's surface resampled in material coordinates by the
-  /// C¹ cubic of models/resample.hpp: the physical model's resolution is the
+  /// C¹ cubic of models/core/resample.hpp: the physical model's resolution is the
   /// table's).
   explicit CachedModel(std::shared_ptr<const CacheTable> table, Grid grid = {0, 0});
   std::string_view name() const override { return table_->key().model; }

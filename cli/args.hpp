@@ -43,7 +43,7 @@ Support parse_support(std::string_view text);
 
 /// The model options common to solve and precompute (--page, --grid, --paper,
 /// --spine, --support, and for the physical models --solver fast|survey, --dt S,
-/// --tol T, --max-iterations N), with DESIGN.md's defaults.
+/// --tol T, --max-iterations N), with the defaults README, "Command line" lists.
 ModelOptions model_options(const Args& args);
 
 }  // namespace pageturn::cli

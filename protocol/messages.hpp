@@ -41,7 +41,7 @@ inline constexpr double kMaxPointerCoordinate = 10.0;
 enum class ErrorCode : std::uint8_t {
   bad_json,              ///< text is not a JSON document
   bad_message,           ///< JSON but not an object, no/unknown "type", or a field of the wrong type
-  unknown_model,         ///< "model" names no model of DESIGN.md
+  unknown_model,         ///< "model" names none of the eight (models/registry.cpp)
   unknown_paper,         ///< "paper" names no paper stock
   out_of_range,          ///< a number outside its range (or not finite), a bad enum value
   unsupported_protocol,  ///< "protocol" is not kProtocolVersion

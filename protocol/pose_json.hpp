@@ -1,6 +1,6 @@
 #pragma once
 /// @file The JSON and OBJ forms of a pose written by `pageturn solve`
-/// (DESIGN.md, "Command line"). nlohmann::json stays out of this header.
+/// (README, "Command line"). nlohmann::json stays out of this header.
 
 #include <ostream>
 #include <string>
@@ -18,10 +18,11 @@ struct SolveReport {
   double seconds = 0;  ///< wall time of the pose computation
 };
 
-/// The JSON object of DESIGN.md: model, page {width,height}, grid [nx,ny],
-/// paper {name,E,nu,thickness,grammage} (SI), target [x,y,z], vertices [[x,y,z]…]
-/// (grid models) or polygons [{side, points, uv}…] (peel2d), crease, progress,
-/// iterations, seconds. Numbers are written with enough digits to round-trip.
+/// The JSON object README, "Command line" describes: model, page {width,height},
+/// grid [nx,ny], paper {name,E,nu,thickness,grammage} (SI), target [x,y,z],
+/// vertices [[x,y,z]…] (grid models) or polygons [{side, points, uv}…] (peel2d),
+/// crease, progress, iterations, seconds. Numbers are written with enough digits to
+/// round-trip.
 std::string pose_to_json(const Pose& pose, const SolveReport& report);
 
 /// Wavefront OBJ with `v`, `vt` and faces for both sides of the sheet (the back

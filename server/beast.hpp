@@ -30,6 +30,7 @@ using http_stream = beast::basic_stream<tcp, executor_type>;
 using ws_stream = websocket::stream<socket_type>;
 
 /// Logs a failed operation at debug level; quiet about the ordinary ends of a
-/// connection (operation_aborted, closed, eof). STYLE.md item 8.
+/// connection (operation_aborted, closed, eof). Handlers return on error with
+/// `if (ec) return fail(ec, "read");`.
 void fail(beast::error_code ec, const char* what);
 }  // namespace pageturn::server

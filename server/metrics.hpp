@@ -20,7 +20,7 @@ class Metrics {
   static constexpr std::array<double, 16> kPoseBuckets{
       1e-6, 2.5e-6, 5e-6, 1e-5, 2.5e-5, 5e-5, 1e-4, 2.5e-4,
       5e-4, 1e-3,   2.5e-3, 5e-3, 1e-2, 0.1,  1.0,  10.0};
-  /// Models the histogram is kept for: the eight names of DESIGN.md.
+  /// Models the histogram is kept for: the eight of models/registry.cpp.
   static constexpr std::size_t kModels = 8;
 
   Metrics();

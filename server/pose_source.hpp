@@ -1,6 +1,7 @@
 #pragma once
 /// @file Where a session's poses come from: the seam between the live geometric
-/// models and the turn cache of the physical models (DESIGN.md, "Turn cache").
+/// models and the turn cache of the physical models (docs/architecture.md, "Turn
+/// cache").
 /// One instance per session; not thread-safe, the session runs at most one pose
 /// at a time.
 
@@ -44,7 +45,7 @@ class LivePoseSource final : public PoseSource {
   bool expensive_;
 };
 
-/// A physical model served from the turn cache (server/cache_store.hpp): the
+/// A physical model served from the turn cache (cache/store.hpp): the
 /// directory's store is opened once per process and shared by every session;
 /// open() answers not_cached, with the precompute command, for a missing key.
 class CachePoseSource final : public PoseSource {

@@ -5,10 +5,10 @@
 /// pool and come back to the strand. One writer: control messages first, then the
 /// geometry frame.
 ///
-/// Latest wins (DESIGN.md): the session holds at most one grab not yet computed
-/// (a newer grab replaces it: counted as stale), computes one pose at a time, and
-/// holds at most one encoded frame waiting besides the one being written. A slow
-/// reader skips frames; nothing grows with the grab rate.
+/// Latest wins (docs/architecture.md, "Latest wins"): the session holds at most one
+/// grab not yet computed (a newer grab replaces it: counted as stale), computes one
+/// pose at a time, and holds at most one encoded frame waiting besides the one
+/// being written. A slow reader skips frames; nothing grows with the grab rate.
 
 #include <chrono>
 #include <cstdint>

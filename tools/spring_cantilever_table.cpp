@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   o.support = Support::none;
   o.grid = {16, 24};
   o.solver = argc > 2 ? argv[2] : "fast";
-  // NXxNY, or NXxNY@PXxPY: solved on PXxPY and resampled (models/resample.hpp).
+  // NXxNY, or NXxNY@PXxPY: solved on PXxPY and resampled (models/core/resample.hpp).
   Grid physics{};
   const int read = argc > 3 ? std::sscanf(argv[3], "%dx%d@%dx%d", &o.grid.nx, &o.grid.ny,
                                           &physics.nx, &physics.ny)

@@ -1,8 +1,9 @@
 // What one implicit step or Newton iteration of a mass-spring model is made of,
 // at a given grid (default 100x100): the unit costs, each the median of several
 // repetitions at the state of a cantilever a few steps into its fall from flat
-// (the survey integrator's own matrices), printed beside DESIGN.md's figures
-// and the floor they put under the 100x100 targets.
+// (the survey integrator's own matrices), printed beside the figures for scale
+// and the floor they put under the 100x100 targets (docs/architecture.md,
+// "Targets").
 //   spring_step_costs [MODEL] [NXxNY] [STEPS] [DT]
 //   (default spring-dihedral 100x100 10, the model's own time step)
 // CPU time of the process (CHOLMOD runs on this thread, sparse_solver.cpp).
@@ -120,9 +121,9 @@ int main(int argc, char** argv) {
     std::printf("  assembly, smooth projected          %8.2f ms\n", t_smooth);
     std::printf("  matrix-vector product               %8.2f ms\n", t_matvec);
     std::printf("  analysis + factorization + solve    %8.2f ms\n", t_first);
-    std::printf("  factorization + solve               %8.2f ms   DESIGN.md: ~1.5 s (Eigen/CHOLMOD, 100x100)\n",
+    std::printf("  factorization + solve               %8.2f ms   for scale: ~1.5 s (Eigen/CHOLMOD, 100x100)\n",
                 t_factor);
-    std::printf("  solve with the factor of this matrix %7.2f ms   DESIGN.md: ~25 ms (one CG step: two\n"
+    std::printf("  solve with the factor of this matrix %7.2f ms   for scale: ~25 ms (one CG step: two\n"
                 "                                                 back-substitutions, two products)\n",
                 t_solve);
     if (stale_cg >= 0)

@@ -1,7 +1,8 @@
 #pragma once
 /// @file The grid mesh's rest state and topology. Only positions change from pose
 /// to pose; topology and texture coordinates are implied by (nx, ny) and never
-/// stored per pose or sent (DESIGN.md, "Skip what the scene does not need").
+/// stored per pose or sent (docs/architecture.md, "Skip what the scene does not
+/// need").
 
 #include <array>
 #include <vector>

@@ -69,9 +69,9 @@ class PageModel {
   virtual void pose_free(Pose& out);
 
   /// The solver and the tolerance it converges to, recorded in the turn cache's
-  /// key (DESIGN.md, "Turn cache") so that a cache made by another solver or
-  /// tolerance is refused. Geometric models are closed forms (tolerance 0);
-  /// physical models override both.
+  /// key (docs/architecture.md, "Turn cache") so that a cache made by another
+  /// solver or tolerance is refused. Geometric models are closed forms
+  /// (tolerance 0); physical models override both.
   virtual std::string solver() const { return "closed-form"; }
   virtual double tolerance() const { return 0.0; }
 

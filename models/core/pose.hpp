@@ -42,7 +42,8 @@ struct Pose {
   double progress = 0;
   int iterations = 1;  ///< solver iterations (1 for the geometric models)
   /// True when every row of the grid has the same x and z (the cylinder): a
-  /// client may be sent one profile row (DESIGN.md, skip what is not needed).
+  /// client may be sent one profile row (docs/architecture.md, "Skip what the
+  /// scene does not need").
   bool rows_identical = false;
 };
 

@@ -1,31 +1,30 @@
 #pragma once
 /// @file Solving a physical model on one grid and handing out its pose on
-/// another (DESIGN.md, "Skip what the scene does not need").
+/// another (docs/architecture.md, "Skip what the scene does not need").
 ///
-/// The grid a client asks for is the resolution it draws; the grid a
-/// mass-spring model is solved on sets its discretization error and its cost.
-/// At 100×100 a spring sheet's Newton iteration costs a sparse factorization of
-/// 30,000 unknowns (~200 ms here, bench/spring_step_costs), while its sag
-/// already agrees with the heavy elastica to a fraction of a per cent of the
-/// page's width on a grid of a few hundred vertices (README, "Physics against
-/// theory"). ResampledModel solves on the physics grid and interpolates the pose
-/// onto the output grid, as fem-shell does with its 8-node elements
-/// (fem_mesh.hpp, elements_for). What it costs in accuracy is measured against
-/// the model solved on the output grid itself (bench/spring_resample_error).
+/// The grid a client asks for is the resolution it draws; the grid a mass-spring
+/// model is solved on sets its discretization error and its cost. At 100×100 a
+/// spring sheet's Newton iteration costs a sparse factorization of 30,000 unknowns
+/// (~200 ms here, tools/spring_step_costs), while its sag already agrees with the
+/// heavy elastica to a fraction of a per cent of the page's width on a grid of a
+/// few hundred vertices (README, "Solved on a physics grid, drawn on 100×100").
+/// ResampledModel solves on the physics grid and interpolates the pose onto the
+/// output grid, as fem-shell does with its 8-node elements (models/shell/mesh.hpp,
+/// elements_for). What it costs in accuracy is measured against the model solved on
+/// the output grid itself (bench/spring_resample_error).
 ///
-/// The interpolation is tensor-product Catmull–Rom (the cubic Hermite spline
-/// whose tangents are central differences): it passes through every physics
-/// vertex, so the held corner stays on its target and the spine column where
-/// the spine holds it; it reproduces quadratic surfaces exactly (its error is
-/// O(h³) for a smooth sheet, h the physics spacing; tests/models/
-/// test_resample.cpp measures the order) and is C¹, so the shading of the
-/// drawn mesh has no creases at the physics grid's lines, which bilinear
-/// interpolation would put there. At the border the missing neighbour is the
-/// quadratic through the last three nodes, extrapolated (which keeps both the
-/// exactness for quadratics and the order there). Only the support needs a
-/// correction: a cubic may dip below the stack (z = 0) near the line where the
-/// sheet lifts off it, by a fraction of the sag between two
-/// physics vertices, so with `--support stack` z is clamped at 0.
+/// The interpolation is tensor-product Catmull–Rom (the cubic Hermite spline whose
+/// tangents are central differences): it passes through every physics vertex, so
+/// the held corner stays on its target and the spine column where the spine holds
+/// it; it reproduces quadratic surfaces exactly (its error is O(h³) for a smooth
+/// sheet, h the physics spacing; tests/models/core/test_resample.cpp measures the
+/// order) and is C¹, so the shading of the drawn mesh has no creases at the physics
+/// grid's lines, which bilinear interpolation would put there. At the border the
+/// missing neighbour is the quadratic through the last three nodes, extrapolated
+/// (which keeps both the exactness for quadratics and the order there). Only the
+/// support needs a correction: a cubic may dip below the stack (z = 0) near the
+/// line where the sheet lifts off it, by a fraction of the sag between two physics
+/// vertices, so with `--support stack` z is clamped at 0.
 
 #include <memory>
 #include <string>
@@ -38,7 +37,7 @@ namespace pageturn {
 
 /// Interpolates vertex vectors of one grid (both spanning the same sheet, in
 /// grid order) at the vertices of another. Used by ResampledModel and by the
-/// server's cached models served at another grid (server/cache_store.hpp).
+/// server's cached models served at another grid (cache/store.hpp).
 class GridResampler {
  public:
   /// @p stack: the sheet lies on the stack (Support::stack), so no resampled

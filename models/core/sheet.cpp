@@ -16,8 +16,9 @@ void check_side(double v, const char* what) {
   }
 }
 
-// office80: measured 80 g/m² copy paper (DESIGN.md). survey: the survey's E read as
-// the membrane stiffness E·t = 1370 N/cm = 1.37e5 N/m, so E = 1.37e5 / 1e-4 = 1.37 GPa.
+// office80: like measured 80 g/m² copy paper (docs/architecture.md, "Paper
+// stocks"). survey: the survey's E read as the membrane stiffness
+// E·t = 1370 N/cm = 1.37e5 N/m, so E = 1.37e5 / 1e-4 = 1.37 GPa.
 constexpr std::array<PaperStock, 2> kStocks{{
     {"office80", 0.080, 1.0e-4, 3.5e9, 0.33, 5.0 / 6.0},
     {"survey", 0.080, 1.0e-4, 1.37e9, 0.33, 5.0 / 6.0},

@@ -8,7 +8,7 @@
 namespace pageturn {
 
 /// A page of a book, in metres. At rest it covers x ∈ [0, width], y ∈ [0, height],
-/// z = 0, with the spine on the Y axis (DESIGN.md, Conventions).
+/// z = 0, with the spine on the Y axis (docs/architecture.md, "Coordinates").
 struct Sheet {
   double width = 0.15;
   double height = 0.22;
@@ -57,7 +57,7 @@ struct PaperStock {
   double membrane_stiffness() const;
 };
 
-/// The presets of DESIGN.md: "office80" and "survey".
+/// The presets "office80" and "survey" (docs/architecture.md, "Paper stocks").
 std::span<const PaperStock> paper_stocks();
 /// The stock called @p name; throws InvalidInput naming the valid names.
 const PaperStock& paper_stock(std::string_view name);

@@ -49,10 +49,11 @@
 /// price is spurious zero-energy modes of a single unsupported element: beyond the
 /// six rigid-body modes, the flat element under 2 × 2 has one membrane hourglass
 /// (the in-plane hourglass of the 8-node plane element) and one out-of-plane
-/// w-hourglass of the 8-node Mindlin plate (test_fem_element.cpp counts them in
-/// the decoupled in-plane and out-of-plane blocks). Both are non-communicable: they
-/// cannot be shared by two neighbouring elements, so an assembled mesh with the
-/// spine clamped has none (tested: its stiffness is positive definite).
+/// w-hourglass of the 8-node Mindlin plate (tests/models/shell/test_element.cpp
+/// counts them in the decoupled in-plane and out-of-plane blocks). Both are
+/// non-communicable: they cannot be shared by two neighbouring elements, so an
+/// assembled mesh with the spine clamped has none (tested: its stiffness is
+/// positive definite).
 /// Assumed-strain (MITC8) would remove them at several times the cost; for the
 /// page's rectangular, flat-reference mesh reduced integration is enough, as the
 /// reference tests (Sze et al. 2004, heavy elastica) show.
@@ -78,7 +79,7 @@ struct ShellMaterial {
   double thickness = 1e-4;          ///< t, m
   double shear_correction = 5.0 / 6.0;  ///< K
   /// Multiplies the membrane and transverse-shear stiffness (not bending): the
-  /// solver's stiffness continuation (fem_solver.cpp); 1 for the real sheet.
+  /// solver's stiffness continuation (shell_solver.cpp); 1 for the real sheet.
   double stiff_scale = 1.0;
 };
 

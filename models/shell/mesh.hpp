@@ -1,6 +1,6 @@
 #pragma once
 /// @file The rectangular mesh of 8-node elements that models the sheet (survey
-/// Fig. 12), and its map to the output grid of DESIGN.md.
+/// Fig. 12), and its map to the output grid (docs/architecture.md, "Coordinates").
 ///
 /// Nodes live on a (2·ex + 1) × (2·ey + 1) lattice over [0, L] × [0, B]: lattice
 /// point (I, J) is at (L·I/(2ex), B·J/(2ey)); it is a node unless I and J are both
@@ -75,7 +75,7 @@ std::vector<GridSample> grid_samples(const ShellMesh& mesh, int nx, int ny);
 /// Most elements along one side of the page. Beyond it the mesh stops growing
 /// with the output grid and the grid is sampled from the element surface: the
 /// heavy-elastica error is already 0.1 % of the page width at 5 elements
-/// (test_fem_references.cpp), and a 16 × 16 mesh (≈ 4,000 dofs) factorises in
+/// (tests/models/shell/test_references.cpp), and a 16 × 16 mesh (≈ 4,000 dofs) factorises in
 /// ≈ 0.1 s where the 50 × 50 mesh of a 100 × 100 grid (38,000 dofs) takes ≈ 5 s,
 /// which no Newton method can afford per iteration within 10 s per pose.
 inline constexpr int kMaxElementsPerSide = 16;

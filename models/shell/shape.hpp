@@ -39,7 +39,7 @@ struct QuadraturePoint {
 
 /// The n × n Gauss–Legendre product rule, n ∈ {1, 2, 3}. The survey integrates
 /// with 3 points (Appendix 8.3); the stiffness here uses 2 × 2 (reduced, see
-/// fem_element.hpp), the mass and loads 3 × 3.
+/// element.hpp), the mass and loads 3 × 3.
 std::span<const QuadraturePoint> gauss_rule(int n);
 
 }  // namespace pageturn::shell

@@ -2,7 +2,8 @@
 /// @file Reference solutions of the planar elastica: an inextensible strip clamped
 /// horizontally at s = 0, loaded by its own weight and/or a vertical tip force.
 /// These are the beam-theory references the physical models are validated
-/// against (DESIGN.md, Targets: the heavy elastica and Sze, Liu & Lo 2004).
+/// against (docs/architecture.md, "Targets": the heavy elastica and Sze, Liu &
+/// Lo 2004).
 ///
 /// With φ(s) the angle of the tangent below the horizontal, arc length s ∈ [0, L],
 /// bending stiffness B (N·m, i.e. D times the strip's width), weight q per unit

@@ -1,6 +1,6 @@
 #pragma once
 /// @file A profile (skyline, variable-band) LDLᵀ factorisation for the shell's
-/// tangent: the linear solver of fem_solver.cpp.
+/// tangent: the linear solver of models/shell/shell_solver.cpp.
 ///
 /// Why not Eigen's SimplicialLDLT: profiled with callgrind on bench_fem at 10 × 10
 /// (433 dofs), its up-looking factorisation was 62 % of the whole solve, ~7.6 M

@@ -2,17 +2,16 @@
 /// @file A symmetric sparse solver that reuses its factorization (shared by the
 /// physical models' Newton and implicit integrators).
 ///
-/// The factorization is CHOLMOD's supernodal Cholesky (SuiteSparse, AMD
-/// ordering, dense supernodes through BLAS). Measured on the real 100×100
-/// matrices (29,700 unknowns, 1.48M nonzeros, spring-dihedral and spring-bend):
-/// factor 180–200 ms and a back-substitution ~12 ms on an idle machine
-/// (bench/spring_step_costs; 250–390 ms with other work beside it), against
-/// 1.7–2.9 s and 26–33 ms for Eigen's SimplicialLDLT. Consecutive matrices of a warm-started Newton
-/// iteration or of small time steps differ little, so solve() first runs
-/// conjugate gradients on the new matrix preconditioned by the *old* factor; only
-/// when that does not converge within a few iterations (or meets negative
-/// curvature) does it refactorize. The symbolic analysis is done once per
-/// sparsity pattern.
+/// The factorization is CHOLMOD's supernodal Cholesky (SuiteSparse, AMD ordering,
+/// dense supernodes through BLAS). Measured on the real 100×100 matrices (29,700
+/// unknowns, 1.48M nonzeros, spring-dihedral and spring-bend): factor 180–200 ms
+/// and a back-substitution ~12 ms on an idle machine (tools/spring_step_costs;
+/// 250–390 ms with other work beside it), against 1.7–2.9 s and 26–33 ms for
+/// Eigen's SimplicialLDLT. Consecutive matrices of a warm-started Newton iteration
+/// or of small time steps differ little, so solve() first runs conjugate gradients
+/// on the new matrix preconditioned by the *old* factor; only when that does not
+/// converge within a few iterations (or meets negative curvature) does it
+/// refactorize. The symbolic analysis is done once per sparsity pattern.
 ///
 /// Cholesky (LLᵀ) rather than LDLᵀ: every caller only needs to know whether the
 /// matrix is positive definite, and regularizes when it is not (the static

@@ -11,7 +11,7 @@ SpringBasic::SpringBasic(const ModelOptions& options)
   const PaperStock& p = stock();
   const Grid& g = grid();
   const Spacing h = grid_spacing(sheet(), g);
-  // Stretch and shear (spring_calibration.hpp): C11 = E t/(1 − ν²), C12 = ν C11,
+  // Stretch and shear (calibration.hpp): C11 = E t/(1 − ν²), C12 = ν C11,
   // so a strip pulled along x or y has stiffness E·t per unit width.
   const LatticeSprings mem = membrane_lattice(p, h);
   // Bend springs: the plate's D11 = D, D12 = νD on bonds of double length,

@@ -29,7 +29,7 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   const bool fast = options.solver != "survey";
   // Stretch/shear in tension as spring-basic: C11 = E t/(1 − ν²), C12 = ν C11.
   const LatticeSprings mem = membrane_lattice(p, h);
-  // Bend springs: the arc law of spring_kernels.hpp stores ½ B θ²/L for a
+  // Bend springs: the arc law of kernels.hpp stores ½ B θ²/L for a
   // spring of length L bent into an arc of angle θ, i.e. K L · 12 (1 − s) with
   // 1 − s = θ²/24 for gentle bends. But a bend spring's middle vertex is a
   // vertex of the sheet: the spring spans the two-segment polyline a–b–c, and
@@ -44,7 +44,7 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   const LatticeSprings bend = bending_lattice(p, h);
   const double w1 = fundamental_frequency(p, sheet());
   const BendQuartic& fb = bend_quartic();
-  // The fast solver's sheet (spring_bend.hpp says why): bend springs
+  // The fast solver's sheet (bend.hpp says why): bend springs
   // pre-compressed to s = 1 − σ at rest, their push at rest carried by
   // prestress springs along the two segments each one spans.
   const double sigma = kBendPrecompression;
@@ -94,7 +94,7 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
       s.rest = b.rest;
       s.k = b.share * k;
       s.membrane = true;
-      s.law = SpringLaw::tension_only;  // eq. 10, for both solvers (spring_bend.hpp)
+      s.law = SpringLaw::tension_only;  // eq. 10, for both solvers (bend.hpp)
     }
     parts.springs.push_back(s);
     const double m = 0.5 * (parts.mass[b.a] + parts.mass[b.b]);
@@ -162,7 +162,7 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   }
   // Δh = 10 ms: the survey used 20 ms (§6.1), at which BDF2 reported strain
   // past its bound on abrupt pointer jumps at 16×24 (stability sweep,
-  // tests/models/spring_stability_sweep: 4 of 8 jumps at E ×1 and ×10, none
+  // tools/spring_stability_sweep: 4 of 8 jumps at E ×1 and ×10, none
   // at 10 ms or 1 ms; one linearized step turns a flap too far).
   init(std::move(parts), 0.010);
 }

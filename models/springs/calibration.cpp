@@ -53,7 +53,7 @@ std::vector<LatticeBond> provot_lattice(const Sheet& sheet, const Grid& grid) {
   // row of ny − 1: a strip of 6 rows sags 11% too far under its own weight (the
   // end-shear test). The spine column's half cell is the model's (low_side
   // false for x): a hinge carries no moment, the ghost column of a clamp
-  // (spring_bend.cpp) its own.
+  // (bend.cpp) its own.
   auto diagonal_bend_share = [](int middle, int n, bool low_side) {
     const double low = (low_side && middle == 1) ? 0.5 : 0.0;
     const double high = middle == n - 2 ? 0.5 : 0.0;

@@ -22,7 +22,7 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
   const double nu = p.poisson_ratio;
   const double c11 = p.membrane_stiffness() / (1 - nu * nu);
   // Membrane. Edge springs (eq. 17: K l0 (1 − l/l0)² = ½ (2K/l0)(l − l0)²) give a
-  // lattice with C12 = C66 (spring_calibration.hpp); the area term (eq. 16:
+  // lattice with C12 = C66 (calibration.hpp); the area term (eq. 16:
   // K A0 (1 − A/A0)² ≈ K A0 (tr ε)²) adds 2K to C11 and C12 alike. The isotropic
   // plate C11, C12 = ν C11, C66 = (1 − ν) C11 / 2 is then matched exactly by
   //   springs: C11_s = 3(1 − ν) C11 / 2, C12_s = C66 = (1 − ν) C11 / 2,
@@ -62,7 +62,7 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
   // half of each gives the same K_bend = D/6. (Alternating the diagonal cell by
   // cell instead is softer by 15–50%: it lets cells fold along their
   // diagonals.) The membrane springs are then the lattice of
-  // spring_calibration.hpp exactly, with both diagonals.
+  // calibration.hpp exactly, with both diagonals.
   struct Side1 {
     int a, b, opposite, tri;
   };

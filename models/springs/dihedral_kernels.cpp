@@ -227,7 +227,7 @@ void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   // ∂|e|/∂b = −∂|e|/∂a = ê. Closed rather than the forward-mode derivative of ∇θ
   // (hinge_hessian_forward_mode, kept as the tests' reference): the same to
   // rounding in under half the time per hinge, which the assembly feels;
-  // spring-dihedral's exact assembly at 100×100 (bench/spring_step_costs) 88 →
+  // spring-dihedral's exact assembly at 100×100 (tools/spring_step_costs) 88 →
   // 71 ms.
   const Eigen::Vector3d e = b - a;
   const double el = e.norm();

@@ -3,7 +3,7 @@
 /// stretch energy (eq. 16), and the dihedral-angle bending energy of a hinge
 /// (eqs. 18–19), with exact gradients and Hessians. The edge shear energy of
 /// eq. 17, K l0 (1 − l/l0)² = ½ (2K/l0)(l − l0)², is a Hooke spring of stiffness
-/// 2K/l0 and uses spring_kernels.hpp.
+/// 2K/l0 and uses kernels.hpp.
 ///
 /// Gradients and Hessians are closed forms (derivations beside the code). The
 /// forward-mode derivative (dual.hpp) of the closed-form gradients, exact to

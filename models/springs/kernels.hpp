@@ -1,8 +1,9 @@
 #pragma once
 /// @file Stateless kernels of the mass-spring models (survey §4.1, §4.2): the
 /// energy, force and stiffness of one two-point spring, and the relative damping
-/// of eq. 12. Free functions of positions and rest state (STYLE.md item 3); the
-/// models own the lists of springs and apply them.
+/// of eq. 12. Free functions of positions and rest state, so that they are tested
+/// alone against finite differences; the models own the lists of springs and
+/// apply them.
 ///
 /// Every spring law is a scalar potential ψ(l) of the length l = |x_b − x_a|.
 /// With û = (x_b − x_a)/l:

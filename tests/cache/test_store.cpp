@@ -239,7 +239,7 @@ TEST(CacheStore, NotCachedGivesTheCommandThatFillsIt) {
 TEST(CacheStore, AnotherGridIsTheTableResampled) {
   // The viewer asks for the grid that fits the window; a table of another grid
   // for the same settings serves it, resampled in material coordinates by the
-  // cubic of models/resample.hpp.
+  // cubic of models/core/resample.hpp.
   TempDir dir;
   write_cache(dir.path(), "cone", options({8, 10}), {10, 4});
   const CacheStore store(dir.path());

@@ -1,4 +1,4 @@
-// `pageturn solve` (DESIGN.md, "Command line"): the flags, their validation, and
+// `pageturn solve` (README, "Command line"): the flags, their validation, and
 // the JSON and OBJ it writes, run as the real binary.
 
 #include <gtest/gtest.h>

@@ -1,5 +1,6 @@
 #pragma once
-// Checks on whole poses shared by the model tests (STYLE.md item 5).
+// Checks on whole poses shared by the model tests: edge strain against the rest
+// lengths, distance between poses, polygon area, lowest z.
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Unit tests of the viewer's frame decoder (web/src/frame.js) against byte
-// buffers built by hand from /work/notes/FRAME.md (protocol/PROTOCOL.md).
+// buffers built by hand from the wire format (protocol/PROTOCOL.md, §7).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { decodeFrame, encodeFrame, expandProfile, FrameError, isNewerSeq, nextSeq } from '../../web/src/frame.js';

@@ -1,5 +1,5 @@
 // Solving a mass-spring model on a physics grid and resampling its poses onto
-// the output grid (models/resample.hpp): the interpolation's exactness and
+// the output grid (models/core/resample.hpp): the interpolation's exactness and
 // order of accuracy, and the resampled model's boundary conditions, support,
 // mirroring, cache identity and agreement with the heavy elastica.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Invariants every grid model must keep, over every geometric model and several
-// grids (STYLE.md items 5 and 6).
+// grids: parameterised tests, one invariant over every model and grid.
 
 #include <gtest/gtest.h>
 

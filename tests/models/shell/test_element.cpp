@@ -1,4 +1,4 @@
-// Tests of the thin-shell element kernels (models/fem_element.hpp): derivatives
+// Tests of the thin-shell element kernels (models/shell/element.hpp): derivatives
 // against finite differences, rigid-body invariance, symmetry and zero-energy
 // modes, and the patch test.
 #include "models/shell/element.hpp"

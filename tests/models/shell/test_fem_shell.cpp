@@ -1,4 +1,4 @@
-// Tests of the fem-shell model (models/fem_shell.hpp) and its mesh and solver:
+// Tests of the fem-shell model (models/shell/fem_shell.hpp) and its mesh and solver:
 // the map to the output grid, boundary conditions, whole turns, and the safety
 // rules (no non-finite pose, reset after a failed solve).
 #include "models/shell/fem_shell.hpp"

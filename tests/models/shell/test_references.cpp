@@ -1,6 +1,6 @@
 // fem-shell against published references: the small-deflection cantilever
 // (P L³ / 3EI), the end-shear cantilever of Sze, Liu & Lo (2004), and the heavy
-// elastica (models/elastica.hpp) as a page clamped at the spine; convergence
+// elastica (models/solvers/elastica.hpp) as a page clamped at the spine; convergence
 // under mesh refinement.
 #include <gtest/gtest.h>
 

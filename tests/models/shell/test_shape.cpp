@@ -1,4 +1,4 @@
-// Tests of the 8-node serendipity shape functions (models/fem_shape.hpp, eq. 22).
+// Tests of the 8-node serendipity shape functions (models/shell/shape.hpp, eq. 22).
 #include "models/shell/shape.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests of the elastica reference solver (models/elastica.hpp).
+// Tests of the elastica reference solver (models/solvers/elastica.hpp).
 #include "models/solvers/elastica.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests of the profile LDLᵀ factorisation (models/fem_skyline.hpp): solves
+// Tests of the profile LDLᵀ factorisation (models/solvers/skyline.hpp): solves
 // against a dense reference under any ordering, the diagonal shift, and the
 // refusal of a matrix that is not positive definite.
 #include "models/solvers/skyline.hpp"

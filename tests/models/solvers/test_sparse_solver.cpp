@@ -1,4 +1,4 @@
-// ReusedFactorSolver (models/sparse_solver.hpp): exact solves, the old factor
+// ReusedFactorSolver (models/solvers/sparse_solver.hpp): exact solves, the old factor
 // reused as a preconditioner for a nearby matrix, indefinite matrices reported,
 // and CHOLMOD kept on the calling thread.
 #include <gtest/gtest.h>

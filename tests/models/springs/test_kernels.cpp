@@ -1,7 +1,7 @@
-// Finite-difference checks of every spring-model kernel (STYLE.md item 5): spring
-// laws, triangle area energy, dihedral hinge energy, and the assembled system of
-// each model, on random and degenerate configurations. Each check counts the
-// entries it compared and requires a non-zero derivative, so it cannot pass empty.
+// Finite-difference checks of every spring-model kernel: spring laws, triangle area
+// energy, dihedral hinge energy, and the assembled system of each model, on random
+// and degenerate configurations. Each check counts the entries it compared and
+// requires a non-zero derivative, so it cannot pass empty.
 #include <array>
 #include <gtest/gtest.h>
 
@@ -342,7 +342,7 @@ int check_system(const SpringSystem& sys, const VectorXd& x, double step = 1e-8)
 }
 
 /// "model" or "model/survey" (the survey integrator's sheet: for spring-bend
-/// the elements differ, see spring_bend.hpp).
+/// the elements differ, see models/springs/bend.hpp).
 std::unique_ptr<PageModel> model_of(const std::string& param, ModelOptions o) {
   const auto slash = param.find('/');
   if (slash != std::string::npos) o.solver = param.substr(slash + 1);

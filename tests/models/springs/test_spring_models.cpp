@@ -155,14 +155,14 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
   // b = 1 cm across, office80, a dead load P = α B / L² along the free edge
   // (SpringModel::set_edge_load), no support, α = 1, 2, 3, 4. The strip keeps
   // its own weight (κ = q L³ / D ≈ 0.07), so the reference is the elastica under
-  // both loads, {κ, α} (models/elastica.hpp, itself checked against the table in
+  // both loads, {κ, α} (models/solvers/elastica.hpp, itself checked against the table in
   // test_elastica), and that elastica is within 1% of L of the table's rows.
   // Measured, largest tip error (u or w) from the elastica / from the table:
   // spring-dihedral 0.13 / 0.71% of L; spring-bend 2.34 / 2.98% (its
   // tension-only membrane lets the narrow strip curl across, anticlastically,
   // so it bends nearer the beam's E t³ b / 12 than the plate's D b, 11% less;
   // its diagonal bend springs carry the edge rows' half
-  // cells, spring_calibration.cpp); spring-basic 13% (reported: Provot's
+  // cells, models/springs/calibration.cpp); spring-basic 13% (reported: Provot's
   // bending is quartic near flat).
   const auto rows = reference::read_sze2004();
   ASSERT_EQ(rows.size(), 20u) << "the reference table " << reference::sze2004_path()
@@ -281,7 +281,7 @@ TEST(SpringModels, BendCantileverConvergesUnderRefinement) {
 
 TEST(SpringModels, BendFastSheetIsAtRestWhenFlat) {
   // The fast solver's spring-bend sheet carries its bend springs' push at rest
-  // in prestress springs (spring_bend.hpp): the flat sheet feels gravity and
+  // in prestress springs (models/springs/bend.hpp): the flat sheet feels gravity and
   // nothing else, to rounding (each bend spring pushes with ~10³ vertex
   // weights, cancelled by its prestress springs).
   ModelOptions o = cantilever(0.15, {16, 24});
@@ -314,11 +314,11 @@ TEST(SpringModels, BendFastSheetIsAtRestWhenFlat) {
 
 TEST(SpringModels, SurveyBdf2AndNewtonReachTheSameRest) {
   // spring-bend's BDF2 on eqs. 9–15 run to rest and the fast solver on the
-  // prestressed sheet (spring_bend.hpp) land on the same cantilever: the two
+  // prestressed sheet (models/springs/bend.hpp) land on the same cantilever: the two
   // sheets differ only where a bend spring is nearly straight. Measured 1.19%
   // of W apart on this coarse grid, each 3.7 / 2.6% of W from the elastica
   // along the middle row (with the calibration in which the diagonal bend
-  // springs took the edges' half cells, spring_calibration.cpp); BDF2 does not
+  // springs took the edges' half cells, models/springs/calibration.cpp); BDF2 does not
   // come to rest on finer grids within minutes.
   ModelOptions o = cantilever(0.1, {5, 5});
   o.sheet.height = 0.1;
@@ -561,7 +561,7 @@ TEST(SpringModels, SpringBasicReachesANearlyTurnedPoseFromRest) {
 }
 
 TEST(SpringModels, BendFastSolverFollowsADragAcrossThePage) {
-  // spring-bend's Newton on the prestressed sheet (spring_bend.hpp) through a
+  // spring-bend's Newton on the prestressed sheet (models/springs/bend.hpp) through a
   // drag from the outer edge to past the spine, 10×10 (on eqs. 10–11 as they
   // stand it converges on none of these poses): every pose converges, warm
   // started, with the corner on its target and nothing below the stack.
@@ -654,7 +654,7 @@ TEST(SpringModels, StabilitySweepConvergesOrReportsCleanly) {
   // solver × stiffness, with a budget so the sweep stays fast: each run either
   // comes to rest or throws SolveError with the model reset to the state it
   // had (here the flat sheet), and never leaves a non-finite state. The table
-  // is printed; tests/models/spring_stability_sweep runs the larger grids.
+  // is printed; tools/spring_stability_sweep runs the larger grids.
   std::printf("%-16s %-8s %-6s %s\n", "model/solver", "dt", "E x", "result");
   int runs = 0, rested = 0;
   for (const char* name : {"spring-basic", "spring-bend", "spring-dihedral"}) {
