@@ -21,6 +21,9 @@ add_library(pageturn_models
   springs/calibration.cpp
   springs/system.cpp
   springs/spring_model.cpp
+  springs/static_solver.cpp
+  springs/newton.cpp
+  springs/integrators.cpp
   springs/basic.cpp
   springs/bend.cpp
   springs/dihedral.cpp

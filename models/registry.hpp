@@ -36,7 +36,7 @@ struct ModelInfo {
   /// only these models take). Why 26: a 100×100 spring sheet costs a
   /// 30,000-unknown factorization per Newton iteration, while its 26×26
   /// physics sheet stays within a millimetre RMS of it across a turn
-  /// (tools/spring_resample_error measures that). 0: no physics grid.
+  /// (bench/spring_resample_error measures that). 0: no physics grid.
   int physics_side = 0;
   /// Builds the model (not resampled: make_model() wraps it when needed).
   std::unique_ptr<PageModel> (*make)(const ModelOptions&) = nullptr;

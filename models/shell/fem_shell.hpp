@@ -3,11 +3,11 @@
 /// Appendix) behind the PageModel interface.
 ///
 /// The sheet is ⌈(nx−1)/2⌉ × ⌈(ny−1)/2⌉ 8-node serendipity shell elements, at
-/// most 16 per side (fem_mesh.hpp explains the map to the nx × ny output grid and
+/// most 16 per side (mesh.hpp explains the map to the nx × ny output grid and
 /// the cap: a 100 × 100 grid is sampled from a 16 × 16-element mesh), five dofs per node,
 /// total-Lagrangian Green strain with incrementally updated directors and 2 × 2
-/// reduced integration (fem_element.hpp), sparse assembly and the two solvers of
-/// fem_solver.hpp:
+/// reduced integration (element.hpp), sparse assembly and the two solvers of
+/// shell_solver.hpp:
 ///  - `--solver fast` (default): static Newton to equilibrium, warm-started from
 ///    the previous pose, the corner moved to the target in load steps;
 ///  - `--solver survey`: the survey's Newmark integration (eq. 33–34) with its
@@ -30,7 +30,7 @@
 /// √(D/ρ_A)/W² the first bending frequency of the page as a cantilever: that
 /// mode, the slowest, is critically damped.
 ///
-/// Boundary conditions (DESIGN.md): spine hinged (nodes at x = 0 fixed, the
+/// Boundary conditions (docs/architecture.md, "Boundary conditions"): spine hinged (nodes at x = 0 fixed, the
 /// director free to turn about the spine) or clamped (director fixed too); support
 /// stack (unilateral contact z ≥ 0 at every node by a stiff penalty; the output's
 /// z is clipped at 0, hiding the penalty's ≤ 1e-6 m penetration) or none; the

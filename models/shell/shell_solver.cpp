@@ -28,11 +28,6 @@ constexpr int kStageBudget = 8;
 /// failed; at 20 × 30 (1e-4, 1e-2, 1) failed 15 of 21 poses (the last stage's
 /// ×100 jump), hence the five.
 constexpr std::array<double, 5> kStiffnessSchedule{1e-4, 1e-3, 1e-2, 1e-1, 1.0};
-/// Full Newton steps (rotation-capped) rather than an energy line search: with a
-/// membrane stiffness 10⁶ times the bending stiffness, the linear predictor's
-/// stretch ½θ² makes Armijo accept only tiny steps (measured: 250+ iterations for
-/// a free cantilever versus 37); the next full Newton step removes that stretch.
-constexpr bool kLineSearch = false;
 
 }  // namespace
 
@@ -482,23 +477,12 @@ bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport&
       return false;
     }
     double scale = max_rot > kMaxRotationStep ? kMaxRotationStep / max_rot : 1.0;
+    // Full Newton steps (rotation-capped), not an energy line search: with a
+    // membrane 10⁶ times stiffer than bending, the linear predictor's stretch
+    // ½θ² makes an Armijo search accept only tiny steps, while the next full
+    // step removes that stretch.
     State trial = state_;
-    if (!moving && kLineSearch) {
-      // Backtracking (Armijo) line search on Π or Φ.
-      double slope = 0;
-      for (int i = 0; i < gradient.size(); ++i) slope += gradient[i] * step[i];
-      for (int tries = 0; tries < 30; ++tries) {
-        trial = state_;
-        apply(trial, step, scale);
-        const double e1 = energy_of(trial);
-        if (std::isfinite(e1) &&
-            e1 <= energy0 + 1e-4 * scale * slope + 1e-13 * std::abs(energy0))
-          break;
-        scale *= 0.5;
-      }
-    } else {
-      apply(trial, step, scale);
-    }
+    apply(trial, step, scale);
     if (!finite_state(trial)) {
       report.message = "non-finite state";
       return false;

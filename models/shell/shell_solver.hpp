@@ -1,6 +1,6 @@
 #pragma once
 /// @file The assembled thin shell: sparse global assembly of the elements of
-/// fem_element.hpp on a ShellMesh, the boundary conditions (spine, support,
+/// element.hpp on a ShellMesh, the boundary conditions (spine, support,
 /// grabbed corner), gravity, and two solvers to the same equilibrium —
 /// a static Newton method (fast) and the survey's Newmark integration (eq. 32–34).
 ///
@@ -23,7 +23,7 @@
 ///
 /// Global matrices: Eigen's SparseMatrix (lower triangle), values scattered
 /// through precomputed element→value indices; one symbolic analysis per pattern,
-/// then a numeric profile LDLᵀ factorisation (fem_skyline.hpp) per Newton
+/// then a numeric profile LDLᵀ factorisation (models/solvers/skyline.hpp) per Newton
 /// iteration.
 
 #include <array>

@@ -1,17 +1,17 @@
 #pragma once
 /// @file The common machinery of the three mass-spring models: boundary
 /// conditions, the driven corner, warm starts, the four solvers and divergence
-/// handling. Each model (spring_basic, spring_bend, spring_dihedral) builds its
+/// handling. Each model (basic, bend, dihedral) builds its
 /// SpringParts and names its survey integrator.
 ///
-/// Boundary conditions (DESIGN.md):
+/// Boundary conditions (docs/architecture.md, "Boundary conditions"):
 /// - spine `hinged`: column i = 0 fixed at rest (free to rotate about it);
 ///   `clamped`: column 0 fixed and the tangent along +x held by a fixed ghost
 ///   column at x = −hx whose bend elements see the mirror image of column 1
 ///   (the second-order clamped condition w₋₁ = w₁ of finite differences;
 ///   spring-bend, spring-dihedral), or columns 0 and 1 fixed (spring-basic,
 ///   first order in h).
-/// - support `stack`: the z ≥ 0 penalty of spring_system.hpp; `none`: off.
+/// - support `stack`: the z ≥ 0 penalty of system.hpp; `none`: off.
 /// - gravity along −z on the lumped masses.
 /// - the grabbed corner (vertex (nx−1, 0) in the bottom-corner frame) is a hard
 ///   constraint: fixed at the target. Why hard: the survey drives it with "a
@@ -68,6 +68,67 @@ namespace pageturn::springs {
 /// The survey integrator of a model.
 enum class Integrator : unsigned char { explicit_euler, bdf2, newmark };
 
+/// The tuning of the fast solver (static Newton, static_solver.cpp and
+/// newton.cpp). Each value is a trade between the strategies' reach and what
+/// a failed attempt costs before the next strategy runs.
+struct StaticSolverSettings {
+  /// Largest corner move per continuation substep, and largest vertex travel
+  /// of one Newton step, in page widths W: small enough that a linearization
+  /// stays valid across it.
+  double substep = 0.1;
+  /// Newton iterations per pose in all (ModelOptions::max_iterations
+  /// overrides): enough for the stability sweep's hardest abrupt jumps, whose
+  /// softened path fails late and leaves the rest to the walk.
+  int budget = 3000;
+  /// The direct attempt from a warm pose: corner moves up to direct_move·W
+  /// (a pointer's drag steps are a few millimetres, a lattice's ~0.09 W), at
+  /// most direct_budget iterations; beyond, the softened path is cheaper.
+  double direct_move = 0.05;
+  int direct_budget = 40;
+  /// The direct reach of a sheet whose energy is smooth (spring-basic,
+  /// spring-dihedral) on grids below coarse_vertices: its Newton converges
+  /// from further away; a larger budget than direct_budget would let the
+  /// trust region march across the late turn's flop and land on either branch
+  /// from one lattice line to the next.
+  double direct_move_smooth = 0.15;
+  /// The direct attempt's budget on the grids the coarse model serves: the
+  /// contacts' lift-off line moves several columns per pointer step there,
+  /// about one column per Newton iteration.
+  int direct_budget_fine = 30;
+  /// Iterations per substep of the corner walked at the physical stiffness,
+  /// the smooth sheets' fallback when the softened path fails (a flop of the
+  /// page's upper part takes hundreds).
+  int walk_budget = 400;
+  /// Grids of at least this many vertices solve a large move on a coarser
+  /// grid first (coarse_lift()) and start a small one from the coarse
+  /// model's change: below, the direct attempt and the continuation suffice.
+  int coarse_vertices = 2500;
+  /// The coarse grid is this many times coarser (2: nested iteration over
+  /// three grids at 100×100, each a good start for the next).
+  int coarse_factor = 2;
+  /// The coarse model's own budget per pose: it poses at every small move, so
+  /// a sheet it cannot pose must not cost the full budget each time.
+  int coarse_budget = 400;
+  /// Iterations for a cold free sheet from free_start() before the
+  /// continuation from flat takes over (spring-basic's quartic energy near
+  /// flat makes Newton crawl there).
+  int free_start_budget = 1000;
+  /// Halvings of a refused Newton step tried before μ is raised (backtrack()).
+  int backtrack_steps = 12;
+};
+
+/// The tuning of the survey integrators (integrators.cpp).
+struct IntegratorSettings {
+  /// The corner's drive speed along its path, m/s: a brisk page turn.
+  double corner_speed = 0.5;
+  /// BDF2's contact band (SpringSystem::set_contact_band), m: a hundredth of
+  /// a paper's thickness, so the support's stiffness switches smoothly.
+  double bdf2_contact_band = 1e-6;
+  /// Default step budgets: explicit Euler's steps are ~1000× shorter.
+  int explicit_euler_budget = 2'000'000;
+  int implicit_budget = 50'000;
+};
+
 class SpringModel : public PageModel {
  public:
   PoseKind kind() const override { return PoseKind::grid; }
@@ -110,7 +171,7 @@ class SpringModel : public PageModel {
   /// Called by the concrete model's constructor with its elements; sets the
   /// masses' support stiffness and fixed sets, picks the defaults.
   void init(SpringParts parts, double default_survey_dt);
-  /// Parts with the grid's lumped vertex masses (spring_calibration.hpp) and the
+  /// Parts with the grid's lumped vertex masses (calibration.hpp) and the
   /// absolute damping of eq. 5, 2 ζ ω1 m per vertex (ω1 the page's slowest mode),
   /// and no elements yet.
   SpringParts lumped_parts(double damping_ratio) const;
@@ -160,6 +221,28 @@ class SpringModel : public PageModel {
   /// as_start(), then @p cand replaces x_ if it is finite and its energy is
   /// below @p e (x_'s), which becomes its energy.
   void take_start_if_lower(const SpringSystem& sys, Eigen::VectorXd& cand, double& e);
+  /// One static pose in progress: what its strategies share.
+  struct StaticPose;
+  /// The strategies of solve_static(), tried in order until one settles the
+  /// pose (static_solver.cpp); each returns true when it did, and undoes
+  /// what it tried otherwise.
+  bool from_free_start(StaticPose& s);
+  bool press_onto_stack(StaticPose& s);
+  bool direct_move(StaticPose& s);
+  bool lift_through_coarse_grid(StaticPose& s);
+  bool stiffness_continuation(StaticPose& s);
+  bool walk_at_full_stiffness(StaticPose& s);
+  /// Continuation in λ ∈ [0, 1] of gravity and the corner's path, Newton to
+  /// @p tol_final at the end, @p per_step iterations per step.
+  bool continuation(StaticPose& s, double tol_final, int per_step);
+  /// The pose converged: at rest under full gravity, its move remembered for
+  /// the next pose's secant predictor. Returns its iterations.
+  int settled(StaticPose& s);
+  /// Back to the state the pose started from.
+  void restore(StaticPose& s);
+  /// A converged pose past the strain bound is refused (fail()).
+  void check_strain(SpringSystem& sys);
+  /// Runs the survey integrator until the sheet is at rest (integrators.cpp).
   int integrate(SpringSystem& sys, bool held, const Vec3& from, const Vec3& to);
   void set_corner(bool held, const Vec3& p);
   Vec3 corner_on_path(const Vec3& from, const Vec3& to, double t) const;
@@ -167,6 +250,8 @@ class SpringModel : public PageModel {
   void fill(Pose& out, int iterations) const;
 
   Integrator integrator_;
+  StaticSolverSettings static_settings_;
+  IntegratorSettings integrator_settings_;
   PaperStock stock_;
   bool survey_ = false;
   double dt_ = 0, tol_ = 0;

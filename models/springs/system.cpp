@@ -211,7 +211,7 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
         // implicit step does not jump when a one-sided spring switches (which
         // would make every step refactorize): a tension-only spring keeps its
         // Hooke stiffness in compression, a bend spring its quartic's slope
-        // without the onset spike (spring_kernels.hpp) and, in extension, the
+        // without the onset spike (kernels.hpp) and, in extension, the
         // slope at the onset (s = 1): on a nearly flat sheet the bend springs
         // sit at l ≈ l0 and switch on and off from step to step, and with 0 in
         // extension a factor was stale one step later (BDF2 at 30×30 and

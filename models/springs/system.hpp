@@ -2,8 +2,8 @@
 /// @file The discrete sheet shared by the three mass-spring models (survey §4):
 /// lumped masses on the grid's vertices, a list of elements (two-point springs,
 /// triangle-area terms, dihedral hinges), gravity, the support, the damping, and
-/// the solvers that bring it to rest. The models (spring_basic, spring_bend,
-/// spring_dihedral) only decide which elements, constants and integrator.
+/// the solvers that bring it to rest. The models (basic, bend,
+/// dihedral) only decide which elements, constants and integrator.
 ///
 /// Boundary conditions are on whole vertices: a vertex is free or fixed (spine
 /// columns, the grabbed corner); fixed vertices keep the position the model puts

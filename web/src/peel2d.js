@@ -2,7 +2,7 @@
  * @file peel2d in the browser: the flat dog-ear of the survey's Section 2
  * (Beaudouin-Lafon 2001), used when the server is unreachable so that pages
  * still turn. Same conventions and same output as the server's frames
- * (DESIGN.md): the spine is the Y axis, the right page covers [0, W] × [0, H],
+ * (docs/architecture.md, "Coordinates"): the spine is the Y axis, the right page covers [0, W] × [0, H],
  * the reader drags the corner C = (W, 0) (bottom) or (W, H) (top).
  *
  * The crease is the perpendicular bisector of CP (Fig. 2(c), 2(d)); the part of

@@ -1,7 +1,7 @@
 /**
  * @file The three.js scene of one book: the double-page spread on its page
  * stacks and the turning leaf, drawn from a pose (a decoded server frame or the
- * browser's own peel2d). Book coordinates in metres (DESIGN.md): the spine is
+ * browser's own peel2d). Book coordinates in metres (docs/architecture.md, "Coordinates"): the spine is
  * the Y axis, the right page covers [0, W] × [0, H] at z = 0, z points out of
  * the book.
  *
@@ -318,7 +318,7 @@ export class BookScene {
       const positions = new THREE.BufferAttribute(new Float32Array(3 * nx * ny), 3);
       positions.setUsage(THREE.DynamicDrawUsage);
       const index = [];
-      // grid_triangles (models/mesh.hpp): (v00, v10, v11), (v00, v11, v01), CCW from +z.
+      // grid_triangles (models/core/mesh.hpp): (v00, v10, v11), (v00, v11, v01), CCW from +z.
       for (let j = 0; j + 1 < ny; ++j) {
         for (let i = 0; i + 1 < nx; ++i) {
           const v00 = j * nx + i;
@@ -352,7 +352,7 @@ export class BookScene {
         for (let j = 0; j < ny; ++j) {
           for (let i = 0; i < nx; ++i) {
             const u = i / (nx - 1);
-            // The verso shows (1 − u, v) (FRAME.md); mirroring flips both sides.
+            // The verso shows (1 − u, v) (protocol/PROTOCOL.md §2); mirroring flips both sides.
             uv.setXY(j * nx + i, mapU(side ? 1 - u : u, m, face?.slot), j / (ny - 1));
           }
         }
