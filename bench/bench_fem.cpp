@@ -8,9 +8,9 @@
 //   build/release/bench/bench_fem --benchmark_filter='fem-shell/10x10'
 //
 // One benchmark iteration is one pose of a 20-posture turn (the survey's "20
-// in-betweens"; 5 or 2 at the large grids, see register_all), the bottom corner driven along the same arc as bench_geometric,
-// each pose warm-started from the previous one as in the turn cache's sweep; the
-// turn repeats from the flat page. Counters:
+// in-betweens"; 5 or 2 at the large grids, see register_all), the bottom corner driven along the
+// same arc as bench_geometric, each pose warm-started from the previous one as in the turn cache's
+// sweep; the turn repeats from the flat page. Counters:
 //   iterations_per_pose  Newton iterations (fast) or Newmark steps (survey)
 //   s_per_iteration      time per pose / iterations_per_pose
 //   vs_survey            survey's seconds per pose / ours (how many times faster;
@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "models/core/error.hpp"
-#include "models/shell/fem_shell.hpp"
 #include "models/core/model.hpp"
 #include "models/registry.hpp"
+#include "models/shell/fem_shell.hpp"
 
 using namespace pageturn::shell;
 
@@ -86,11 +86,13 @@ void pose_benchmark(benchmark::State& state, const std::string& solver, Grid gri
   if (survey_grid)
     state.counters["vs_survey"] =
         benchmark::Counter(survey_pose, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["vs_target"] = benchmark::Counter(target, benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string("survey ") +
-                 (survey_grid ? "6.1 s/iteration x 500 = 3050 s/pose" : "infeasible/not in Table 1") +
-                 "; target " + (target >= 1 ? "10 s" : "50 ms") + "/pose" +
-                 (target >= 1 ? "" : " (the 10x10 target, for scale)"));
+  state.counters["vs_target"] =
+      benchmark::Counter(target, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(
+      std::string("survey ") +
+      (survey_grid ? "6.1 s/iteration x 500 = 3050 s/pose" : "infeasible/not in Table 1") +
+      "; target " + (target >= 1 ? "10 s" : "50 ms") + "/pose" +
+      (target >= 1 ? "" : " (the 10x10 target, for scale)"));
 }
 
 int register_all() {

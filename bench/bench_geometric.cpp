@@ -66,7 +66,8 @@ std::vector<Pointer> drag_path() {
   for (int reader = 0; reader < 4; ++reader)
     for (int seq = 0; seq < 240; ++seq) {
       const double t = seq / 240.0;
-      path.push_back({0.149 - 0.25 * t, 0.02 + 0.03 * std::sin(6.283 * t + reader), Corner::bottom});
+      path.push_back(
+          {0.149 - 0.25 * t, 0.02 + 0.03 * std::sin(6.283 * t + reader), Corner::bottom});
     }
   return path;
 }
@@ -88,8 +89,10 @@ void pose_benchmark(benchmark::State& state, const Figures& f, Grid grid) {
   }
   // Table 1 has 10×10 and 100×100; other grids are compared with 100×100.
   const double survey = grid.nx == 10 && grid.ny == 10 ? f.survey_10 : f.survey_100;
-  state.counters["vs_survey"] = benchmark::Counter(survey, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["vs_target"] = benchmark::Counter(f.target_100, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["vs_survey"] =
+      benchmark::Counter(survey, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["vs_target"] =
+      benchmark::Counter(f.target_100, benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel("survey " + std::to_string(survey * 1e6) + " us/pose; target(100x100) " +
                  std::to_string(f.target_100 * 1e6) + " us");
 }
@@ -113,8 +116,9 @@ void resample_benchmark(benchmark::State& state, Grid from, Grid to) {
 }
 
 int register_all() {
-  for (auto [from, to] : {std::pair{Grid{9, 13}, Grid{16, 24}}, std::pair{Grid{9, 13}, Grid{40, 60}},
-                          std::pair{Grid{26, 26}, Grid{100, 100}}}) {
+  for (auto [from, to] :
+       {std::pair{Grid{9, 13}, Grid{16, 24}}, std::pair{Grid{9, 13}, Grid{40, 60}},
+        std::pair{Grid{26, 26}, Grid{100, 100}}}) {
     benchmark::RegisterBenchmark(("resample/" + to_string(to) + "@" + to_string(from)).c_str(),
                                  resample_benchmark, from, to);
   }
@@ -147,7 +151,7 @@ int run_poses(int argc, char** argv) {
   const auto path = which == "drag" ? drag_path() : turn_path(o.sheet);
   Pose pose;
   model->pose(path[0], pose);  // warm the buffers
-  double sum = 0;  // keeps the poses observable
+  double sum = 0;              // keeps the poses observable
   for (long k = 0; k < n; ++k) {
     model->pose(path[static_cast<std::size_t>(k) % path.size()], pose);
     sum += pose.vertices.empty() ? pose.polygons.back().points[0].x : pose.vertices.back().z;

@@ -34,8 +34,8 @@
 #include "bench/spring_bench.hpp"
 #include "models/core/error.hpp"
 #include "models/core/model.hpp"
-#include "models/springs/spring_model.hpp"
 #include "models/registry.hpp"
+#include "models/springs/spring_model.hpp"
 
 namespace pageturn {
 using namespace pageturn::springs;
@@ -78,7 +78,7 @@ void fast_pose(benchmark::State& state, const std::string& name, Grid grid,
   const double w = o.sheet.width;
   double x = 0.95 * w;
   try {
-    model->pose_free(pose);  // at rest on the stack, not timed
+    model->pose_free(pose);                               // at rest on the stack, not timed
     model->pose(Pointer{x, 0.01, Corner::bottom}, pose);  // first lift, not timed
   } catch (const SolveError& e) {
     state.SkipWithError((std::string("the untimed first lift failed: ") + e.what()).c_str());

@@ -19,8 +19,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -28,12 +28,12 @@
 #include <string>
 #include <vector>
 
-#include "models/core/error.hpp"
-#include "models/registry.hpp"
+#include "cache/precompute.hpp"
 #include "cache/store.hpp"
 #include "cli/args.hpp"
-#include "cache/precompute.hpp"
 #include "cli/precompute.hpp"
+#include "models/core/error.hpp"
+#include "models/registry.hpp"
 
 namespace {
 
@@ -55,8 +55,8 @@ struct Row {
   int snap_cells = 0;    ///< measured test points in cells that straddle a flop
   int other_branch = 0;  ///< test points whose direct pose is on another branch
   int stand_ins = 0;     ///< lattice points the precompute could not solve
-  int skipped = 0;  ///< test points the direct solve did not converge on
-  Vec2 worst_at;  ///< pointer of the largest error
+  int skipped = 0;       ///< test points the direct solve did not converge on
+  Vec2 worst_at;         ///< pointer of the largest error
   /// At the worst test point: the direct pose's largest vertex distance (mm) to
   /// each of the four lattice poses around it, and theirs to each other along φ
   /// and across — a direct pose close to one corner but far from the cell's
@@ -84,7 +84,8 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
   const fs::path path = dir / cache::file_name(key);
   {
     std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   }
   const auto table = server::CacheTable::open(path);
   server::CachedModel cached(table);
@@ -133,15 +134,15 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
       {
         const int a = (k - 1) / 2;
         const auto& f = table->file();
-        const std::vector<Vec3> c[4] = {f.vertices(a, b), f.vertices(a + 1, b), f.vertices(a, b + 1),
-                                        f.vertices(a + 1, b + 1)};
+        const std::vector<Vec3> c[4] = {f.vertices(a, b), f.vertices(a + 1, b),
+                                        f.vertices(a, b + 1), f.vertices(a + 1, b + 1)};
         auto dist = [](const std::vector<Vec3>& x, const std::vector<Vec3>& y) {
           double d = 0;
           for (std::size_t i = 0; i < x.size(); ++i) d = std::max(d, norm(x[i] - y[i]));
           return d;
         };
-        const double spread = std::max({dist(c[0], c[1]), dist(c[2], c[3]), dist(c[0], c[2]),
-                                        dist(c[1], c[3])});
+        const double spread =
+            std::max({dist(c[0], c[1]), dist(c[2], c[3]), dist(c[0], c[2]), dist(c[1], c[3])});
         const double nearest = std::min({dist(direct.vertices, c[0]), dist(direct.vertices, c[1]),
                                          dist(direct.vertices, c[2]), dist(direct.vertices, c[3])});
         const double rigid = options.sheet.width * std::numbers::pi / (A - 1);
@@ -190,7 +191,8 @@ Row measure(const std::string& model, const ModelOptions& options, cache::Lattic
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> args(argv + 1, argv + argc);
-    const cli::Args flags(args, {"explain"}, {"models", "grid", "lattices", "threads", "paper", "band"});
+    const cli::Args flags(args, {"explain"},
+                          {"models", "grid", "lattices", "threads", "paper", "band"});
     std::vector<std::string> models;
     if (auto m = flags.get("models")) {
       models = split(*m, ',');
@@ -203,21 +205,29 @@ int main(int argc, char** argv) {
     if (auto g = flags.get("grid")) options.grid = cli::parse_grid(*g);
     if (auto p = flags.get("paper")) options.paper = *p;
     std::vector<cache::Lattice> lattices;
-    for (const auto& l : split(flags.get("lattices").value_or("8x3,16x4,24x6,32x8,48x12,64x16"), ',')) {
+    for (const auto& l :
+         split(flags.get("lattices").value_or("8x3,16x4,24x6,32x8,48x12,64x16"), ',')) {
       const auto x = l.find('x');
       if (x == std::string::npos) fail_input("--lattices: expected AxB,AxB,...");
       lattices.push_back({cli::parse_int("--lattices", l.substr(0, x), 2, 1024),
                           cli::parse_int("--lattices", l.substr(x + 1), 2, 256)});
     }
-    const int threads = flags.get("threads") ? cli::parse_int("--threads", *flags.get("threads"), 1, 256) : 0;
-    const fs::path dir = fs::temp_directory_path() / ("pageturn-cache-accuracy-" + std::to_string(::getpid()));
+    const int threads =
+        flags.get("threads") ? cli::parse_int("--threads", *flags.get("threads"), 1, 256) : 0;
+    const fs::path dir =
+        fs::temp_directory_path() / ("pageturn-cache-accuracy-" + std::to_string(::getpid()));
     fs::create_directories(dir);
 
-    std::printf("Turn-cache accuracy: interpolated vs direct solve at the lattice cells' centres\n");
-    std::printf("page %gx%g m, grid %dx%d, paper %s; q16 poses; interpolation bilinear in (phi, v)\n\n",
-                options.sheet.width, options.sheet.height, options.grid.nx, options.grid.ny,
-                options.paper.c_str());
-    std::printf("| model | lattice | poses | file KiB | max / RMS error mm | in a flop / other branch | max / RMS elsewhere mm | precompute s | serve us/pose | worst at (x, y) | stand-ins / unsolved |\n");
+    std::printf(
+        "Turn-cache accuracy: interpolated vs direct solve at the lattice cells' centres\n");
+    std::printf(
+        "page %gx%g m, grid %dx%d, paper %s; q16 poses; interpolation bilinear in (phi, v)\n\n",
+        options.sheet.width, options.sheet.height, options.grid.nx, options.grid.ny,
+        options.paper.c_str());
+    std::printf(
+        "| model | lattice | poses | file KiB | max / RMS error mm | in a flop / other branch | "
+        "max / RMS elsewhere mm | precompute s | serve us/pose | worst at (x, y) | stand-ins / "
+        "unsolved |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     const bool explain = flags.has("explain");
     std::vector<std::string> details;
@@ -226,13 +236,16 @@ int main(int argc, char** argv) {
         lattice = with_default_band(model, lattice);
         if (auto b = flags.get("band")) lattice = with_band(lattice, *b);
         const Row r = measure(model, options, lattice, threads, dir);
-        std::printf("| %s | %dx%d band %g,%g | %d | %.0f | %.1f / %.2f | %d / %d | %.1f / %.2f | %.2f | %.2f | (%.3f, %.3f) | %d / %d |\n",
-                    model.c_str(), lattice.along, lattice.across, lattice.below, lattice.above,
-                    r.poses, r.bytes / 1024.0, r.max_mm, r.rms_mm, r.snap_cells, r.other_branch,
-                    r.smooth_max_mm, r.smooth_rms_mm, r.precompute_s, r.interp_us, r.worst_at.x,
-                    r.worst_at.y, r.stand_ins, r.skipped);
-        if (explain) details.push_back(model + " " + std::to_string(lattice.along) + "x" +
-                                       std::to_string(lattice.across) + ": " + r.worst_detail);
+        std::printf(
+            "| %s | %dx%d band %g,%g | %d | %.0f | %.1f / %.2f | %d / %d | %.1f / %.2f | %.2f | "
+            "%.2f | (%.3f, %.3f) | %d / %d |\n",
+            model.c_str(), lattice.along, lattice.across, lattice.below, lattice.above, r.poses,
+            r.bytes / 1024.0, r.max_mm, r.rms_mm, r.snap_cells, r.other_branch, r.smooth_max_mm,
+            r.smooth_rms_mm, r.precompute_s, r.interp_us, r.worst_at.x, r.worst_at.y, r.stand_ins,
+            r.skipped);
+        if (explain)
+          details.push_back(model + " " + std::to_string(lattice.along) + "x" +
+                            std::to_string(lattice.across) + ": " + r.worst_detail);
         std::fflush(stdout);
       }
     }
@@ -241,9 +254,10 @@ int main(int argc, char** argv) {
       std::printf("\nWorst test points:\n");
       for (const auto& d : details) std::printf("  %s\n", d.c_str());
     }
-    std::printf("\nFor scale: q16 quantization alone is <= 1.7 um on a 0.22 m page (protocol/PROTOCOL.md\n"
-                "7.3); the cache must be served at the cost of an interpolation (the live cone at 16x24:\n"
-                "see bench_geometric).\n");
+    std::printf(
+        "\nFor scale: q16 quantization alone is <= 1.7 um on a 0.22 m page (protocol/PROTOCOL.md\n"
+        "7.3); the cache must be served at the cost of an interpolation (the live cone at 16x24:\n"
+        "see bench_geometric).\n");
     return 0;
   } catch (const InvalidInput& e) {
     std::fprintf(stderr, "cache_accuracy: %s\n", e.what());

@@ -30,9 +30,9 @@
 #include <functional>
 #include <iostream>
 #include <iterator>
-#include <sstream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -87,7 +87,8 @@ std::uint32_t frame_seq(const std::uint8_t* p) {
 /// the grab's seq: the transport's cost without any pose or protocol work.
 class EchoSession : public std::enable_shared_from_this<EchoSession> {
  public:
-  EchoSession(tcp::socket&& s, const std::vector<std::uint8_t>& frame) : ws_(std::move(s)), frame_(frame) {
+  EchoSession(tcp::socket&& s, const std::vector<std::uint8_t>& frame)
+      : ws_(std::move(s)), frame_(frame) {
     beast::error_code ec;
     beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true), ec);
   }
@@ -114,21 +115,24 @@ class EchoSession : public std::enable_shared_from_this<EchoSession> {
       reply_text_ = R"({"type":"ready"})";
       buffer_.consume(buffer_.size());
       ws_.text(true);
-      ws_.async_write(net::buffer(reply_text_), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-        if (!ec) self->read();
-      });
+      ws_.async_write(net::buffer(reply_text_),
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        if (!ec) self->read();
+                      });
       return;
     }
-    const std::uint32_t seq = static_cast<std::uint32_t>(std::strtoul(text.data() + at + 6, nullptr, 10));
+    const std::uint32_t seq =
+        static_cast<std::uint32_t>(std::strtoul(text.data() + at + 6, nullptr, 10));
     buffer_.consume(buffer_.size());
     frame_[8] = seq & 0xff;
     frame_[9] = (seq >> 8) & 0xff;
     frame_[10] = (seq >> 16) & 0xff;
     frame_[11] = (seq >> 24) & 0xff;
     ws_.binary(true);
-    ws_.async_write(net::buffer(frame_), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      if (!ec) self->read();
-    });
+    ws_.async_write(net::buffer(frame_),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      if (!ec) self->read();
+                    });
   }
 
   websocket::stream<beast::tcp_stream> ws_;
@@ -265,14 +269,21 @@ struct Stats {
 
 class Reader : public std::enable_shared_from_this<Reader> {
  public:
-  Reader(net::io_context& ioc, Stats& stats, double rate, bool drag, int index, const std::string& hello)
-      : hello_(hello), ws_(net::make_strand(ioc)), timer_(ws_.get_executor()), stats_(stats),
-        period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate))),
-        drag_(drag), index_(index) {}
+  Reader(net::io_context& ioc, Stats& stats, double rate, bool drag, int index,
+         const std::string& hello)
+      : hello_(hello),
+        ws_(net::make_strand(ioc)),
+        timer_(ws_.get_executor()),
+        stats_(stats),
+        period_(
+            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate))),
+        drag_(drag),
+        index_(index) {}
 
   void start(const tcp::endpoint& ep) {
     beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(30));
-    beast::get_lowest_layer(ws_).async_connect(ep, [self = shared_from_this()](beast::error_code ec) {
+    beast::get_lowest_layer(ws_).async_connect(ep, [self =
+                                                        shared_from_this()](beast::error_code ec) {
       if (ec) return self->failed();
       beast::get_lowest_layer(self->ws_).expires_never();
       beast::error_code e2;
@@ -359,17 +370,18 @@ class Reader : public std::enable_shared_from_this<Reader> {
     const double x = 0.149 - 0.25 * t;
     const double y = 0.02 + 0.03 * std::sin(6.283 * t + index_);
     char buf[128];
-    const int n = std::snprintf(buf, sizeof buf, R"({"type":"grab","seq":%u,"x":%.6f,"y":%.6f})",
-                                seq_, x, y);
+    const int n =
+        std::snprintf(buf, sizeof buf, R"({"type":"grab","seq":%u,"x":%.6f,"y":%.6f})", seq_, x, y);
     out_.assign(buf, static_cast<std::size_t>(n));
     sent_[seq_ % sent_.size()] = Clock::now();
     if (stats_.measuring) ++stats_.grabs;
     writing_ = true;
     ws_.text(true);
-    ws_.async_write(net::buffer(out_), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->writing_ = false;
-      if (ec) self->failed();
-    });
+    ws_.async_write(net::buffer(out_),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      self->writing_ = false;
+                      if (ec) self->failed();
+                    });
   }
 
   std::string hello_;
@@ -399,7 +411,8 @@ struct Result {
 
 double percentile(std::vector<double>& v, double q) {
   if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1))));
+  const auto k =
+      static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1))));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -409,8 +422,10 @@ double percentile(std::vector<double>& v, double q) {
 Result run_load(const Child& server, int sessions, double rate, double warmup, double seconds,
                 bool drag, bool scrape_stale, const std::string& model, int heavy = 0,
                 Result* heavy_result = nullptr) {
-  const std::string hello = R"({"type":"hello","model":")" + model + R"(","grid":[16,24],"encoding":"q16"})";
-  const std::string heavy_hello = R"({"type":"hello","model":")" + model + R"(","grid":[100,100],"encoding":"q16"})";
+  const std::string hello =
+      R"({"type":"hello","model":")" + model + R"(","grid":[16,24],"encoding":"q16"})";
+  const std::string heavy_hello =
+      R"({"type":"hello","model":")" + model + R"(","grid":[100,100],"encoding":"q16"})";
   Stats heavy_stats;
   const std::string pose_sum = "pageturn_pose_seconds_sum{model=\"" + model + "\"}";
   const std::string pose_count = "pageturn_pose_seconds_count{model=\"" + model + "\"}";
@@ -431,19 +446,23 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
              Clock::now() < connect_deadline)
         ioc.run_one_for(std::chrono::milliseconds(10));
   }
-  while (stats.ready + stats.failed < static_cast<std::uint64_t>(sessions) && Clock::now() < connect_deadline)
+  while (stats.ready + stats.failed < static_cast<std::uint64_t>(sessions) &&
+         Clock::now() < connect_deadline)
     ioc.run_one_for(std::chrono::milliseconds(10));
   // Readers of 100x100 grids among them, measured apart: they must not stall the others.
   for (int k = 0; k < heavy; ++k) {
-    readers.push_back(std::make_shared<Reader>(ioc, heavy_stats, rate, drag, sessions + k, heavy_hello));
+    readers.push_back(
+        std::make_shared<Reader>(ioc, heavy_stats, rate, drag, sessions + k, heavy_hello));
     readers.back()->start(ep);
   }
-  while (heavy_stats.ready + heavy_stats.failed < static_cast<std::uint64_t>(heavy) && Clock::now() < connect_deadline)
+  while (heavy_stats.ready + heavy_stats.failed < static_cast<std::uint64_t>(heavy) &&
+         Clock::now() < connect_deadline)
     ioc.run_one_for(std::chrono::milliseconds(10));
 
   Result r;
   auto run_for = [&](double s) {
-    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+    const auto end = Clock::now() +
+                     std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
     while (Clock::now() < end) ioc.run_for(std::chrono::milliseconds(50));
   };
   if (drag) {
@@ -459,7 +478,8 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
     const double cpu1 = server.cpu_seconds();
     const auto sent = stats.frames + heavy_stats.frames;
-    if (cpu0 >= 0 && cpu1 >= cpu0 && sent > 0) r.cpu_us_per_msg = 1e6 * (cpu1 - cpu0) / static_cast<double>(sent);
+    if (cpu0 >= 0 && cpu1 >= cpu0 && sent > 0)
+      r.cpu_us_per_msg = 1e6 * (cpu1 - cpu0) / static_cast<double>(sent);
     const double stale1 = scrape_stale ? scrape(server.port, "pageturn_grabs_stale_total") : -1;
     const double sum1 = scrape_stale ? scrape(server.port, pose_sum) : -1;
     const double count1 = scrape_stale ? scrape(server.port, pose_count) : -1;
@@ -468,7 +488,9 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
     r.grabs_per_s = static_cast<double>(stats.grabs) / dt;
     r.p50 = percentile(stats.latency_ms, 0.50);
     r.p99 = percentile(stats.latency_ms, 0.99);
-    r.max = stats.latency_ms.empty() ? 0 : *std::max_element(stats.latency_ms.begin(), stats.latency_ms.end());
+    r.max = stats.latency_ms.empty()
+                ? 0
+                : *std::max_element(stats.latency_ms.begin(), stats.latency_ms.end());
     if (scrape_stale) r.stale = static_cast<long>(stale1 - stale0);
     if (heavy_result && heavy > 0) {
       Result& h = *heavy_result;
@@ -477,7 +499,8 @@ Result run_load(const Child& server, int sessions, double rate, double warmup, d
       h.p50 = percentile(heavy_stats.latency_ms, 0.50);
       h.p99 = percentile(heavy_stats.latency_ms, 0.99);
       h.max = heavy_stats.latency_ms.empty()
-                  ? 0 : *std::max_element(heavy_stats.latency_ms.begin(), heavy_stats.latency_ms.end());
+                  ? 0
+                  : *std::max_element(heavy_stats.latency_ms.begin(), heavy_stats.latency_ms.end());
       h.ready = heavy_stats.ready;
       h.failed = heavy_stats.failed;
     }
@@ -526,24 +549,38 @@ int run_bench(int argc, char** argv) {
       char* end = nullptr;
       const double d = std::strtod(v.c_str(), &end);
       if (end == v.c_str() || *end || !(d >= lo && d <= hi)) {
-        std::cerr << "load: " << a << " expects a number in [" << lo << ", " << hi << "], got '" << v << "'\n";
+        std::cerr << "load: " << a << " expects a number in [" << lo << ", " << hi << "], got '"
+                  << v << "'\n";
         std::exit(2);
       }
       return d;
     };
-    if (a == "--sessions") sessions = static_cast<int>(number(1, 20000));
-    else if (a == "--rate") rate = number(1, 1000);
-    else if (a == "--seconds") seconds = number(0.5, 60);
-    else if (a == "--warmup") warmup = number(0, 10);
-    else if (a == "--idle") idle = static_cast<int>(number(0, 20000));
-    else if (a == "--server-threads") server_threads = static_cast<int>(number(1, 16));
-    else if (a == "--no-pin") pin = false;
-    else if (a == "--model") model = value();
-    else if (a == "--heavy") heavy = static_cast<int>(number(0, 100));
-    else if (a == "--repeat") repeat = static_cast<int>(number(1, 20));
-    else if (a == "--pageturn") pageturn = value();
-    else if (a == "--web-root") web_root = value();
-    else if (a == "--cache-dir") cache_dir = value();
+    if (a == "--sessions")
+      sessions = static_cast<int>(number(1, 20000));
+    else if (a == "--rate")
+      rate = number(1, 1000);
+    else if (a == "--seconds")
+      seconds = number(0.5, 60);
+    else if (a == "--warmup")
+      warmup = number(0, 10);
+    else if (a == "--idle")
+      idle = static_cast<int>(number(0, 20000));
+    else if (a == "--server-threads")
+      server_threads = static_cast<int>(number(1, 16));
+    else if (a == "--no-pin")
+      pin = false;
+    else if (a == "--model")
+      model = value();
+    else if (a == "--heavy")
+      heavy = static_cast<int>(number(0, 100));
+    else if (a == "--repeat")
+      repeat = static_cast<int>(number(1, 20));
+    else if (a == "--pageturn")
+      pageturn = value();
+    else if (a == "--web-root")
+      web_root = value();
+    else if (a == "--cache-dir")
+      cache_dir = value();
     else {
       std::cerr << "load: unknown flag " << a << "\n";
       return 2;
@@ -560,35 +597,42 @@ int run_bench(int argc, char** argv) {
   }
   const std::size_t frame_bytes = sample_frame(model).size();
 
-  std::printf("load: %d sessions x %.0f Hz grabs, model %s, 16x24 q16 frames (%zu bytes), %.1f s measured after %.1f s warm-up\n",
-              sessions, rate, model.c_str(), frame_bytes, seconds, warmup);
+  std::printf(
+      "load: %d sessions x %.0f Hz grabs, model %s, 16x24 q16 frames (%zu bytes), %.1f s measured "
+      "after %.1f s warm-up\n",
+      sessions, rate, model.c_str(), frame_bytes, seconds, warmup);
   std::printf("      servers: %s I/O thread(s)%s; loopback\n", threads.c_str(),
               pin ? ", pinned to cpu0, load generator on cpu1" : "");
 
   std::vector<double> msg_ratios, p99_ratios, cpu_ratios;
   for (int run = 0; run < repeat; ++run) {
     if (repeat > 1) std::printf("\nrun %d of %d\n", run + 1, repeat);
-    Child echo = Child::start({exe_dir() + "/pageturn_load", "echo", "--threads", threads, "--model", model},
-                              server_cpu);
+    Child echo = Child::start(
+        {exe_dir() + "/pageturn_load", "echo", "--threads", threads, "--model", model}, server_cpu);
     const Result e = run_load(echo, sessions, rate, warmup, seconds, true, false, model);
     echo.stop();
 
-    std::vector<std::string> serve_argv{pageturn, "serve", "--port", "0", "--threads", threads,
-                                       "--workers", "1", "--max-sessions",
-                                       std::to_string(std::max(sessions, idle) + 100), "--web-root",
-                                       web_root, "--log-level", "warn"};
+    std::vector<std::string> serve_argv{
+        pageturn,         "serve",
+        "--port",         "0",
+        "--threads",      threads,
+        "--workers",      "1",
+        "--max-sessions", std::to_string(std::max(sessions, idle) + 100),
+        "--web-root",     web_root,
+        "--log-level",    "warn"};
     if (!cache_dir.empty()) serve_argv.insert(serve_argv.end(), {"--cache-dir", cache_dir});
     Child srv = Child::start(serve_argv, server_cpu);
     Result h;
     const Result s = run_load(srv, sessions, rate, warmup, seconds, true, true, model, heavy, &h);
     srv.stop();
 
-    std::printf("\n%-16s %8s %9s %9s %8s %8s %8s %8s %8s %6s %9s\n", "", "ready", "grabs/s", "msgs/s",
-                "p50 ms", "p99 ms", "max ms", "stale/s", "skip/s", "failed", "cpu us/msg");
+    std::printf("\n%-16s %8s %9s %9s %8s %8s %8s %8s %8s %6s %9s\n", "", "ready", "grabs/s",
+                "msgs/s", "p50 ms", "p99 ms", "max ms", "stale/s", "skip/s", "failed",
+                "cpu us/msg");
     auto row = [&](const char* name, const Result& r) {
       std::printf("%-16s %8llu %9.0f %9.0f %8.2f %8.2f %8.2f %8.0f %8.0f %6llu %9.1f\n", name,
-                  static_cast<unsigned long long>(r.ready), r.grabs_per_s, r.msgs_per_s, r.p50, r.p99, r.max,
-                  r.stale < 0 ? 0.0 : r.stale / seconds, r.skipped / seconds,
+                  static_cast<unsigned long long>(r.ready), r.grabs_per_s, r.msgs_per_s, r.p50,
+                  r.p99, r.max, r.stale < 0 ? 0.0 : r.stale / seconds, r.skipped / seconds,
                   static_cast<unsigned long long>(r.failed), r.cpu_us_per_msg);
     };
     row("bare echo", e);
@@ -601,7 +645,8 @@ int run_bench(int argc, char** argv) {
                 msg_ratio >= 0.8 ? "met" : "NOT met");
     std::printf("ratio p99 latency %.3f   (target <= 1.5)  %s\n", p99_ratio,
                 p99_ratio <= 1.5 ? "met" : "NOT met");
-    std::printf("ratio CPU per message %.3f (server CPU per frame sent / echo CPU per message)\n", cpu_ratio);
+    std::printf("ratio CPU per message %.3f (server CPU per frame sent / echo CPU per message)\n",
+                cpu_ratio);
     std::printf("server's mean pose time in the window: %.1f us (its /metrics)\n", s.pose_us);
     msg_ratios.push_back(msg_ratio);
     p99_ratios.push_back(p99_ratio);
@@ -610,26 +655,32 @@ int run_bench(int argc, char** argv) {
   if (repeat > 1) {
     const double m = percentile(msg_ratios, 0.5), p = percentile(p99_ratios, 0.5),
                  c = percentile(cpu_ratios, 0.5);
-    std::printf("\nmedian of %d runs: messages/s ratio %.3f (target >= 0.8: %s), p99 ratio %.3f "
-                "(target <= 1.5: %s), CPU per message ratio %.3f\n",
-                repeat, m, m >= 0.8 ? "met" : "NOT met", p, p <= 1.5 ? "met" : "NOT met", c);
+    std::printf(
+        "\nmedian of %d runs: messages/s ratio %.3f (target >= 0.8: %s), p99 ratio %.3f "
+        "(target <= 1.5: %s), CPU per message ratio %.3f\n",
+        repeat, m, m >= 0.8 ? "met" : "NOT met", p, p <= 1.5 ? "met" : "NOT met", c);
   }
-  std::printf("(for scale, a bare echo measured earlier on this machine: 52,000 round trips/s, "
-              "p99 19.7 ms)\n");
+  std::printf(
+      "(for scale, a bare echo measured earlier on this machine: 52,000 round trips/s, "
+      "p99 19.7 ms)\n");
 
   if (idle > 0) {
-    Child idle_srv = Child::start({pageturn, "serve", "--port", "0", "--threads", threads, "--workers", "1",
-                                   "--max-sessions", std::to_string(idle + 100), "--web-root", web_root,
-                                   "--log-level", "warn"},
-                                  server_cpu);
+    Child idle_srv = Child::start(
+        {pageturn, "serve", "--port", "0", "--threads", threads, "--workers", "1", "--max-sessions",
+         std::to_string(idle + 100), "--web-root", web_root, "--log-level", "warn"},
+        server_cpu);
     const long base = idle_srv.rss_kb();
     const Result i = run_load(idle_srv, idle, rate, 0, 0, false, false, model);
     const long sessions_open = i.sessions_open;
     idle_srv.stop();
-    std::printf("\nidle: %llu of %d connections ready (hello answered), %ld sessions open; "
-                "server RSS %.1f MB (%.1f MB at start)   (target <= 500 MB)  %s\n",
-                static_cast<unsigned long long>(i.ready), idle, sessions_open, i.rss_kb / 1024.0,
-                base / 1024.0, i.rss_kb >= 0 && i.rss_kb <= 500 * 1024 && i.ready == static_cast<std::uint64_t>(idle) ? "met" : "NOT met");
+    std::printf(
+        "\nidle: %llu of %d connections ready (hello answered), %ld sessions open; "
+        "server RSS %.1f MB (%.1f MB at start)   (target <= 500 MB)  %s\n",
+        static_cast<unsigned long long>(i.ready), idle, sessions_open, i.rss_kb / 1024.0,
+        base / 1024.0,
+        i.rss_kb >= 0 && i.rss_kb <= 500 * 1024 && i.ready == static_cast<std::uint64_t>(idle)
+            ? "met"
+            : "NOT met");
   }
   return 0;
 }
@@ -642,9 +693,12 @@ int main(int argc, char** argv) {
     std::string model = "cone";
     for (int k = 2; k + 1 < argc; k += 2) {
       const std::string a = argv[k];
-      if (a == "--port") port = std::atoi(argv[k + 1]);
-      else if (a == "--threads") threads = std::max(1, std::atoi(argv[k + 1]));
-      else if (a == "--model") model = argv[k + 1];
+      if (a == "--port")
+        port = std::atoi(argv[k + 1]);
+      else if (a == "--threads")
+        threads = std::max(1, std::atoi(argv[k + 1]));
+      else if (a == "--model")
+        model = argv[k + 1];
     }
     const auto names = pageturn::model_names();  // a cached model echoes the cone's frame
     if (std::find(names.begin(), names.end(), model) == names.end()) return 2;

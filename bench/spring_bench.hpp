@@ -13,8 +13,8 @@
 #include "models/core/error.hpp"
 #include "models/core/model.hpp"
 #include "models/core/resample.hpp"
-#include "models/springs/spring_model.hpp"
 #include "models/registry.hpp"
+#include "models/springs/spring_model.hpp"
 
 namespace pageturn::bench {
 using namespace pageturn::springs;
@@ -53,8 +53,8 @@ inline ModelOptions survey_fall(Grid grid, int steps) {
 inline bool parse_grid(const char* text, Grid& g, int lo, int hi) {
   Grid parsed{};
   char tail = 0;
-  if (std::sscanf(text, "%dx%d%c", &parsed.nx, &parsed.ny, &tail) != 2 || parsed.nx < lo || parsed.ny < lo ||
-      parsed.nx > hi || parsed.ny > hi) {
+  if (std::sscanf(text, "%dx%d%c", &parsed.nx, &parsed.ny, &tail) != 2 || parsed.nx < lo ||
+      parsed.ny < lo || parsed.nx > hi || parsed.ny > hi) {
     std::fprintf(stderr, "bad grid '%s' (want NXxNY, %d..%d each)\n", text, lo, hi);
     return false;
   }

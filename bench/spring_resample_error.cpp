@@ -111,9 +111,10 @@ int main(int argc, char** argv) {
   const Drag full = drag(name, o);
   const bool reference = full.error.empty();
   if (reference) {
-    std::printf("  %-22s %9.1f ms per pose (median), %4.1f iterations   target <= 100 ms at 100x100\n",
-                (to_string(out) + " itself").c_str(),
-                bench::median(full.ms), median_iterations(full.iterations));
+    std::printf(
+        "  %-22s %9.1f ms per pose (median), %4.1f iterations   target <= 100 ms at 100x100\n",
+        (to_string(out) + " itself").c_str(), bench::median(full.ms),
+        median_iterations(full.iterations));
     print_iterations_by_kind(full);
   } else {
     // No reference to measure the error against (spring-basic's first lift at
@@ -132,7 +133,8 @@ int main(int argc, char** argv) {
       continue;
     }
     const double med = bench::median(d.ms);
-    const char* verdict = out.nx >= 100 ? (med <= 100 ? "   target: met" : "   target: missed") : "";
+    const char* verdict =
+        out.nx >= 100 ? (med <= 100 ? "   target: met" : "   target: missed") : "";
     if (!reference) {
       std::printf("  %-22s %9.1f ms per pose (median), %4.1f iterations%s\n", label.c_str(), med,
                   median_iterations(d.iterations), verdict);
@@ -155,16 +157,17 @@ int main(int argc, char** argv) {
         ++count;
       }
     }
-    std::printf("  %-22s %9.1f ms per pose (median), %4.1f iterations, %5.1fx faster; "
-                "from the %dx%d poses: RMS %.3f mm, largest %.3f mm%s\n",
-                label.c_str(), med, median_iterations(d.iterations), bench::median(full.ms) / med,
-                out.nx, out.ny, 1e3 * std::sqrt(sum2 / double(std::max(1L, count))), 1e3 * worst,
-                verdict);
+    std::printf(
+        "  %-22s %9.1f ms per pose (median), %4.1f iterations, %5.1fx faster; "
+        "from the %dx%d poses: RMS %.3f mm, largest %.3f mm%s\n",
+        label.c_str(), med, median_iterations(d.iterations), bench::median(full.ms) / med, out.nx,
+        out.ny, 1e3 * std::sqrt(sum2 / double(std::max(1L, count))), 1e3 * worst, verdict);
     // A place far off is the other branch of a bistable pose (the page's upper
     // part flopped over on one grid and not on the other), not resampling error.
-    std::printf("                         largest distance at x = 0.95 / 0.5 / 0 / -0.5 W: %.1f / %.1f / "
-                "%.1f / %.1f mm\n", 1e3 * place_worst[0], 1e3 * place_worst[1], 1e3 * place_worst[2],
-                1e3 * place_worst[3]);
+    std::printf(
+        "                         largest distance at x = 0.95 / 0.5 / 0 / -0.5 W: %.1f / %.1f / "
+        "%.1f / %.1f mm\n",
+        1e3 * place_worst[0], 1e3 * place_worst[1], 1e3 * place_worst[2], 1e3 * place_worst[3]);
     print_iterations_by_kind(d);
   }
   if (!reference) return 1;

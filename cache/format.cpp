@@ -97,9 +97,9 @@ void validate(const Lattice& l) {
   if (l.along < kMinLatticeAlong || l.along > kMaxLatticeAlong || l.across < kMinLatticeAcross ||
       l.across > kMaxLatticeAcross || !(l.below > 0 && l.below <= 1) ||
       !(l.above > 0 && l.above <= 1))
-    fail_input("lattice must be AxB with " + std::to_string(kMinLatticeAlong) + " <= A <= " +
-               std::to_string(kMaxLatticeAlong) + " and " + std::to_string(kMinLatticeAcross) +
-               " <= B <= " + std::to_string(kMaxLatticeAcross) +
+    fail_input("lattice must be AxB with " + std::to_string(kMinLatticeAlong) +
+               " <= A <= " + std::to_string(kMaxLatticeAlong) + " and " +
+               std::to_string(kMinLatticeAcross) + " <= B <= " + std::to_string(kMaxLatticeAcross) +
                " and its band's fractions in (0, 1], got " + std::to_string(l.along) + "x" +
                std::to_string(l.across) + " band " + format_number(l.below) + "," +
                format_number(l.above));
@@ -211,10 +211,12 @@ std::string key_difference(const CacheKey& f, const CacheKey& e) {
   if (f.sheet.width != e.sheet.width || f.sheet.height != e.sheet.height)
     return diff("page", num(f.sheet.width) + "x" + num(f.sheet.height),
                 num(e.sheet.width) + "x" + num(e.sheet.height));
-  if (f.grid.nx != e.grid.nx || f.grid.ny != e.grid.ny) return diff("grid", grid(f.grid), grid(e.grid));
+  if (f.grid.nx != e.grid.nx || f.grid.ny != e.grid.ny)
+    return diff("grid", grid(f.grid), grid(e.grid));
   if (f.paper != e.paper) return diff("paper", f.paper, e.paper);
   if (f.grammage != e.grammage) return diff("paper grammage", num(f.grammage), num(e.grammage));
-  if (f.thickness != e.thickness) return diff("paper thickness", num(f.thickness), num(e.thickness));
+  if (f.thickness != e.thickness)
+    return diff("paper thickness", num(f.thickness), num(e.thickness));
   if (f.youngs_modulus != e.youngs_modulus)
     return diff("paper E", num(f.youngs_modulus), num(e.youngs_modulus));
   if (f.poisson_ratio != e.poisson_ratio)
@@ -247,7 +249,9 @@ std::string key_difference(const CacheKey& f, const CacheKey& e) {
   return "";
 }
 
-bool CacheKey::operator==(const CacheKey& other) const { return key_difference(*this, other).empty(); }
+bool CacheKey::operator==(const CacheKey& other) const {
+  return key_difference(*this, other).empty();
+}
 
 std::string file_name(const CacheKey& k) {
   // Solver options other than the defaults are part of the name too.
@@ -261,9 +265,9 @@ std::string file_name(const CacheKey& k) {
          std::to_string(k.grid.nx) + "x" + std::to_string(k.grid.ny) + "_" + k.paper + "_" +
          std::string(spine_name(k.spine)) + "-" + std::string(support_name(k.support)) + options +
          "_" + std::to_string(k.lattice.along) + "x" + std::to_string(k.lattice.across) +
-         (k.lattice.whole_lens() ? std::string()
-                                 : "_band" + format_number(k.lattice.below) + "-" +
-                                       format_number(k.lattice.above)) +
+         (k.lattice.whole_lens()
+              ? std::string()
+              : "_band" + format_number(k.lattice.below) + "-" + format_number(k.lattice.above)) +
          std::string(kFileExtension);
 }
 
@@ -290,9 +294,8 @@ constexpr std::uint32_t kPoseUnconverged = 1;
 
 FileLayout layout(const CacheKey& k) {
   FileLayout f;
-  const std::size_t strings =
-      5 * 2 + k.model.size() + k.paper.size() + k.solver.size() + k.solver_option.size() +
-      k.version.size();
+  const std::size_t strings = 5 * 2 + k.model.size() + k.paper.size() + k.solver.size() +
+                              k.solver_option.size() + k.version.size();
   f.header_bytes = align8(kFixedHeaderBytes + strings) + 8;
   f.pose_bytes = 40 + 6 * static_cast<std::size_t>(k.grid.vertex_count());
   f.block_bytes = align8(8 + static_cast<std::size_t>(k.lattice.along) * f.pose_bytes) + 8;
@@ -417,7 +420,8 @@ CacheKey parse_header(std::span<const std::uint8_t> bytes) {
   if (!std::equal(kFileMagic.begin(), kFileMagic.begin() + m, bytes.begin()))
     refuse(Damage::bad_magic, "not a pageturn cache file (no PTCACHE magic)");
   if (bytes.size() < kFixedHeaderBytes + 8)
-    refuse(Damage::truncated, "truncated in the header (" + std::to_string(bytes.size()) + " bytes)");
+    refuse(Damage::truncated,
+           "truncated in the header (" + std::to_string(bytes.size()) + " bytes)");
   const std::uint8_t* p = bytes.data();
   const std::uint16_t version = get_u16(p + 8);
   if (version != kFormatVersion)
@@ -463,7 +467,8 @@ CacheKey parse_header(std::span<const std::uint8_t> bytes) {
   k.lattice.above = get_f64(p + 152);
   std::size_t at = kFixedHeaderBytes;
   for (std::string* s : {&k.model, &k.paper, &k.solver, &k.solver_option, &k.version}) {
-    if (at + 2 > header_bytes - 8) refuse(Damage::bad_header, "the key's strings overrun the header");
+    if (at + 2 > header_bytes - 8)
+      refuse(Damage::bad_header, "the key's strings overrun the header");
     const std::size_t len = get_u16(p + at);
     at += 2;
     if (len == 0 || len > kMaxKeyString || at + len > header_bytes - 8)
@@ -511,7 +516,8 @@ std::uint32_t check_block(const CacheKey& k, std::span<const std::uint8_t> block
         refuse(Damage::bad_block, "block " + std::to_string(index) + ": a pose box is not finite");
     }
     if ((get_u32(q + 36) & ~kPoseUnconverged) != 0)
-      refuse(Damage::bad_block, "block " + std::to_string(index) + ": a pose status has unknown bits");
+      refuse(Damage::bad_block,
+             "block " + std::to_string(index) + ": a pose status has unknown bits");
   }
   return index;
 }
@@ -535,8 +541,8 @@ CacheFile::CacheFile(std::span<const std::uint8_t> bytes) : bytes_(bytes) {
     refuse(Damage::too_long, "longer than its header says (" + std::to_string(bytes.size()) +
                                  " bytes, expected " + std::to_string(layout_.file_bytes) + ")");
   for (int b = 0; b < key_.lattice.across; ++b) {
-    const auto block = bytes.subspan(layout_.header_bytes + b * layout_.block_bytes,
-                                     layout_.block_bytes);
+    const auto block =
+        bytes.subspan(layout_.header_bytes + b * layout_.block_bytes, layout_.block_bytes);
     try {
       if (check_block(key_, block) != static_cast<std::uint32_t>(b))
         refuse(Damage::bad_block, "block " + std::to_string(b) + " is out of order");

@@ -47,8 +47,8 @@ inline constexpr std::string_view kFileExtension = ".ptcache";
 /// over the band of the lens between `below` × its lower arc and `above` × its
 /// upper arc. One block, one sweep line, per b.
 struct Lattice {
-  int along = 32;   ///< A
-  int across = 8;   ///< B
+  int along = 32;  ///< A
+  int across = 8;  ///< B
   /// The band's edges as fractions of the lens' lower and upper arcs' distance
   /// from the bottom edge, in (0, 1]; 1 and 1: the whole lens (the geometric
   /// models reach all of it). A pointer outside the band is served the pose at
@@ -109,8 +109,7 @@ struct CacheKey {
   Sheet sheet;
   Grid grid;
   std::string paper;  ///< stock name; the constants below are the stock's
-  double grammage = 0, thickness = 0, youngs_modulus = 0, poisson_ratio = 0,
-         shear_correction = 0;
+  double grammage = 0, thickness = 0, youngs_modulus = 0, poisson_ratio = 0, shear_correction = 0;
   Spine spine = Spine::hinged;
   Support support = Support::stack;
   Lattice lattice;

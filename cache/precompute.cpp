@@ -21,9 +21,9 @@
 #include <thread>
 #include <utility>
 
+#include "cache/lattice.hpp"
 #include "models/core/error.hpp"
 #include "models/registry.hpp"
-#include "cache/lattice.hpp"
 
 namespace pageturn {
 
@@ -112,8 +112,13 @@ namespace {
 class Progress {
  public:
   Progress(std::ostream& out, bool tty, std::string label, int total, int done)
-      : out_(out), tty_(tty), label_(std::move(label)), total_(total), start_done_(done),
-        start_(Clock::now()), last_(start_) {}
+      : out_(out),
+        tty_(tty),
+        label_(std::move(label)),
+        total_(total),
+        start_done_(done),
+        start_(Clock::now()),
+        last_(start_) {}
 
   void show(int done, bool final) {
     const auto now = Clock::now();
@@ -191,7 +196,8 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
               poses_done.fetch_add(1);
               if (stop) throw std::runtime_error("stopped");
             },
-            keep_going, &failed, [&](const std::string& what) {
+            keep_going, &failed,
+            [&](const std::string& what) {
               std::lock_guard lock(mutex);
               if (report) report(what);
             });
@@ -273,9 +279,9 @@ void fill_stand_ins(const cache::CacheKey& key, std::vector<std::vector<std::uin
       if (from < 0) continue;  // no converged pose at this φ: keep the one along the line
       std::uint8_t* dst = status_at(a, b) - 36;
       const std::uint8_t* src = status_at(a, from) - 36;
-      std::copy(src, src + 36, dst);                                 // box and target
-      std::copy(src + 40, src + f.pose_bytes, dst + 40);              // vertices
-      touched[b] = true;                                              // status stays 1
+      std::copy(src, src + 36, dst);                      // box and target
+      std::copy(src + 40, src + f.pose_bytes, dst + 40);  // vertices
+      touched[b] = true;                                  // status stays 1
     }
   }
   for (int b = 0; b < B; ++b) {
@@ -283,10 +289,10 @@ void fill_stand_ins(const cache::CacheKey& key, std::vector<std::vector<std::uin
     auto& block = blocks[b];
     const std::uint64_t h =
         cache::fnv1a64(std::span<const std::uint8_t>(block.data(), f.block_bytes - 8));
-    for (int i = 0; i < 8; ++i) block[f.block_bytes - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
+    for (int i = 0; i < 8; ++i)
+      block[f.block_bytes - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
   }
 }
-
 
 cache::CacheKey precompute_key(std::string_view model, const ModelOptions& options,
                                const cache::Lattice& lattice) {
@@ -347,8 +353,8 @@ std::vector<cache::CachedPose> sweep_line(const cache::CacheKey& key, int b,
     } catch (const SolveError& e) {
       if (!keep_going || a == 0)
         fail_input("model " + key.model + " did not converge at lattice point (" +
-                   std::to_string(a) + ", " + std::to_string(b) + "), even in 16 sub-steps: " +
-                   e.what());
+                   std::to_string(a) + ", " + std::to_string(b) +
+                   "), even in 16 sub-steps: " + e.what());
       // Never a silent wrong pose: the stand-in is marked in the file (the server
       // logs how many a file has) and the point is reported here.
       poses[a] = poses[a - 1];
@@ -397,7 +403,8 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
   const cache::FileLayout sizes = cache::layout(key);
   std::error_code ec;
   fs::create_directories(req.cache_dir, ec);
-  if (ec) fail_input("--cache-dir: cannot create '" + req.cache_dir.string() + "': " + ec.message());
+  if (ec)
+    fail_input("--cache-dir: cannot create '" + req.cache_dir.string() + "': " + ec.message());
 
   PrecomputeResult result;
   result.path = req.cache_dir / cache::file_name(key);
@@ -511,8 +518,8 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.1f s", result.seconds);
   log << label << ": wrote " << result.path.string() << " (" << sizes.file_bytes << " bytes, "
-      << result.computed_lines << " lines computed, " << result.resumed_lines << " resumed, "
-      << buf << ", " << threads << " threads)\n";
+      << result.computed_lines << " lines computed, " << result.resumed_lines << " resumed, " << buf
+      << ", " << threads << " threads)\n";
   return result;
 }
 

@@ -24,9 +24,9 @@
 #include <string_view>
 #include <vector>
 
-#include "models/core/model.hpp"
 #include "cache/format.hpp"
 #include "cache/lattice.hpp"
+#include "models/core/model.hpp"
 
 namespace pageturn {
 
@@ -68,7 +68,7 @@ struct PrecomputeRequest {
   std::string model;
   ModelOptions options;
   cache::Lattice lattice = kDefaultLattice;  ///< with its band (with_default_band)
-  int threads = 0;  ///< 0: every core
+  int threads = 0;                           ///< 0: every core
   std::filesystem::path cache_dir;
   int pose_delay_ms = 0;  ///< testing aid: sleep after each pose (to interrupt a run)
   /// A lattice point the model cannot reach gets its neighbour's pose (counted
@@ -77,7 +77,7 @@ struct PrecomputeRequest {
 };
 
 struct PrecomputeResult {
-  std::filesystem::path path;  ///< the final file
+  std::filesystem::path path;   ///< the final file
   bool already_cached = false;  ///< a valid file was there: nothing done
   int resumed_lines = 0;        ///< lines taken from the partial file
   int computed_lines = 0;       ///< lines computed by this run

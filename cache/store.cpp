@@ -13,9 +13,9 @@
 #include <mutex>
 #include <utility>
 
+#include "cache/precompute.hpp"
 #include "models/core/error.hpp"
 #include "models/registry.hpp"
-#include "cache/precompute.hpp"
 
 namespace pageturn::server {
 
@@ -64,11 +64,10 @@ void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target) 
   const double w00 = (1 - s) * (1 - t), w10 = s * (1 - t), w01 = (1 - s) * t, w11 = s * t;
   const int n = k.grid.vertex_count();
   out.resize(static_cast<std::size_t>(n));
-  if (target)
-    *target = w00 * p00.target + w10 * p10.target + w01 * p01.target + w11 * p11.target;
+  if (target) *target = w00 * p00.target + w10 * p10.target + w01 * p01.target + w11 * p11.target;
   for (int i = 0; i < n; ++i) {
-    const Vec3 v = w00 * p00.vertex(i) + w10 * p10.vertex(i) + w01 * p01.vertex(i) +
-                   w11 * p11.vertex(i);
+    const Vec3 v =
+        w00 * p00.vertex(i) + w10 * p10.vertex(i) + w01 * p01.vertex(i) + w11 * p11.vertex(i);
     out[static_cast<std::size_t>(i)] = v;
   }
 }
@@ -108,10 +107,10 @@ namespace {
 bool same_settings_but_grid(const cache::CacheKey& k, std::string_view model,
                             const ModelOptions& o) {
   return k.model == model && k.sheet.width == o.sheet.width && k.sheet.height == o.sheet.height &&
-         k.paper == o.paper &&
-         k.spine == o.spine && k.support == o.support && k.solver_option == o.solver &&
-         k.tolerance_option == o.tolerance && k.time_step == o.time_step &&
-         k.stiffness_scale == o.stiffness_scale && k.max_iterations == o.max_iterations;
+         k.paper == o.paper && k.spine == o.spine && k.support == o.support &&
+         k.solver_option == o.solver && k.tolerance_option == o.tolerance &&
+         k.time_step == o.time_step && k.stiffness_scale == o.stiffness_scale &&
+         k.max_iterations == o.max_iterations;
 }
 
 bool same_settings(const cache::CacheKey& k, std::string_view model, const ModelOptions& o) {
@@ -140,9 +139,9 @@ CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
       // (another version, stock constants, solver or tolerance).
       const cache::CacheKey& k = table->key();
       const auto instance = pageturn::make_model(k.model, cache::model_options(k));
-      const cache::CacheKey expected = cache::make_key(
-          k.model, cache::model_options(k), k.lattice, instance->solver(), instance->tolerance(),
-          current);
+      const cache::CacheKey expected =
+          cache::make_key(k.model, cache::model_options(k), k.lattice, instance->solver(),
+                          instance->tolerance(), current);
       const std::string diff = cache::key_difference(k, expected);
       if (!diff.empty())
         throw cache::CacheFileError(cache::Damage::wrong_key, "stale cache: " + diff);
@@ -180,7 +179,8 @@ std::shared_ptr<const CacheTable> CacheStore::find_any_grid(std::string_view mod
     return static_cast<long>(k.grid.vertex_count()) * k.lattice.point_count();
   };
   for (const auto& t : tables_)
-    if (same_settings_but_grid(t->key(), model, options) && (!best || size(t->key()) > size(best->key())))
+    if (same_settings_but_grid(t->key(), model, options) &&
+        (!best || size(t->key()) > size(best->key())))
       best = t;
   return best;
 }
@@ -195,7 +195,7 @@ std::unique_ptr<PageModel> CacheStore::make_model(std::string_view model,
 std::string CacheStore::precompute_command(std::string_view model,
                                            const ModelOptions& options) const {
   return pageturn::precompute_command(model, options, with_default_band(model, kDefaultLattice),
-                                     dir_);
+                                      dir_);
 }
 
 std::vector<std::string> CacheStore::models() const {

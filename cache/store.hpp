@@ -17,10 +17,10 @@
 #include <string_view>
 #include <vector>
 
+#include "cache/format.hpp"
 #include "models/core/model.hpp"
 #include "models/core/resample.hpp"
 #include "models/registry.hpp"
-#include "cache/format.hpp"
 
 namespace pageturn::server {
 

@@ -81,7 +81,8 @@ Sheet parse_page(std::string_view text) {
 
 Grid parse_grid(std::string_view text, const char* flag) {
   auto [a, b] = split(flag, text, 'x', "NXxNY, e.g. 16x24");
-  Grid g{parse_int(flag, a, kMinGridSide, kMaxGridSide), parse_int(flag, b, kMinGridSide, kMaxGridSide)};
+  Grid g{parse_int(flag, a, kMinGridSide, kMaxGridSide),
+         parse_int(flag, b, kMinGridSide, kMaxGridSide)};
   validate(g);
   return g;
 }
@@ -130,7 +131,8 @@ ModelOptions model_options(const Args& args) {
   }
   if (auto v = args.get("tol")) {
     o.tolerance = parse_double("--tol", *v);
-    if (o.tolerance <= 0 || o.tolerance > 1) fail_input("--tol: expected a number in (0, 1], got " + *v);
+    if (o.tolerance <= 0 || o.tolerance > 1)
+      fail_input("--tol: expected a number in (0, 1], got " + *v);
   }
   if (auto v = args.get("max-iterations"))
     o.max_iterations = parse_int("--max-iterations", *v, 1, 100000000);

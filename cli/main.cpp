@@ -9,12 +9,12 @@
 #include <string_view>
 #include <vector>
 
-#include "models/core/error.hpp"
-#include "models/registry.hpp"
-#include "cli/serve.hpp"
 #include "cache/precompute.hpp"
 #include "cli/precompute.hpp"
+#include "cli/serve.hpp"
 #include "cli/solve.hpp"
+#include "models/core/error.hpp"
+#include "models/registry.hpp"
 
 namespace {
 

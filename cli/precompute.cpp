@@ -14,8 +14,8 @@ namespace pageturn {
 
 cache::Lattice parse_lattice(std::string_view text) {
   const auto x = text.find('x');
-  if (x == std::string_view::npos) fail_input("--lattice: expected AxB, e.g. 32x8, got '" +
-                                              std::string(text) + "'");
+  if (x == std::string_view::npos)
+    fail_input("--lattice: expected AxB, e.g. 32x8, got '" + std::string(text) + "'");
   cache::Lattice l{cli::parse_int("--lattice", text.substr(0, x), cache::kMinLatticeAlong,
                                   cache::kMaxLatticeAlong),
                    cli::parse_int("--lattice", text.substr(x + 1), cache::kMinLatticeAcross,
@@ -27,8 +27,10 @@ cache::Lattice parse_lattice(std::string_view text) {
 cache::Lattice with_band(cache::Lattice lattice, std::string_view text) {
   const auto comma = text.find(',');
   if (comma == std::string_view::npos)
-    fail_input("--band: expected LO,HI (fractions of the lens' lower and upper arcs in (0, 1]), "
-               "got '" + std::string(text) + "'");
+    fail_input(
+        "--band: expected LO,HI (fractions of the lens' lower and upper arcs in (0, 1]), "
+        "got '" +
+        std::string(text) + "'");
   lattice.below = cli::parse_double("--band", text.substr(0, comma));
   lattice.above = cli::parse_double("--band", text.substr(comma + 1));
   if (!(lattice.below > 0 && lattice.below <= 1 && lattice.above > 0 && lattice.above <= 1))
@@ -38,9 +40,10 @@ cache::Lattice with_band(cache::Lattice lattice, std::string_view text) {
 }
 
 int run_precompute(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"keep-going"},
-                       {"model", "page", "grid", "paper", "spine", "support", "lattice", "band", "threads",
-                        "cache-dir", "pose-delay-ms", "solver", "dt", "tol", "max-iterations"});
+  const cli::Args args(
+      argv, {"keep-going"},
+      {"model", "page", "grid", "paper", "spine", "support", "lattice", "band", "threads",
+       "cache-dir", "pose-delay-ms", "solver", "dt", "tol", "max-iterations"});
   PrecomputeRequest req;
   const auto model = args.get("model");
   if (!model) fail_input("precompute needs --model NAME");

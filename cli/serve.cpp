@@ -9,9 +9,9 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "cli/args.hpp"
 #include "models/core/error.hpp"
 #include "models/core/sheet.hpp"
-#include "cli/args.hpp"
 #include "server/server.hpp"
 
 namespace pageturn {
@@ -23,7 +23,8 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
                        {"port", "address", "web-root", "cache-dir", "threads", "workers",
                         "max-sessions", "max-grid", "idle-timeout", "log-level"});
   ServerConfig c;
-  if (auto v = args.get("port")) c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
+  if (auto v = args.get("port"))
+    c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
   if (auto v = args.get("address")) c.address = *v;
   if (auto v = args.get("web-root")) c.web_root = *v;
   if (auto v = args.get("cache-dir")) {
@@ -47,7 +48,8 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
     c.idle_timeout_seconds = cli::parse_int("--idle-timeout", *v, 1, 86400);
   const std::string level = args.get("log-level").value_or("info");
   const auto parsed = spdlog::level::from_str(level);
-  if (level != "trace" && level != "debug" && level != "info" && level != "warn" && level != "error")
+  if (level != "trace" && level != "debug" && level != "info" && level != "warn" &&
+      level != "error")
     fail_input("--log-level: expected trace, debug, info, warn or error, got '" + level + "'");
   spdlog::set_level(parsed);
   return c;

@@ -4,23 +4,23 @@
 #include <fstream>
 #include <iostream>
 
+#include "cli/args.hpp"
 #include "models/core/error.hpp"
 #include "models/registry.hpp"
 #include "protocol/pose_json.hpp"
-#include "cli/args.hpp"
 
 namespace pageturn {
 
 int run_solve(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"free"},
                        {"model", "page", "grid", "paper", "pointer", "corner", "spine", "support",
-                        "format", "out", "solver", "dt", "tol", "max-iterations",
-                        "physics-grid"});
+                        "format", "out", "solver", "dt", "tol", "max-iterations", "physics-grid"});
   const auto model_name = args.get("model");
   if (!model_name) fail_input("solve needs --model NAME");
   const ModelOptions options = cli::model_options(args);
   const bool free = args.has("free");
-  if (free == args.has("pointer")) fail_input("solve needs exactly one of --pointer X,Y and --free");
+  if (free == args.has("pointer"))
+    fail_input("solve needs exactly one of --pointer X,Y and --free");
   if (free && args.has("corner")) fail_input("--corner goes with --pointer, not --free");
   const std::string format = args.get("format").value_or("json");
   if (format != "json" && format != "obj")

@@ -30,10 +30,9 @@ using S = Serving;
 const std::array<ModelInfo, 8> kRegistry{{
     {"peel2d", "§2, flat dog-ear by reflection across the crease", F::geometric, S::live,
      PoseKind::polygons, "", 0, &make<geometric::Peel2d>},
-    {"peel3d", "§2, with heuristic z and spline bend", F::geometric, S::live, PoseKind::grid, "",
-     0, &make<geometric::Peel3d>},
-    {"cylinder", "§3.1", F::geometric, S::live, PoseKind::grid, "", 0,
-     &make<geometric::Cylinder>},
+    {"peel3d", "§2, with heuristic z and spline bend", F::geometric, S::live, PoseKind::grid, "", 0,
+     &make<geometric::Peel3d>},
+    {"cylinder", "§3.1", F::geometric, S::live, PoseKind::grid, "", 0, &make<geometric::Cylinder>},
     {"cone", "§3.2, Card et al. / Hong et al.", F::geometric, S::live, PoseKind::grid, "", 0,
      &make<geometric::Cone>},
     {"spring-basic", "§4.1, Provot", F::mass_spring, S::cache, PoseKind::grid, "explicit-euler",
@@ -42,8 +41,8 @@ const std::array<ModelInfo, 8> kRegistry{{
      kSpringPhysicsSide, &make<springs::SpringBend>},
     {"spring-dihedral", "§4.3, triangle energies", F::mass_spring, S::cache, PoseKind::grid,
      "newmark", kSpringPhysicsSide, &make<springs::SpringDihedral>},
-    {"fem-shell", "§5 and Appendix, 8-node shell", F::shell, S::cache, PoseKind::grid, "newmark",
-     0, &make<shell::FemShell>},
+    {"fem-shell", "§5 and Appendix, 8-node shell", F::shell, S::cache, PoseKind::grid, "newmark", 0,
+     &make<shell::FemShell>},
 }};
 
 const std::array<std::string_view, kRegistry.size()> kNames = [] {

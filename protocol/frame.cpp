@@ -166,8 +166,8 @@ std::size_t grid_frame_bytes(std::uint32_t point_count, Encoding encoding) {
   return kFrameHeaderBytes + point_count * bytes_per_point(encoding);
 }
 
-std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq,
-                                          Encoding encoding, std::vector<std::uint8_t>& out,
+std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq, Encoding encoding,
+                                          std::vector<std::uint8_t>& out,
                                           const EncodeOptions& options) {
   if (encoding != Encoding::f32 && encoding != Encoding::q16)
     return encode_error(ErrorCode::internal, "unknown encoding", seq, out);
@@ -203,8 +203,7 @@ std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq,
     h12 = static_cast<std::uint16_t>(polygon_count);
   } else {
     const Grid& g = pose.grid;
-    if (g.nx < kMinGridSide || g.ny < kMinGridSide || g.nx > kMaxGridSide ||
-        g.ny > kMaxGridSide ||
+    if (g.nx < kMinGridSide || g.ny < kMinGridSide || g.nx > kMaxGridSide || g.ny > kMaxGridSide ||
         pose.vertices.size() != static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny))
       return encode_error(ErrorCode::internal, "pose grid and vertex count disagree", seq, out);
     const bool profile = pose.rows_identical && options.allow_profile;
@@ -226,8 +225,8 @@ std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq,
 
   Vec3 lo, hi;
   if (!bounding_box(each_point, lo, hi))
-    return encode_error(ErrorCode::model_failed, "pose has non-finite or absurd coordinates",
-                        seq, out);
+    return encode_error(ErrorCode::model_failed, "pose has non-finite or absurd coordinates", seq,
+                        out);
 
   std::array<Axis, 3> axes{};
   if (encoding == Encoding::q16 && point_count > 0) {
@@ -239,7 +238,8 @@ std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq,
   }
 
   const std::size_t table = kind == FrameKind::polygons ? 4 * polygon_count : 0;
-  const std::size_t uv_bytes = kind == FrameKind::polygons ? point_count * bytes_per_uv(encoding) : 0;
+  const std::size_t uv_bytes =
+      kind == FrameKind::polygons ? point_count * bytes_per_uv(encoding) : 0;
   out.resize(kFrameHeaderBytes + table + point_count * bytes_per_point(encoding) + uv_bytes);
   std::uint8_t* p = out.data();
 
@@ -347,15 +347,13 @@ std::optional<ProtocolError> decode_frame(std::span<const std::uint8_t> bytes, D
   std::size_t table = 0;
   switch (f.kind) {
     case FrameKind::grid:
-      if (f.nx < kMinGridSide || f.ny < kMinGridSide || f.nx > kMaxGridSide ||
-          f.ny > kMaxGridSide)
+      if (f.nx < kMinGridSide || f.ny < kMinGridSide || f.nx > kMaxGridSide || f.ny > kMaxGridSide)
         return bad_frame("grid size out of range");
       if (f.point_count != static_cast<std::uint32_t>(f.nx) * f.ny)
         return bad_frame("point count is not nx*ny");
       break;
     case FrameKind::profile:
-      if (f.nx < kMinGridSide || f.ny < kMinGridSide || f.nx > kMaxGridSide ||
-          f.ny > kMaxGridSide)
+      if (f.nx < kMinGridSide || f.ny < kMinGridSide || f.nx > kMaxGridSide || f.ny > kMaxGridSide)
         return bad_frame("grid size out of range");
       if (f.point_count != f.nx) return bad_frame("profile point count is not nx");
       break;
@@ -435,7 +433,8 @@ std::vector<Vec3> DecodedFrame::grid_vertices(double height) const {
   out.resize(static_cast<std::size_t>(nx) * ny);
   for (int j = 0; j < ny; ++j) {
     const double y = height * j / (ny - 1);
-    for (int i = 0; i < nx; ++i) out[static_cast<std::size_t>(j) * nx + i] = {points[i].x, y, points[i].z};
+    for (int i = 0; i < nx; ++i)
+      out[static_cast<std::size_t>(j) * nx + i] = {points[i].x, y, points[i].z};
   }
   return out;
 }

@@ -52,8 +52,8 @@ struct EncodeOptions {
 /// whose counts do not fit the header or exceed kMaxFramePoints/kMaxFramePolygons,
 /// or inconsistent vertices/grid sizes return an error (ErrorCode::model_failed or
 /// internal) and leave @p out empty.
-std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq,
-                                          Encoding encoding, std::vector<std::uint8_t>& out,
+std::optional<ProtocolError> encode_frame(const Pose& pose, std::uint32_t seq, Encoding encoding,
+                                          std::vector<std::uint8_t>& out,
                                           const EncodeOptions& options = {});
 
 /// Size in bytes encode_frame() produces for a grid of @p point_count points
@@ -81,10 +81,10 @@ struct DecodedFrame {
   float progress = 0;
   std::array<float, 3> offset{};
   std::array<float, 3> scale{};
-  Crease crease;                        ///< present iff flags & kFlagCrease
+  Crease crease;  ///< present iff flags & kFlagCrease
   Corner corner() const { return (flags & kFlagTopCorner) ? Corner::top : Corner::bottom; }
-  std::vector<Vec3> points;             ///< all P points in payload order
-  std::vector<DecodedPolygon> polygons; ///< kind polygons (points split per polygon)
+  std::vector<Vec3> points;              ///< all P points in payload order
+  std::vector<DecodedPolygon> polygons;  ///< kind polygons (points split per polygon)
   /// The full nx·ny grid in grid order: the points for kind grid; for kind
   /// profile, vertex (i, j) = (x_i, height·j/(ny−1), z_i). Empty for polygons.
   std::vector<Vec3> grid_vertices(double height) const;

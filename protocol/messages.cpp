@@ -22,10 +22,12 @@ using json = nlohmann::json;
 using Seq = std::optional<std::uint32_t>;
 
 constexpr std::array kErrorCodes = {
-    ErrorCode::bad_json,     ErrorCode::bad_message,          ErrorCode::unknown_model,
-    ErrorCode::unknown_paper, ErrorCode::out_of_range,        ErrorCode::unsupported_protocol,
-    ErrorCode::not_cached,   ErrorCode::not_ready,            ErrorCode::overloaded,
-    ErrorCode::binary_not_expected, ErrorCode::too_large,     ErrorCode::model_failed,
+    ErrorCode::bad_json,      ErrorCode::bad_message,
+    ErrorCode::unknown_model, ErrorCode::unknown_paper,
+    ErrorCode::out_of_range,  ErrorCode::unsupported_protocol,
+    ErrorCode::not_cached,    ErrorCode::not_ready,
+    ErrorCode::overloaded,    ErrorCode::binary_not_expected,
+    ErrorCode::too_large,     ErrorCode::model_failed,
     ErrorCode::internal,
 };
 
@@ -80,8 +82,7 @@ std::int64_t integer_value(const json& v, const char* key, std::int64_t lo, std:
   }
   if (value < lo || value > hi)
     refuse(ErrorCode::out_of_range,
-           std::string(key) + " must be in " + std::to_string(lo) + ".." + std::to_string(hi),
-           seq);
+           std::string(key) + " must be in " + std::to_string(lo) + ".." + std::to_string(hi), seq);
   return value;
 }
 
@@ -220,8 +221,8 @@ Release parse_release(const json& object) {
 /// Parses text into an object with a string "type"; refuses otherwise.
 json parse_object(std::string_view text, std::string& type) {
   if (text.size() > kMaxControlMessageBytes)
-    refuse(ErrorCode::too_large, "control messages are limited to " +
-                                     std::to_string(kMaxControlMessageBytes) + " bytes");
+    refuse(ErrorCode::too_large,
+           "control messages are limited to " + std::to_string(kMaxControlMessageBytes) + " bytes");
   json object = json::parse(text.begin(), text.end(), nullptr, false);
   if (object.is_discarded())
     refuse(ErrorCode::bad_json,
@@ -269,9 +270,7 @@ std::optional<ErrorCode> error_code_from_string(std::string_view name) {
 
 std::span<const ErrorCode> all_error_codes() { return kErrorCodes; }
 
-std::string_view to_string(Encoding encoding) {
-  return encoding == Encoding::q16 ? "q16" : "f32";
-}
+std::string_view to_string(Encoding encoding) { return encoding == Encoding::q16 ? "q16" : "f32"; }
 std::optional<Encoding> encoding_from_string(std::string_view name) {
   if (name == "f32") return Encoding::f32;
   if (name == "q16") return Encoding::q16;
@@ -385,9 +384,8 @@ ClientMessage parse_client_message(std::string_view text) {
     if (type == "grab") return parse_grab(object);
     if (type == "release") return parse_release(object);
     if (type == "model") return parse_model_switch(object);
-    return make_error(ErrorCode::bad_message,
-                      "unknown message type " + quote_name(type) +
-                          "; clients send hello, grab, release or model");
+    return make_error(ErrorCode::bad_message, "unknown message type " + quote_name(type) +
+                                                  "; clients send hello, grab, release or model");
   } catch (const Refusal& r) {
     return r.error;
   } catch (const std::exception& e) {
@@ -491,7 +489,10 @@ std::string to_json(const Hello& hello) {
 }
 
 std::string to_json(const Grab& grab) {
-  json j{{"type", "grab"}, {"seq", grab.seq}, {"x", grab.x}, {"y", grab.y},
+  json j{{"type", "grab"},
+         {"seq", grab.seq},
+         {"x", grab.x},
+         {"y", grab.y},
          {"corner", to_string(grab.corner)}};
   return j.dump();
 }

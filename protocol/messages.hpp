@@ -39,11 +39,11 @@ inline constexpr double kMaxPointerCoordinate = 10.0;
 /// Typed error codes with stable string names (to_string / error_code_from_string).
 /// The numeric values are not part of the protocol; only the names are.
 enum class ErrorCode : std::uint8_t {
-  bad_json,              ///< text is not a JSON document
-  bad_message,           ///< JSON but not an object, no/unknown "type", or a field of the wrong type
-  unknown_model,         ///< "model" names none of the eight (models/registry.cpp)
-  unknown_paper,         ///< "paper" names no paper stock
-  out_of_range,          ///< a number outside its range (or not finite), a bad enum value
+  bad_json,       ///< text is not a JSON document
+  bad_message,    ///< JSON but not an object, no/unknown "type", or a field of the wrong type
+  unknown_model,  ///< "model" names none of the eight (models/registry.cpp)
+  unknown_paper,  ///< "paper" names no paper stock
+  out_of_range,   ///< a number outside its range (or not finite), a bad enum value
   unsupported_protocol,  ///< "protocol" is not kProtocolVersion
   not_cached,            ///< a cache-served model has no cache file for these settings
   not_ready,             ///< grab/release/model before a successful hello
@@ -88,9 +88,9 @@ struct Hello {
 
 /// A pointer position: answer with one geometry frame carrying the same seq.
 struct Grab {
-  std::uint32_t seq = 0;  ///< required, integer 0..2^32-1
-  double x = 0;           ///< required, finite, |x| <= kMaxPointerCoordinate (metres)
-  double y = 0;           ///< required, finite, |y| <= kMaxPointerCoordinate (metres)
+  std::uint32_t seq = 0;           ///< required, integer 0..2^32-1
+  double x = 0;                    ///< required, finite, |x| <= kMaxPointerCoordinate (metres)
+  double y = 0;                    ///< required, finite, |y| <= kMaxPointerCoordinate (metres)
   Corner corner = Corner::bottom;  ///< "bottom" (default) | "top"
   Pointer pointer() const { return {x, y, corner}; }
 };
@@ -103,7 +103,7 @@ struct Release {
 /// Switch model (and optionally other settings) mid-session; the server answers
 /// with a new ready. Fields left out keep the session's current value.
 struct ModelSwitch {
-  std::string model;                 ///< required, one of model_names()
+  std::string model;  ///< required, one of model_names()
   std::optional<Sheet> page;
   std::optional<Grid> grid;
   std::optional<std::string> paper;
@@ -136,7 +136,7 @@ ClientMessage parse_client_message(std::string_view text);
 
 /// The server's limits, sent in ready.
 struct Limits {
-  Grid max_grid{kMaxGridSide, kMaxGridSide};       ///< largest grid served
+  Grid max_grid{kMaxGridSide, kMaxGridSide};  ///< largest grid served
   std::size_t max_message_bytes = kMaxControlMessageBytes;
   std::size_t max_sessions = 0;
 };
@@ -146,12 +146,12 @@ struct Ready {
   int protocol = kProtocolVersion;
   std::string model;
   Sheet page;
-  Grid grid;                          ///< after capping to limits.max_grid
-  std::optional<Grid> requested_grid; ///< set (and sent) only when the grid was capped
+  Grid grid;                           ///< after capping to limits.max_grid
+  std::optional<Grid> requested_grid;  ///< set (and sent) only when the grid was capped
   std::string paper = "office80";
   Encoding encoding = Encoding::q16;
   Source source = Source::live;
-  std::vector<std::string> models;    ///< models this server can serve
+  std::vector<std::string> models;  ///< models this server can serve
   Limits limits;
 };
 
@@ -174,7 +174,7 @@ std::string to_json(const ProtocolError& error);  ///< {"type":"error","code",..
 std::string to_json(const Hello& hello);          ///< every field written
 std::string to_json(const Grab& grab);
 std::string to_json(const Release& release);
-std::string to_json(const ModelSwitch& change);   ///< only the given fields
+std::string to_json(const ModelSwitch& change);  ///< only the given fields
 
 /// Shorthand for building an error.
 inline ProtocolError make_error(ErrorCode code, std::string message,

@@ -92,7 +92,10 @@ void write_obj(std::ostream& out, const Pose& pose, const SolveReport& report) {
   for (const auto& poly : pose.polygons) {
     for (const auto& p : poly.points) out << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
     for (const auto& t : poly.uv) out << "vt " << t.x << ' ' << t.y << '\n';
-    out << "g " << (poly.side == Side::front ? "front" : poly.side == Side::back ? "back" : "beneath")
+    out << "g "
+        << (poly.side == Side::front  ? "front"
+            : poly.side == Side::back ? "back"
+                                      : "beneath")
         << "\nf";
     for (std::size_t k = 0; k < poly.points.size(); ++k)
       out << ' ' << base + static_cast<int>(k) << '/' << base + static_cast<int>(k);

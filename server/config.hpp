@@ -15,7 +15,7 @@ struct ServerConfig {
   int threads = 1;                  ///< I/O threads, one io_context each (listener.hpp)
   int workers = 1;                  ///< pose worker threads for expensive poses
   std::size_t max_sessions = 10000;
-  int max_grid = 128;               ///< largest grid side served; larger requests are capped
+  int max_grid = 128;  ///< largest grid side served; larger requests are capped
   /// A session without a message or control frame from its peer for half this
   /// long is pinged; without one for the whole of it, it is closed (Beast's
   /// suggested 300 s, kept by the session itself: websocket_session.hpp).

@@ -19,9 +19,9 @@ constexpr std::string_view kServerName = "pageturn";
 /// Beast 1.74 takes boost::string_view.
 beast::string_view bsv(std::string_view s) { return {s.data(), s.size()}; }
 
-http::response<http::string_body> text_response(const http::request<http::string_body>& req,
-                                                http::status status, std::string body,
-                                                std::string_view type = "text/plain; charset=utf-8") {
+http::response<http::string_body> text_response(
+    const http::request<http::string_body>& req, http::status status, std::string body,
+    std::string_view type = "text/plain; charset=utf-8") {
   http::response<http::string_body> res{status, req.version()};
   res.set(http::field::server, bsv(kServerName));
   res.set(http::field::content_type, bsv(type));
@@ -72,7 +72,8 @@ void http_session::on_read(beast::error_code ec, std::size_t) {
     const std::string_view target(req.target().data(), req.target().size());
     if (target == "/ws" || target.substr(0, 4) == "/ws?") {
       stream_.expires_never();
-      std::make_shared<websocket_session>(stream_.release_socket(), state_)->run(parser_->release());
+      std::make_shared<websocket_session>(stream_.release_socket(), state_)
+          ->run(parser_->release());
       return;
     }
     return send(text_response(req, http::status::not_found, "WebSocket is at /ws\n"));
@@ -85,9 +86,9 @@ void http_session::send(http::response<Body>&& response) {
   auto sp = std::make_shared<http::response<Body>>(std::move(response));
   response_ = sp;
   state_->metrics().http_request();
-  http::async_write(stream_, *sp,
-                    beast::bind_front_handler(&http_session::on_write, shared_from_this(),
-                                              sp->need_eof()));
+  http::async_write(
+      stream_, *sp,
+      beast::bind_front_handler(&http_session::on_write, shared_from_this(), sp->need_eof()));
 }
 
 void http_session::on_write(bool close, beast::error_code ec, std::size_t) {
@@ -115,8 +116,7 @@ void http_session::handle(http::request<http::string_body>&& req) {
 
   const Resolved resolved = state_->web_root().resolve(target);
   switch (resolved.status) {
-    case Resolved::Status::ok:
-      break;
+    case Resolved::Status::ok: break;
     case Resolved::Status::bad_request:
       spdlog::debug("http: refused '{}': {}", target, resolved.reason);
       return send(text_response(req, http::status::bad_request, resolved.reason + "\n"));

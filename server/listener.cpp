@@ -54,7 +54,8 @@ void listener::do_accept() {
   // The next context in turn owns the connection for its whole life.
   net::io_context& owner = *contexts_[next_];
   next_ = (next_ + 1) % contexts_.size();
-  acceptor_.async_accept(owner, beast::bind_front_handler(&listener::on_accept, shared_from_this()));
+  acceptor_.async_accept(owner,
+                         beast::bind_front_handler(&listener::on_accept, shared_from_this()));
 }
 
 void listener::on_accept(beast::error_code ec, socket_type socket) {

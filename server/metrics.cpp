@@ -41,7 +41,8 @@ std::string number(double v) {
 Metrics::Metrics() {
   // Every known code is listed from the start, so that a dashboard sees zeros
   // rather than missing series.
-  for (auto code : protocol::all_error_codes()) errors_.emplace(std::string(protocol::to_string(code)), 0);
+  for (auto code : protocol::all_error_codes())
+    errors_.emplace(std::string(protocol::to_string(code)), 0);
 }
 
 void Metrics::error(std::string_view code) {
@@ -87,7 +88,8 @@ std::string Metrics::prometheus() const {
   header(out, "pageturn_frames_sent_total", "counter", "Binary geometry frames sent.");
   sample(out, "pageturn_frames_sent_total", frames_.load());
   header(out, "pageturn_bytes_sent_total", "counter", "Bytes of WebSocket messages sent.");
-  out += "pageturn_bytes_sent_total{kind=\"geometry\"} " + std::to_string(frame_bytes_.load()) + '\n';
+  out +=
+      "pageturn_bytes_sent_total{kind=\"geometry\"} " + std::to_string(frame_bytes_.load()) + '\n';
   out += "pageturn_bytes_sent_total{kind=\"control\"} " + std::to_string(text_bytes_.load()) + '\n';
   header(out, "pageturn_grabs_total", "counter", "Grab messages received.");
   sample(out, "pageturn_grabs_total", grabs_.load());
@@ -117,7 +119,8 @@ std::string Metrics::prometheus() const {
              std::to_string(count) + '\n';
     }
     count += h.buckets[kPoseBuckets.size()].load(std::memory_order_relaxed);
-    out += "pageturn_pose_seconds_bucket{" + label + ",le=\"+Inf\"} " + std::to_string(count) + '\n';
+    out +=
+        "pageturn_pose_seconds_bucket{" + label + ",le=\"+Inf\"} " + std::to_string(count) + '\n';
     out += "pageturn_pose_seconds_sum{" + label + "} " + number(h.sum_ns.load() * 1e-9) + '\n';
     out += "pageturn_pose_seconds_count{" + label + "} " + std::to_string(count) + '\n';
   }

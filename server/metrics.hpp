@@ -17,15 +17,18 @@ namespace pageturn::server {
 class Metrics {
  public:
   /// Upper bounds of the pose-time histogram's buckets, in seconds (+Inf implied).
-  static constexpr std::array<double, 16> kPoseBuckets{
-      1e-6, 2.5e-6, 5e-6, 1e-5, 2.5e-5, 5e-5, 1e-4, 2.5e-4,
-      5e-4, 1e-3,   2.5e-3, 5e-3, 1e-2, 0.1,  1.0,  10.0};
+  static constexpr std::array<double, 16> kPoseBuckets{1e-6, 2.5e-6, 5e-6, 1e-5, 2.5e-5, 5e-5,
+                                                       1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 5e-3,
+                                                       1e-2, 0.1,    1.0,  10.0};
   /// Models the histogram is kept for: the eight of models/registry.cpp.
   static constexpr std::size_t kModels = 8;
 
   Metrics();
 
-  void session_opened() { sessions_.fetch_add(1, std::memory_order_relaxed); opened_.fetch_add(1, std::memory_order_relaxed); }
+  void session_opened() {
+    sessions_.fetch_add(1, std::memory_order_relaxed);
+    opened_.fetch_add(1, std::memory_order_relaxed);
+  }
   void session_closed() { sessions_.fetch_sub(1, std::memory_order_relaxed); }
   void session_refused() { refused_.fetch_add(1, std::memory_order_relaxed); }
   void frame_sent(std::size_t bytes) {

@@ -5,9 +5,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include "cache/store.hpp"
 #include "models/core/error.hpp"
 #include "models/registry.hpp"
-#include "cache/store.hpp"
 
 namespace pageturn::server {
 
@@ -32,8 +32,7 @@ LivePoseSource::LivePoseSource(std::string_view model, const ModelOptions& optio
     : model_(make_model(model, options)), expensive_(expensive) {}
 
 CachePoseSource::Opened CachePoseSource::open(const std::filesystem::path& cache_dir,
-                                              std::string_view model,
-                                              const ModelOptions& options) {
+                                              std::string_view model, const ModelOptions& options) {
   const auto store = cache_store(cache_dir);
   if (store) {
     if (auto cached = store->make_model(model, options))

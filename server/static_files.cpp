@@ -47,7 +47,8 @@ Resolved WebRoot::resolve(std::string_view target) const {
   using S = Resolved::Status;
   const auto cut = target.find_first_of("?#");
   const std::string_view raw = target.substr(0, cut);
-  if (raw.empty() || raw.front() != '/') return refuse(S::bad_request, "the path must start with '/'");
+  if (raw.empty() || raw.front() != '/')
+    return refuse(S::bad_request, "the path must start with '/'");
 
   std::string path;
   path.reserve(raw.size());

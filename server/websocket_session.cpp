@@ -1,7 +1,7 @@
 #include "server/websocket_session.hpp"
 
-#include <algorithm>
 #include <time.h>
+#include <algorithm>
 
 #include <chrono>
 #include <exception>
@@ -115,7 +115,8 @@ void websocket_session::on_idle_check(beast::error_code ec) {
 }
 
 void websocket_session::do_read() {
-  ws_.async_read(buffer_, beast::bind_front_handler(&websocket_session::on_read, shared_from_this()));
+  ws_.async_read(buffer_,
+                 beast::bind_front_handler(&websocket_session::on_read, shared_from_this()));
 }
 
 void websocket_session::on_read(beast::error_code ec, std::size_t) {
@@ -168,8 +169,8 @@ void websocket_session::handle_text(std::string_view text) {
             handle_settings(m);
           } else if constexpr (std::is_same_v<T, protocol::ModelSwitch>) {
             if (!settings_)
-              return refuse(protocol::make_error(ErrorCode::not_ready,
-                                                 "send hello before switching models"));
+              return refuse(
+                  protocol::make_error(ErrorCode::not_ready, "send hello before switching models"));
             handle_settings(m.apply(*settings_));
           } else if constexpr (std::is_same_v<T, protocol::Grab>) {
             handle_grab(m);
@@ -304,7 +305,8 @@ void websocket_session::on_computed(std::unique_ptr<Job> job) {
 void websocket_session::refuse(const protocol::ProtocolError& error, bool strike) {
   const auto code = protocol::to_string(error.code);
   state_->metrics().error(code);
-  spdlog::debug("session {}: refused ({}): {}", static_cast<const void*>(this), code, error.message);
+  spdlog::debug("session {}: refused ({}): {}", static_cast<const void*>(this), code,
+                error.message);
   if (close_) return;
   send_text(protocol::to_json(error));
   if (strike) ++strikes_;
@@ -350,18 +352,18 @@ void websocket_session::do_write() {
     texts_.pop_front();
     writing_ = true;
     ws_.text(true);
-    return ws_.async_write(net::buffer(writing_text_),
-                           beast::bind_front_handler(&websocket_session::on_write,
-                                                     shared_from_this(), false));
+    return ws_.async_write(
+        net::buffer(writing_text_),
+        beast::bind_front_handler(&websocket_session::on_write, shared_from_this(), false));
   }
   if (!ready_frame_.empty()) {
     std::swap(writing_frame_, ready_frame_);
     ready_frame_.clear();
     writing_ = true;
     ws_.binary(true);
-    ws_.async_write(net::buffer(writing_frame_),
-                    beast::bind_front_handler(&websocket_session::on_write, shared_from_this(),
-                                              true));
+    ws_.async_write(
+        net::buffer(writing_frame_),
+        beast::bind_front_handler(&websocket_session::on_write, shared_from_this(), true));
     return maybe_compute();  // the waiting slot is free again
   }
   if (close_) {

@@ -65,7 +65,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
     protocol::Encoding encoding = protocol::Encoding::q16;
     std::vector<std::uint8_t> frame;
     std::optional<protocol::ProtocolError> error;
-    double seconds = 0;      ///< wall time of the pose
+    double seconds = 0;  ///< wall time of the pose
   };
   static void compute(Job& job);
 
@@ -105,23 +105,23 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
 
   std::optional<protocol::Hello> settings_;  ///< after a successful hello
   std::shared_ptr<PoseSource> source_;
-  std::uint64_t generation_ = 0;             ///< bumped by every model switch
-  std::optional<protocol::Grab> pending_;    ///< newest grab not yet computed
-  std::unique_ptr<Job> job_;                 ///< null while a pose is computing
+  std::uint64_t generation_ = 0;           ///< bumped by every model switch
+  std::optional<protocol::Grab> pending_;  ///< newest grab not yet computed
+  std::unique_ptr<Job> job_;               ///< null while a pose is computing
   int strikes_ = 0;
   int errors_in_a_row_ = 0;
-  std::uint64_t reads_ = 0;   ///< messages read so far
-  int coalesced_ = 0;         ///< grabs replaced since the last pose started
+  std::uint64_t reads_ = 0;  ///< messages read so far
+  int coalesced_ = 0;        ///< grabs replaced since the last pose started
   bool idle_check_posted_ = false;
-  double pose_mean_ = 0;      ///< running mean of this session's pose time, seconds
-  int model_index_ = -1;      ///< the model's slot in the metrics' histograms
+  double pose_mean_ = 0;  ///< running mean of this session's pose time, seconds
+  int model_index_ = -1;  ///< the model's slot in the metrics' histograms
 
   // The one writer.
   std::deque<std::string> texts_;
   std::string writing_text_;
-  std::vector<std::uint8_t> ready_frame_;    ///< the one frame waiting (empty: none)
+  std::vector<std::uint8_t> ready_frame_;  ///< the one frame waiting (empty: none)
   std::vector<std::uint8_t> writing_frame_;
-  std::vector<std::uint8_t> last_frame_;     ///< last frame queued, for "unchanged"
+  std::vector<std::uint8_t> last_frame_;  ///< last frame queued, for "unchanged"
   bool writing_ = false;
   std::optional<websocket::close_code> close_;
   bool close_sent_ = false;

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "models/solvers/elastica.hpp"
 #include "models/core/error.hpp"
 #include "models/core/model.hpp"
 #include "models/registry.hpp"
+#include "models/solvers/elastica.hpp"
 
 using namespace pageturn::solvers;
 
@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
     try {
       model->pose_free(p);
     } catch (const SolveError& e) {
-      std::printf("%s %s %dx%d W=%.3f kappa=%.1f: %s\n", argv[1], model->solver().c_str(), o.grid.nx,
-                  o.grid.ny, w, kappa, e.what());
+      std::printf("%s %s %dx%d W=%.3f kappa=%.1f: %s\n", argv[1], model->solver().c_str(),
+                  o.grid.nx, o.grid.ny, w, kappa, e.what());
       ++failures;
       continue;
     }
@@ -68,9 +68,13 @@ int main(int argc, char** argv) {
     const int nx = o.grid.nx, j = o.grid.ny / 2;
     double worst = 0;
     for (int i = 0; i < nx; ++i)
-      worst = std::max(worst, std::abs(p.vertices[j * nx + i].z - w * e.z_at(double(i) / (nx - 1))));
-    std::printf("%s %s %dx%d W=%.3f kappa=%.1f: middle-row sag error %.2f%% of W, %d iterations, %.2f s CPU\n",
-                argv[1], model->solver().c_str(), nx, o.grid.ny, w, kappa, 100 * worst / w, p.iterations, cpu);
+      worst =
+          std::max(worst, std::abs(p.vertices[j * nx + i].z - w * e.z_at(double(i) / (nx - 1))));
+    std::printf(
+        "%s %s %dx%d W=%.3f kappa=%.1f: middle-row sag error %.2f%% of W, %d iterations, %.2f s "
+        "CPU\n",
+        argv[1], model->solver().c_str(), nx, o.grid.ny, w, kappa, 100 * worst / w, p.iterations,
+        cpu);
     std::fflush(stdout);
   }
   return failures == 0 ? 0 : 1;

@@ -28,8 +28,8 @@
 
 #include "models/core/error.hpp"
 #include "models/core/model.hpp"
-#include "models/springs/spring_model.hpp"
 #include "models/registry.hpp"
+#include "models/springs/spring_model.hpp"
 
 using namespace pageturn::springs;
 
@@ -41,13 +41,13 @@ int violations = 0;
 
 std::string why(const std::string& msg) {
   if (msg.find("not at rest") != std::string::npos) return "N";
-  for (const auto& [key, tag] : std::vector<std::pair<std::string, std::string>>{
-           {"strain", "strain"},
-           {"kinetic", "kinetic"},
-           {"mechanical energy", "energy"},
-           {"non-finite", "non-finite"},
-           {"Newton did not converge", "Newton"},
-           {"positive definite", "pd"}})
+  for (const auto& [key, tag] :
+       std::vector<std::pair<std::string, std::string>>{{"strain", "strain"},
+                                                        {"kinetic", "kinetic"},
+                                                        {"mechanical energy", "energy"},
+                                                        {"non-finite", "non-finite"},
+                                                        {"Newton did not converge", "Newton"},
+                                                        {"positive definite", "pd"}})
     if (msg.find(key) != std::string::npos) return std::string("D:").append(tag);
   return "D:other";
 }
@@ -73,7 +73,8 @@ std::string attempt(SpringModel& m, Call&& call) {
     std::snprintf(code, sizeof code, "R%d", p.iterations);
     return code;
   } catch (const SolveError& e) {
-    if (!m.positions().allFinite() || (m.positions() - before).norm() != 0.0 || !p.vertices.empty()) {
+    if (!m.positions().allFinite() || (m.positions() - before).norm() != 0.0 ||
+        !p.vertices.empty()) {
       ++violations;
       return "BAD(not reset)";
     }
@@ -138,8 +139,9 @@ int main(int argc, char** argv) {
     for (const std::string& name : models) {
       for (const std::string& solver : solvers) {
         // dt 0: the model's default (explicit Euler: its automatic step).
-        const std::vector<double> dts =
-            solver == "fast" ? std::vector<double>{0.0} : std::vector<double>{0.0, 0.001, 0.01, 0.1};
+        const std::vector<double> dts = solver == "fast"
+                                            ? std::vector<double>{0.0}
+                                            : std::vector<double>{0.0, 0.001, 0.01, 0.1};
         for (double dt : dts) {
           for (double scale : {0.1, 1.0, 10.0}) {
             if (huge && scale != 1.0) continue;
@@ -149,8 +151,8 @@ int main(int argc, char** argv) {
             // The survey's defaults on the smallest grid get the model's own
             // budget (explicit Euler: 2e6 steps of microseconds), to show that
             // the defaults come to rest.
-            const int b = solver == "fast" ? (brief ? 3 : 0)
-                                           : (dt == 0 && g.nx * g.ny <= 25 ? 0 : budget);
+            const int b =
+                solver == "fast" ? (brief ? 3 : 0) : (dt == 0 && g.nx * g.ny <= 25 ? 0 : budget);
             auto model = make_model(name, options(solver, g, dt, scale, b));
             auto* m = dynamic_cast<SpringModel*>(model.get());
             const std::string cant = attempt(*m, [&](Pose& p) { m->pose_free(p); });
@@ -163,7 +165,9 @@ int main(int argc, char** argv) {
               auto jm = make_model(name, o);
               auto* sm = dynamic_cast<SpringModel*>(jm.get());
               for (double x : {0.14, -0.14, 0.12, -0.05}) {
-                jumps += attempt(*sm, [&](Pose& p) { sm->pose(Pointer{x, 0.01, Corner::bottom}, p); });
+                jumps += attempt(*sm, [&](Pose& p) {
+                  sm->pose(Pointer{x, 0.01, Corner::bottom}, p);
+                });
                 jumps += ' ';
               }
             }
@@ -174,7 +178,8 @@ int main(int argc, char** argv) {
             if (solver == "fast")
               std::snprintf(dtcol, sizeof dtcol, "-");
             else
-              std::snprintf(dtcol, sizeof dtcol, "%g%s", dt > 0 ? dt : m->time_step(), dt > 0 ? "" : "*");
+              std::snprintf(dtcol, sizeof dtcol, "%g%s", dt > 0 ? dt : m->time_step(),
+                            dt > 0 ? "" : "*");
             std::printf("%-16s %-14s %-7s %-9s %-5g %-12s %s(%.0f s)\n", name.c_str(),
                         solver == "fast" ? "newton" : m->solver().c_str(), grid, dtcol, scale,
                         cant.c_str(), jumps.c_str(), secs);

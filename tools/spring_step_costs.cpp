@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
     Eigen::VectorXd grad;
     const double t_grad = median_ms(9, [&] { sys.gradient(x, grad); });
     using L = SpringSystem::Linearization;
-    const double t_exact = median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::exact); });
+    const double t_exact =
+        median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::exact); });
     const double t_psd = median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::psd); });
     const double t_smooth =
         median_ms(5, [&] { sys.assemble(x, 4 / (h * h), 2 / h, 1.0, L::smooth_psd); });
@@ -87,7 +88,8 @@ int main(int argc, char** argv) {
     const double t_matvec = median_ms(9, [&] { y = a * b; });
     ReusedFactorSolver solver;
     Eigen::VectorXd sol;
-    const double t_first = median_ms(1, [&] { solver.solve(a, b, sol); });  // analysis + factor + solve
+    const double t_first =
+        median_ms(1, [&] { solver.solve(a, b, sol); });  // analysis + factor + solve
     const double t_factor = median_ms(3, [&] {
       solver.invalidate();
       sol.setZero(b.size());
@@ -113,30 +115,38 @@ int main(int argc, char** argv) {
       const int cg0 = old.cg_iterations();
       if (old.solve(a, b, tmp) && old.factorizations() == 1) stale_cg = old.cg_iterations() - cg0;
     }
-    std::printf("%s %dx%d, %ld unknowns, %ld nonzeros, after %d steps of %g s\n", name.c_str(), g.nx,
-                g.ny, long(a.rows()), long(a.nonZeros()), steps, h);
+    std::printf("%s %dx%d, %ld unknowns, %ld nonzeros, after %d steps of %g s\n", name.c_str(),
+                g.nx, g.ny, long(a.rows()), long(a.nonZeros()), steps, h);
     std::printf("  gradient (energy and forces)        %8.2f ms\n", t_grad);
     std::printf("  assembly, exact Hessian             %8.2f ms\n", t_exact);
     std::printf("  assembly, projected (psd)           %8.2f ms\n", t_psd);
     std::printf("  assembly, smooth projected          %8.2f ms\n", t_smooth);
     std::printf("  matrix-vector product               %8.2f ms\n", t_matvec);
     std::printf("  analysis + factorization + solve    %8.2f ms\n", t_first);
-    std::printf("  factorization + solve               %8.2f ms   for scale: ~1.5 s (Eigen/CHOLMOD, 100x100)\n",
-                t_factor);
-    std::printf("  solve with the factor of this matrix %7.2f ms   for scale: ~25 ms (one CG step: two\n"
-                "                                                 back-substitutions, two products)\n",
-                t_solve);
+    std::printf(
+        "  factorization + solve               %8.2f ms   for scale: ~1.5 s (Eigen/CHOLMOD, "
+        "100x100)\n",
+        t_factor);
+    std::printf(
+        "  solve with the factor of this matrix %7.2f ms   for scale: ~25 ms (one CG step: two\n"
+        "                                                 back-substitutions, two products)\n",
+        t_solve);
     if (stale_cg >= 0)
-      std::printf("  CG iterations to 1e-8 with the factor of the step before: %d (%.0f ms at %.1f ms each)\n",
-                  stale_cg, stale_cg * (t_solve / 2), t_solve / 2);
+      std::printf(
+          "  CG iterations to 1e-8 with the factor of the step before: %d (%.0f ms at %.1f ms "
+          "each)\n",
+          stale_cg, stale_cg * (t_solve / 2), t_solve / 2);
     const double floor_step = t_smooth + t_grad + t_solve;
-    std::printf("  an implicit step with one assembly, one gradient and one solve\n"
-                "  (two back-substitutions), no new factor:\n"
-                "                                      %8.2f ms   target at 100x100: <= 50 ms per implicit step\n",
-                floor_step);
-    std::printf("  a Newton iteration with a new factor (exact assembly, gradient, factor):\n"
-                "                                      %8.2f ms   target at 100x100: <= 100 ms per pose\n",
-                t_exact + t_grad + t_factor);
+    std::printf(
+        "  an implicit step with one assembly, one gradient and one solve\n"
+        "  (two back-substitutions), no new factor:\n"
+        "                                      %8.2f ms   target at 100x100: <= 50 ms per implicit "
+        "step\n",
+        floor_step);
+    std::printf(
+        "  a Newton iteration with a new factor (exact assembly, gradient, factor):\n"
+        "                                      %8.2f ms   target at 100x100: <= 100 ms per pose\n",
+        t_exact + t_grad + t_factor);
   });
   Pose pose;
   try {

@@ -57,8 +57,8 @@ inline Vec2 constrain(const Sheet& sheet, Vec2 p, bool& mapped) {
 }
 
 [[noreturn, gnu::noinline, gnu::cold]] void fail_pointer(Vec2 p) {
-  fail_input("pointer must be finite, got (" + std::to_string(p.x) + ", " +
-             std::to_string(p.y) + ")");
+  fail_input("pointer must be finite, got (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+             ")");
 }
 
 }  // namespace
@@ -88,7 +88,10 @@ double wrap_angle(double width, double rho) {
   b = std::clamp(b, 1e-9, std::numbers::pi);
   for (int k = 0; k < 60; ++k) {
     const double f = std::sin(b) - q * b;
-    if (f > 0) lo = b; else hi = b;
+    if (f > 0)
+      lo = b;
+    else
+      hi = b;
     const double df = std::cos(b) - q;
     double next = df != 0.0 ? b - f / df : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);

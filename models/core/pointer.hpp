@@ -24,8 +24,8 @@ struct Pointer {
 /// top corner is the same problem mirrored in y ↦ H − y); `planar` and `position`
 /// are given in that frame, `book()` in book coordinates.
 struct Target {
-  Vec2 planar;        ///< the pointer after the tearing constraint (bottom-corner frame)
-  Vec3 position;      ///< planar + the heuristic height (bottom-corner frame)
+  Vec2 planar;          ///< the pointer after the tearing constraint (bottom-corner frame)
+  Vec3 position;        ///< planar + the heuristic height (bottom-corner frame)
   bool mapped = false;  ///< true when the pointer was moved onto the arc
   Corner corner = Corner::bottom;
 

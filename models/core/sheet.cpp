@@ -38,9 +38,9 @@ std::string to_string(const Grid& grid) {
 void validate(const Grid& grid, std::string_view what) {
   auto ok = [](int n) { return n >= kMinGridSide && n <= kMaxGridSide; };
   if (!ok(grid.nx) || !ok(grid.ny)) {
-    fail_input(std::string(what) + " must be between " + to_string(Grid{kMinGridSide, kMinGridSide}) +
-               " and " + to_string(Grid{kMaxGridSide, kMaxGridSide}) + " vertices, got " +
-               to_string(grid));
+    fail_input(std::string(what) + " must be between " +
+               to_string(Grid{kMinGridSide, kMinGridSide}) + " and " +
+               to_string(Grid{kMaxGridSide, kMaxGridSide}) + " vertices, got " + to_string(grid));
   }
 }
 

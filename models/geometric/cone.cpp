@@ -15,8 +15,8 @@ constexpr double kHalfPi = 0.5 * std::numbers::pi;
 // The vertex loop and the fit are compiled twice, for baseline x86-64 and for
 // x86-64-v3 (AVX2, FMA), and the loader picks what the CPU runs (GCC's function
 // multiversioning; their callees are forced inline so that they are compiled
-// into each clone): about 1.5x faster a pose where AVX2 exists. Every process on one machine runs the same clone, so `pageturn solve`
-// and the server agree to the last bit.
+// into each clone): about 1.5x faster a pose where AVX2 exists. Every process on one machine runs
+// the same clone, so `pageturn solve` and the server agree to the last bit.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define PAGETURN_CONE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
@@ -30,20 +30,17 @@ constexpr double kHalfPi = 0.5 * std::numbers::pi;
 // ulps of it after.
 
 /// atan z = z + z³ P(z²) for |z| ≤ tan(π/8).
-constexpr double kAtan[] = {
-    -3.333333333333333e-1,  1.9999999999995521e-1, -1.4285714284666543e-1,
-    1.1111111015256362e-1,  -9.0909045781239019e-2, 7.6921831908260866e-2,
-    -6.664511447381948e-2,  5.8581489128022099e-2,  -5.0854497379402599e-2,
-    3.9231658295587191e-2,  -1.9176887119062259e-2};
+constexpr double kAtan[] = {-3.333333333333333e-1, 1.9999999999995521e-1,  -1.4285714284666543e-1,
+                            1.1111111015256362e-1, -9.0909045781239019e-2, 7.6921831908260866e-2,
+                            -6.664511447381948e-2, 5.8581489128022099e-2,  -5.0854497379402599e-2,
+                            3.9231658295587191e-2, -1.9176887119062259e-2};
 /// sin x = x + x³ P(x²) for |x| ≤ π/2.
-constexpr double kSin[] = {-1.6666666666666667e-1, 8.3333333333333159e-3,
-                           -1.9841269841254974e-4, 2.7557319219163233e-6,
-                           -2.5052107616996183e-8, 1.6058977312464088e-10,
+constexpr double kSin[] = {-1.6666666666666667e-1,  8.3333333333333159e-3,  -1.9841269841254974e-4,
+                           2.7557319219163233e-6,   -2.5052107616996183e-8, 1.6058977312464088e-10,
                            -7.6439702967985721e-13, 2.7314447669863993e-15};
 /// cos x = 1 − x²/2 + x⁴ P(x²) for |x| ≤ π/2.
-constexpr double kCos[] = {4.1666666666666667e-2,  -1.388888888888888e-3,
-                           2.4801587301579852e-5,  -2.7557319221569562e-7,
-                           2.0876756602875464e-9,  -1.1470712272749466e-11,
+constexpr double kCos[] = {4.1666666666666667e-2,  -1.388888888888888e-3,  2.4801587301579852e-5,
+                           -2.7557319221569562e-7, 2.0876756602875464e-9,  -1.1470712272749466e-11,
                            4.7778779252458455e-14, -1.5218638369243575e-16};
 
 template <std::size_t N>
@@ -196,7 +193,7 @@ struct CornerJet {
 
 /// @p sb, @p cb: sin b and cos b.
 [[gnu::always_inline]] inline CornerJet corner_jet(double w, double b, double sb, double cb,
-                                                  double u) {
+                                                   double u) {
   // q(b) = b / sin b and q'(b), by series where the quotient cancels.
   double q, dq;
   if (b < 1e-3) {
@@ -243,7 +240,7 @@ struct CornerJet {
 /// sin b and cos b.
 [[gnu::always_inline]] inline void u_top_jet(double b, double sb, double cb, double& top,
                                              double& d_top) {
-  const double tan_b = sb / std::max(cb, 1e-12);  // as u_top(): b at most π/2 − 1e-12
+  const double tan_b = sb / std::max(cb, 1e-12);      // as u_top(): b at most π/2 − 1e-12
   const double m = tan_b / (2.0 * std::numbers::pi);  // tan θ_min
   if (!(m > 0)) {
     top = kHalfPi;
@@ -351,7 +348,8 @@ double nearest_on_boundary(double w, Vec2 want, double& b_best) {
       best = k;
     }
   }
-  double lo = kHalfPi * std::max(0, best - 1) / kScan, hi = kHalfPi * std::min(kScan, best + 1) / kScan;
+  double lo = kHalfPi * std::max(0, best - 1) / kScan,
+         hi = kHalfPi * std::min(kScan, best + 1) / kScan;
   // The minimum is where the derivative of the distance changes sign: bisect on
   // it (precise to ε, where bisecting on the flat distance itself stops at √ε).
   auto slope = [&](double b) {

@@ -33,8 +33,7 @@ Crease clip_to_page(const Sheet& sheet, Vec2 point, Vec2 dir) {
     return lo <= hi;
   };
   Crease c;
-  if (!slab(point.x, dir.x, 0.0, sheet.width) || !slab(point.y, dir.y, 0.0, sheet.height))
-    return c;
+  if (!slab(point.x, dir.x, 0.0, sheet.width) || !slab(point.y, dir.y, 0.0, sheet.height)) return c;
   Vec2 a = point + lo * dir, b = point + hi * dir;
   if (b.y < a.y || (b.y == a.y && b.x < a.x)) std::swap(a, b);
   c.present = true;

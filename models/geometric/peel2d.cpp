@@ -160,8 +160,7 @@ void Peel2d::pose_bottom(const Target& target, Pose& out) {
 
   // Signed distances of the corners D C B A from the crease (> 0: folded). A
   // polygon is left out when the crease only touches it.
-  const double s0 = f.side({0, 0}), s1 = f.side({w, 0}), s2 = f.side({w, h}),
-               s3 = f.side({0, h});
+  const double s0 = f.side({0, 0}), s1 = f.side({w, 0}), s2 = f.side({w, h}), s3 = f.side({0, h});
   if (!(s0 < 0 && s1 > 0 && s3 < 0 && s2 != 0)) return pose_general(w, h, target.planar, out);
   const double eps = 1e-12 * (w + h);
   const bool has_front = std::min({s0, s2, s3}) < -eps;  // s1 > 0

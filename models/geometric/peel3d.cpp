@@ -25,7 +25,10 @@ double solve_g(double r) {
   double a = std::min(3.0 * r, kPi);  // g(a) ≈ a/3 for small a
   for (int k = 0; k < 60; ++k) {
     const double f = g(a) - r;
-    if (f < 0) lo = a; else hi = a;
+    if (f < 0)
+      lo = a;
+    else
+      hi = a;
     if (std::abs(f) <= 1e-15 * r || hi - lo <= 1e-15) break;
     // g'(a) = [(1 − cos a)² − (a − sin a) sin a] / (1 − cos a)².
     const double c = 1.0 - std::cos(a), sn = std::sin(a);

@@ -14,8 +14,8 @@ using Strain = Eigen::Matrix<double, 8, 1>;
 /// One sample at (ξ, η) with weight w: derivatives to physical X, Y by the inverse
 /// of the 2 × 2 reference Jacobian (eq. 27–28 restricted to the flat mid-surface:
 /// the survey's a_i = J⁻¹₁₁ ∂w/∂ξ + J⁻¹₁₂ ∂w/∂η, b_i likewise).
-bool make_sample(const std::array<Eigen::Vector2d, kNodes>& X, double xi, double eta,
-                 double weight, QuadratureSample& s) {
+bool make_sample(const std::array<Eigen::Vector2d, kNodes>& X, double xi, double eta, double weight,
+                 QuadratureSample& s) {
   const ShapeValues sv = shape(xi, eta);
   Eigen::Matrix2d J = Eigen::Matrix2d::Zero();  // J(α, k) = ∂X_k/∂ξ_α
   for (int i = 0; i < kNodes; ++i) {
@@ -94,7 +94,11 @@ struct Constitutive {
 Constitutive constitutive(const ShellMaterial& m) {
   const double E = m.youngs_modulus, nu = m.poisson_ratio, t = m.thickness;
   const double f = E / (1 - nu * nu);
-  return {f, f * nu, f * (1 - nu) / 2, t * m.stiff_scale, t * t * t / 12,
+  return {f,
+          f * nu,
+          f * (1 - nu) / 2,
+          t * m.stiff_scale,
+          t * t * t / 12,
           m.shear_correction * E / (2 * (1 + nu)) * t * m.stiff_scale};
 }
 
@@ -266,13 +270,19 @@ double gradient_and_maybe_hessian(const std::array<QuadratureSample, N>& samples
         for (int r = 0; r < 3; ++r) {
           const double va = -st.ey[j][r] * b, vb = st.ex[j][r] * b;
           // (u_i,r ; α_j), (u_i,r ; β_j): stored where the row index is larger.
-          if (oi + r > oj + 3) H(oi + r, oj + 3) += va; else H(oj + 3, oi + r) += va;
-          if (oi + r > oj + 4) H(oi + r, oj + 4) += vb; else H(oj + 4, oi + r) += vb;
+          if (oi + r > oj + 3)
+            H(oi + r, oj + 3) += va;
+          else
+            H(oj + 3, oi + r) += va;
+          if (oi + r > oj + 4)
+            H(oi + r, oj + 4) += vb;
+          else
+            H(oj + 4, oi + r) += vb;
         }
       }
       const double htt = -(sg[3] * s.wx[i] * adX[i] + sg[4] * s.wy[i] * adY[i] +
-                           sg[5] * (s.wy[i] * adX[i] + s.wx[i] * adY[i]) +
-                           sg[6] * s.w[i] * adX[i] + sg[7] * s.w[i] * adY[i]);
+                           sg[5] * (s.wy[i] * adX[i] + s.wx[i] * adY[i]) + sg[6] * s.w[i] * adX[i] +
+                           sg[7] * s.w[i] * adY[i]);
       H(oi + 3, oi + 3) += s.area * htt;
       H(oi + 4, oi + 4) += s.area * htt;
     }

@@ -74,9 +74,9 @@ using ElementMatrix = Eigen::Matrix<double, kElementDofs, kElementDofs>;
 
 /// The shell's material: plane-stress isotropic, Reissner–Mindlin shear.
 struct ShellMaterial {
-  double youngs_modulus = 3.5e9;    ///< E, Pa
-  double poisson_ratio = 0.33;      ///< ν
-  double thickness = 1e-4;          ///< t, m
+  double youngs_modulus = 3.5e9;        ///< E, Pa
+  double poisson_ratio = 0.33;          ///< ν
+  double thickness = 1e-4;              ///< t, m
   double shear_correction = 5.0 / 6.0;  ///< K
   /// Multiplies the membrane and transverse-shear stiffness (not bending): the
   /// solver's stiffness continuation (shell_solver.cpp); 1 for the real sheet.
@@ -162,12 +162,12 @@ extern template double element_energy<4>(const std::array<QuadratureSample, 4>&,
                                          const ShellMaterial&, const ElementState&);
 extern template double element_energy<9>(const std::array<QuadratureSample, 9>&,
                                          const ShellMaterial&, const ElementState&);
-extern template double element_energy_gradient_hessian<4>(
-    const std::array<QuadratureSample, 4>&, const ShellMaterial&, const ElementState&,
-    ElementVector&, ElementMatrix&);
-extern template double element_energy_gradient_hessian<9>(
-    const std::array<QuadratureSample, 9>&, const ShellMaterial&, const ElementState&,
-    ElementVector&, ElementMatrix&);
+extern template double element_energy_gradient_hessian<4>(const std::array<QuadratureSample, 4>&,
+                                                          const ShellMaterial&, const ElementState&,
+                                                          ElementVector&, ElementMatrix&);
+extern template double element_energy_gradient_hessian<9>(const std::array<QuadratureSample, 9>&,
+                                                          const ShellMaterial&, const ElementState&,
+                                                          ElementVector&, ElementMatrix&);
 extern template double element_energy_gradient<4>(const std::array<QuadratureSample, 4>&,
                                                   const ShellMaterial&, const ElementState&,
                                                   ElementVector&);

@@ -21,7 +21,8 @@ constexpr int kSurveyBudget = 3000;
 shell::ShellProblem make_problem(const ModelOptions& o) {
   const PaperStock& stock = paper_stock(o.paper);
   if (!std::isfinite(o.stiffness_scale) || o.stiffness_scale <= 0)
-    fail_input("stiffness scale must be a positive number, got " + std::to_string(o.stiffness_scale));
+    fail_input("stiffness scale must be a positive number, got " +
+               std::to_string(o.stiffness_scale));
   shell::ShellProblem p;
   p.length = o.sheet.width;
   p.width = o.sheet.height;
@@ -44,9 +45,11 @@ FemShell::FemShell(const ModelOptions& options) : PageModel(options) {
     fail_input("fem-shell solver must be 'fast' or 'survey', got '" + o.solver + "'");
   survey_ = o.solver == "survey";
   if (!std::isfinite(o.time_step) || o.time_step < 0 || o.time_step > 1)
-    fail_input("time step must be in (0, 1] s (0 for the default), got " + std::to_string(o.time_step));
+    fail_input("time step must be in (0, 1] s (0 for the default), got " +
+               std::to_string(o.time_step));
   if (!std::isfinite(o.tolerance) || o.tolerance < 0 || o.tolerance >= 1)
-    fail_input("tolerance must be in (0, 1) (0 for the default), got " + std::to_string(o.tolerance));
+    fail_input("tolerance must be in (0, 1) (0 for the default), got " +
+               std::to_string(o.tolerance));
   if (o.max_iterations < 0) fail_input("max iterations must not be negative");
   shell_ = std::make_unique<shell::ShellSolver>(make_problem(o));
   samples_ = shell::grid_samples(shell_->mesh(), o.grid.nx, o.grid.ny);
@@ -55,7 +58,8 @@ FemShell::FemShell(const ModelOptions& options) : PageModel(options) {
   tolerance_ = o.tolerance > 0 ? o.tolerance : (survey_ ? kSurveyTolerance : kFastTolerance);
   settings_.force_tolerance = tolerance_ * shell_->node_weight();
   settings_.speed_tolerance = tolerance_;  // m/s
-  settings_.max_iterations = o.max_iterations > 0 ? o.max_iterations : (survey_ ? kSurveyBudget : kFastBudget);
+  settings_.max_iterations =
+      o.max_iterations > 0 ? o.max_iterations : (survey_ ? kSurveyBudget : kFastBudget);
   settings_.time_step = o.time_step > 0 ? o.time_step : kSurveyTimeStep;
   settings_.max_substep = 0.1 * o.sheet.width;
   const PaperStock& stock = paper_stock(o.paper);
@@ -69,7 +73,8 @@ FemShell::FemShell(const ModelOptions& options) : PageModel(options) {
 }
 
 shell::SolveReport FemShell::solve() {
-  shell::SolveReport r = survey_ ? shell_->solve_dynamic(settings_) : shell_->solve_static(settings_);
+  shell::SolveReport r =
+      survey_ ? shell_->solve_dynamic(settings_) : shell_->solve_static(settings_);
   if (!r.converged) {
     throw SolveError("fem-shell (" + solver() + "): " + r.message + " after " +
                      std::to_string(r.iterations) + " iterations; the page keeps its last pose");

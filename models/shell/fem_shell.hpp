@@ -30,11 +30,11 @@
 /// √(D/ρ_A)/W² the first bending frequency of the page as a cantilever: that
 /// mode, the slowest, is critically damped.
 ///
-/// Boundary conditions (docs/architecture.md, "Boundary conditions"): spine hinged (nodes at x = 0 fixed, the
-/// director free to turn about the spine) or clamped (director fixed too); support
-/// stack (unilateral contact z ≥ 0 at every node by a stiff penalty; the output's
-/// z is clipped at 0, hiding the penalty's ≤ 1e-6 m penetration) or none; the
-/// grabbed corner (W, 0) is a prescribed displacement to the target.
+/// Boundary conditions (docs/architecture.md, "Boundary conditions"): spine hinged (nodes at x = 0
+/// fixed, the director free to turn about the spine) or clamped (director fixed too); support stack
+/// (unilateral contact z ≥ 0 at every node by a stiff penalty; the output's z is clipped at 0,
+/// hiding the penalty's ≤ 1e-6 m penetration) or none; the grabbed corner (W, 0) is a prescribed
+/// displacement to the target.
 ///
 /// Safety: a solve that fails (non-finite values, a membrane strain past 5 %, no
 /// convergence within the iteration budget) restores the state before the pose
@@ -43,9 +43,9 @@
 #include <memory>
 #include <vector>
 
+#include "models/core/model.hpp"
 #include "models/shell/mesh.hpp"
 #include "models/shell/shell_solver.hpp"
-#include "models/core/model.hpp"
 
 namespace pageturn::shell {
 

@@ -35,13 +35,18 @@ const double kG2 = 1.0 / std::sqrt(3.0);
 const double kG3 = std::sqrt(0.6);
 
 const std::array<QuadraturePoint, 1> kRule1{{{0, 0, 4}}};
-const std::array<QuadraturePoint, 4> kRule2{{
-    {-kG2, -kG2, 1}, {kG2, -kG2, 1}, {kG2, kG2, 1}, {-kG2, kG2, 1}}};
+const std::array<QuadraturePoint, 4> kRule2{
+    {{-kG2, -kG2, 1}, {kG2, -kG2, 1}, {kG2, kG2, 1}, {-kG2, kG2, 1}}};
 constexpr double w5 = 5.0 / 9.0, w8 = 8.0 / 9.0;
-const std::array<QuadraturePoint, 9> kRule3{{
-    {-kG3, -kG3, w5 * w5}, {0, -kG3, w8 * w5}, {kG3, -kG3, w5 * w5},
-    {-kG3, 0, w5 * w8},    {0, 0, w8 * w8},    {kG3, 0, w5 * w8},
-    {-kG3, kG3, w5 * w5},  {0, kG3, w8 * w5},  {kG3, kG3, w5 * w5}}};
+const std::array<QuadraturePoint, 9> kRule3{{{-kG3, -kG3, w5* w5},
+                                             {0, -kG3, w8* w5},
+                                             {kG3, -kG3, w5* w5},
+                                             {-kG3, 0, w5* w8},
+                                             {0, 0, w8* w8},
+                                             {kG3, 0, w5* w8},
+                                             {-kG3, kG3, w5* w5},
+                                             {0, kG3, w8* w5},
+                                             {kG3, kG3, w5* w5}}};
 
 }  // namespace
 

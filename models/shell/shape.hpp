@@ -13,14 +13,14 @@ inline constexpr int kNodes = 8;
 /// Local coordinates (ξ_i, η_i) of the nodes, survey Table "local coordinates of
 /// the eight reference points": corners 1–4 counter-clockwise from (−1, −1), then
 /// the mid-sides 5 (bottom), 6 (right), 7 (top), 8 (left). Index 0 here is node 1.
-inline constexpr std::array<std::array<double, 2>, kNodes> kNodeXiEta{{
-    {-1, -1}, {1, -1}, {1, 1}, {-1, 1}, {0, -1}, {1, 0}, {0, 1}, {-1, 0}}};
+inline constexpr std::array<std::array<double, 2>, kNodes> kNodeXiEta{
+    {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}, {0, -1}, {1, 0}, {0, 1}, {-1, 0}}};
 
 /// Values and local derivatives of the eight shape functions at one point.
 struct ShapeValues {
-  std::array<double, kNodes> w{};      ///< w_i(ξ, η)
-  std::array<double, kNodes> dxi{};    ///< ∂w_i/∂ξ
-  std::array<double, kNodes> deta{};   ///< ∂w_i/∂η
+  std::array<double, kNodes> w{};     ///< w_i(ξ, η)
+  std::array<double, kNodes> dxi{};   ///< ∂w_i/∂ξ
+  std::array<double, kNodes> deta{};  ///< ∂w_i/∂η
 };
 
 /// Eq. (22):

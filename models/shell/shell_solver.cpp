@@ -48,7 +48,8 @@ ShellSolver::ShellSolver(const ShellProblem& problem)
     assert(ok);
     mass_[e] = rho * mass_integrals(geometry_[e]);
     const auto load = load_integrals(geometry_[e]);
-    const double area = (problem.length / problem.elements_x) * (problem.width / problem.elements_y);
+    const double area =
+        (problem.length / problem.elements_x) * (problem.width / problem.elements_y);
     for (int a = 0; a < kNodes; ++a) {
       const int node = mesh_.element(e)[a];
       gravity_load_[node] += rho * problem.gravity * load[a];
@@ -100,7 +101,9 @@ void ShellSolver::restore(const Snapshot& s) {
 }
 
 void ShellSolver::set_point_force(int node, const Vec3& force) { point_force_.at(node) = force; }
-void ShellSolver::clear_point_forces() { std::fill(point_force_.begin(), point_force_.end(), Vec3::Zero()); }
+void ShellSolver::clear_point_forces() {
+  std::fill(point_force_.begin(), point_force_.end(), Vec3::Zero());
+}
 
 void ShellSolver::set_prescribed(int node, const Vec3& goal) {
   assert(node >= 0 && node < mesh_.node_count());
@@ -165,9 +168,11 @@ void ShellSolver::build_pattern() {
     assert(p != inner + end && *p == r);
     return static_cast<int>(p - inner);
   };
-  scatter_.assign(static_cast<std::size_t>(mesh_.element_count()) * kElementDofs * kElementDofs, -1);
+  scatter_.assign(static_cast<std::size_t>(mesh_.element_count()) * kElementDofs * kElementDofs,
+                  -1);
   for_each_stored_pair([&](int e, int a, int b, int ra, int cb) {
-    scatter_[(static_cast<std::size_t>(e) * kElementDofs + a) * kElementDofs + b] = index_of(ra, cb);
+    scatter_[(static_cast<std::size_t>(e) * kElementDofs + a) * kElementDofs + b] =
+        index_of(ra, cb);
   });
   diag_.resize(free_);
   for (int k = 0; k < free_; ++k) diag_[k] = index_of(k, k);
@@ -194,7 +199,8 @@ double ShellSolver::element_energy_at(const State& s, int e) const {
       p.row(a) = in.p(in.v0[i], in.a0[i]).transpose();
     }
     const auto& M = mass_[e];
-    energy += 0.5 * in.k() * (y.transpose() * M * y).trace() + in.c * (p.transpose() * M * dx).trace();
+    energy +=
+        0.5 * in.k() * (y.transpose() * M * y).trace() + in.c * (p.transpose() * M * dx).trace();
   }
   return energy;
 }
@@ -206,21 +212,22 @@ double ShellSolver::energy_of(const State& s) const {
     energy += gravity_load_[i] * s.x[i].z() - point_force_[i].dot(s.x[i]);
     if (problem_.stack && s.x[i].z() < 0) energy += 0.5 * contact_k_ * s.x[i].z() * s.x[i].z();
     if (homotopy_.h > 0)
-      energy -= homotopy_.h * (homotopy_.f0[i].dot(s.x[i] - homotopy_.x0[i]) + homotopy_.t0[i].dot(s.theta[i]));
+      energy -= homotopy_.h *
+                (homotopy_.f0[i].dot(s.x[i] - homotopy_.x0[i]) + homotopy_.t0[i].dot(s.theta[i]));
     if (inertia_.on && problem_.stack && inertia_.x0[i].z() < 0) {
       // Contact dashpot c_k ẋ'_z on nodes in contact at the step's start (see
       // assemble); the active set is fixed per step so that Φ stays smooth.
       const Inertia& in = inertia_;
       const double yz = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
       const double pz = in.p(in.v0[i], in.a0[i]).z();
-      energy += contact_damping_ * (pz * (s.x[i].z() - in.x0[i].z()) +
-                                    in.gamma / (2 * in.beta * in.dt) * yz * yz);
+      energy += contact_damping_ *
+                (pz * (s.x[i].z() - in.x0[i].z()) + in.gamma / (2 * in.beta * in.dt) * yz * yz);
     }
     if (inertia_.on) {
       const Inertia& in = inertia_;
       const Vec3 y = in.y(s.theta[i], in.w0[i], in.wd0[i]);
-      energy += rotary_[i] * (0.5 * in.k() * y.squaredNorm() +
-                              in.c * in.p(in.w0[i], in.wd0[i]).dot(s.theta[i]));
+      energy += rotary_[i] *
+                (0.5 * in.k() * y.squaredNorm() + in.c * in.p(in.w0[i], in.wd0[i]).dot(s.theta[i]));
     }
   }
   return energy;
@@ -251,7 +258,8 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
     }
     // The Hessian only when it is used (the tangent, or the prescribed coupling).
     const bool need_h = matrix || coupling;
-    energy += need_h ? element_energy_gradient_hessian(geometry_[e].stiffness, problem_.material, es, g, H)
+    energy += need_h ? element_energy_gradient_hessian(geometry_[e].stiffness, problem_.material,
+                                                       es, g, H)
                      : element_energy_gradient(geometry_[e].stiffness, problem_.material, es, g);
     if (inertia_.on) {
       // ∂Φ/∂x_a = Σ_b M_ab (ẍ'_b + c ẋ'_b) = Σ_b M_ab (k y_b + c p_b); Hessian k M.
@@ -259,16 +267,17 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
       Eigen::Matrix<double, kNodes, 3> f;
       for (int a = 0; a < kNodes; ++a) {
         const int i = nodes[a];
-        f.row(a) = (in.k() * in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]) +
-                    in.c * in.p(in.v0[i], in.a0[i]))
-                       .transpose();
+        f.row(a) =
+            (in.k() * in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]) + in.c * in.p(in.v0[i], in.a0[i]))
+                .transpose();
       }
       const Eigen::Matrix<double, kNodes, 3> Mf = M * f;
       for (int a = 0; a < kNodes; ++a) {
         g.segment<3>(kDofsPerNode * a) += Mf.row(a).transpose();
         if (!need_h) continue;
         for (int b = 0; b < kNodes; ++b)
-          for (int r = 0; r < 3; ++r) H(kDofsPerNode * a + r, kDofsPerNode * b + r) += mcoef * M(a, b);
+          for (int r = 0; r < 3; ++r)
+            H(kDofsPerNode * a + r, kDofsPerNode * b + r) += mcoef * M(a, b);
       }
     }
     for (int a = 0; a < kElementDofs; ++a)
@@ -306,7 +315,8 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
     }
     if (homotopy_.h > 0) {
       const double h = homotopy_.h;
-      energy -= h * (homotopy_.f0[i].dot(s.x[i] - homotopy_.x0[i]) + homotopy_.t0[i].dot(s.theta[i]));
+      energy -=
+          h * (homotopy_.f0[i].dot(s.x[i] - homotopy_.x0[i]) + homotopy_.t0[i].dot(s.theta[i]));
       gradient.segment<3>(o) -= h * homotopy_.f0[i];
       gradient[o + 3] -= h * s.ex[i].dot(homotopy_.t0[i]);
       gradient[o + 4] -= h * s.ey[i].dot(homotopy_.t0[i]);
@@ -677,7 +687,8 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
     assemble(state_, gradient, false, Vec3::Zero(), nullptr);
     bool ok = false;
     report.residual = residual_norm(gradient, ok, st.force_tolerance);
-    const bool arrived = !has_goal || (goal_ - state_.x[prescribed_]).norm() < 1e-12 * problem_.length;
+    const bool arrived =
+        !has_goal || (goal_ - state_.x[prescribed_]).norm() < 1e-12 * problem_.length;
     if (ok && arrived && speed <= st.speed_tolerance) {
       report.converged = true;
       report.iterations = steps;

@@ -61,20 +61,20 @@ struct SolveSettings {
   double force_tolerance = 1e-9;
   /// Newmark rest: every node's speed ≤ this (m/s).
   double speed_tolerance = 1e-6;
-  int max_iterations = 500;    ///< Newton iterations (static) or time steps (Newmark)
-  double max_substep = 0.02;   ///< m of prescribed-corner motion per load/time step
-  double time_step = 0.02;     ///< Δh, s (Newmark; the survey's 20 ms)
-  double damping = 0;          ///< c, 1/s (Newmark)
+  int max_iterations = 500;   ///< Newton iterations (static) or time steps (Newmark)
+  double max_substep = 0.02;  ///< m of prescribed-corner motion per load/time step
+  double time_step = 0.02;    ///< Δh, s (Newmark; the survey's 20 ms)
+  double damping = 0;         ///< c, 1/s (Newmark)
   /// Newmark parameters; eq. 33 is the trapezoidal rule β = ¼, γ = ½.
   double newmark_beta = 0.25, newmark_gamma = 0.5;
 };
 
 struct SolveReport {
   bool converged = false;
-  int iterations = 0;       ///< Newton iterations or time steps
-  int factorizations = 0;   ///< numeric factorisations
-  double residual = 0;      ///< largest free-node force residual at the end (N)
-  std::string message;      ///< why it failed, when it did
+  int iterations = 0;      ///< Newton iterations or time steps
+  int factorizations = 0;  ///< numeric factorisations
+  double residual = 0;     ///< largest free-node force residual at the end (N)
+  std::string message;     ///< why it failed, when it did
 };
 
 class ShellSolver {

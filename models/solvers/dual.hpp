@@ -22,45 +22,53 @@ struct Dual {
   }
 };
 
-template <int N> Dual<N> operator+(const Dual<N>& a, const Dual<N>& b) {
+template <int N>
+Dual<N> operator+(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r(a.v + b.v);
   for (int k = 0; k < N; ++k) r.d[k] = a.d[k] + b.d[k];
   return r;
 }
-template <int N> Dual<N> operator-(const Dual<N>& a, const Dual<N>& b) {
+template <int N>
+Dual<N> operator-(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r(a.v - b.v);
   for (int k = 0; k < N; ++k) r.d[k] = a.d[k] - b.d[k];
   return r;
 }
-template <int N> Dual<N> operator-(const Dual<N>& a) {
+template <int N>
+Dual<N> operator-(const Dual<N>& a) {
   Dual<N> r(-a.v);
   for (int k = 0; k < N; ++k) r.d[k] = -a.d[k];
   return r;
 }
-template <int N> Dual<N> operator*(const Dual<N>& a, const Dual<N>& b) {
+template <int N>
+Dual<N> operator*(const Dual<N>& a, const Dual<N>& b) {
   Dual<N> r(a.v * b.v);
   for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b.v + a.v * b.d[k];
   return r;
 }
-template <int N> Dual<N> operator*(double s, const Dual<N>& a) {
+template <int N>
+Dual<N> operator*(double s, const Dual<N>& a) {
   Dual<N> r(s * a.v);
   for (int k = 0; k < N; ++k) r.d[k] = s * a.d[k];
   return r;
 }
-template <int N> Dual<N> operator/(const Dual<N>& a, const Dual<N>& b) {
+template <int N>
+Dual<N> operator/(const Dual<N>& a, const Dual<N>& b) {
   const double inv = 1.0 / b.v;
   Dual<N> r(a.v * inv);
   for (int k = 0; k < N; ++k) r.d[k] = (a.d[k] - r.v * b.d[k]) * inv;
   return r;
 }
-template <int N> Dual<N> sqrt(const Dual<N>& a) {
+template <int N>
+Dual<N> sqrt(const Dual<N>& a) {
   const double s = std::sqrt(a.v);
   Dual<N> r(s);
   const double h = s > 0 ? 0.5 / s : 0.0;
   for (int k = 0; k < N; ++k) r.d[k] = h * a.d[k];
   return r;
 }
-template <int N> Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
+template <int N>
+Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
   Dual<N> r(std::atan2(y.v, x.v));
   const double den = x.v * x.v + y.v * y.v;
   const double inv = den > 0 ? 1.0 / den : 0.0;
@@ -69,6 +77,9 @@ template <int N> Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
 }
 
 inline double value_of(double x) { return x; }
-template <int N> double value_of(const Dual<N>& x) { return x.v; }
+template <int N>
+double value_of(const Dual<N>& x) {
+  return x.v;
+}
 
 }  // namespace pageturn::solvers

@@ -117,12 +117,12 @@ ElasticaShape tip_loaded_elastica(double alpha, int steps) {
   return solve_elastica({0.0, alpha}, steps);
 }
 
-ElasticaShape heavy_cantilever(double length, double bending, double weight_per_length,
-                               int steps) {
+ElasticaShape heavy_cantilever(double length, double bending, double weight_per_length, int steps) {
   if (!(length > 0) || !(bending > 0) || !(weight_per_length >= 0) || !std::isfinite(length) ||
       !std::isfinite(bending) || !std::isfinite(weight_per_length)) {
-    fail_input("heavy cantilever needs a positive length and bending stiffness and a "
-               "non-negative weight");
+    fail_input(
+        "heavy cantilever needs a positive length and bending stiffness and a "
+        "non-negative weight");
   }
   const double kappa = weight_per_length * length * length * length / bending;
   ElasticaShape shape = heavy_elastica(kappa, steps);

@@ -40,9 +40,18 @@ SpringBasic::SpringBasic(const ModelOptions& options)
     s.rest = b.rest;
     s.law = SpringLaw::hooke;
     switch (b.family) {
-      case SpringFamily::stretch_x: s.k = mem.kx; s.limited = s.membrane = true; break;
-      case SpringFamily::stretch_y: s.k = mem.ky; s.limited = s.membrane = true; break;
-      case SpringFamily::shear: s.k = mem.kd; s.limited = s.membrane = true; break;
+      case SpringFamily::stretch_x:
+        s.k = mem.kx;
+        s.limited = s.membrane = true;
+        break;
+      case SpringFamily::stretch_y:
+        s.k = mem.ky;
+        s.limited = s.membrane = true;
+        break;
+      case SpringFamily::shear:
+        s.k = mem.kd;
+        s.limited = s.membrane = true;
+        break;
       case SpringFamily::bend_x: s.k = provot_k(bend.kx / 4, b.rest); break;
       case SpringFamily::bend_y: s.k = provot_k(bend.ky / 4, b.rest); break;
       case SpringFamily::bend_diag: s.k = provot_k(bend.kd / 4, b.rest); break;

@@ -26,13 +26,13 @@ class SpringBasic final : public SpringModel {
  public:
   explicit SpringBasic(const ModelOptions& options);
   std::string_view name() const override { return "spring-basic"; }
+
  protected:
   std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const override {
     return std::make_unique<SpringBasic>(o);
   }
 
  public:
-
   /// Curvature at which the Hooke bend springs store exactly the stock's
   /// bending energy ½ D κ² (a Hooke spring's energy is quartic in κ, so it can
   /// match only at one curvature): κ_ref = 1/W, a page bent over its own width.

@@ -49,9 +49,7 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
   // prestress springs along the two segments each one spans.
   const double sigma = kBendPrecompression;
   std::map<std::pair<int, int>, double> prestress;  // vertex pair → tension at rest, N
-  auto carry = [&](int a, int b, double c) {
-    prestress[{std::min(a, b), std::max(a, b)}] += c;
-  };
+  auto carry = [&](int a, int b, double c) { prestress[{std::min(a, b), std::max(a, b)}] += c; };
   // One bend spring of constant K between a and c through b (−1: none).
   auto bend_spring = [&](int a, int b, int c, double rest, double k) {
     SpringElement s;
@@ -78,9 +76,18 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
     bool is_bend = true;
     double k = 0;
     switch (b.family) {
-      case SpringFamily::stretch_x: k = mem.kx; is_bend = false; break;
-      case SpringFamily::stretch_y: k = mem.ky; is_bend = false; break;
-      case SpringFamily::shear: k = mem.kd; is_bend = false; break;
+      case SpringFamily::stretch_x:
+        k = mem.kx;
+        is_bend = false;
+        break;
+      case SpringFamily::stretch_y:
+        k = mem.ky;
+        is_bend = false;
+        break;
+      case SpringFamily::shear:
+        k = mem.kd;
+        is_bend = false;
+        break;
       case SpringFamily::bend_x: k = bend.kx / 4; break;
       case SpringFamily::bend_y: k = bend.ky / 4; break;
       case SpringFamily::bend_diag: k = bend.kd / 4; break;
@@ -98,9 +105,9 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
     }
     parts.springs.push_back(s);
     const double m = 0.5 * (parts.mass[b.a] + parts.mass[b.b]);
-    const double c = is_bend ? b.share * bend_pair_damping(w1, p.grammage, area_v, b.rest,
-                                                           sheet().width)
-                             : stretch_pair_damping(s.k, m);
+    const double c =
+        is_bend ? b.share * bend_pair_damping(w1, p.grammage, area_v, b.rest, sheet().width)
+                : stretch_pair_damping(s.k, m);
     parts.damping_pairs.push_back({b.a, b.b, c});
   }
   if (options.spine == Spine::clamped) {
@@ -121,8 +128,9 @@ SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integ
     const double d_len = std::hypot(h.hx, h.hy);
     auto add = [&](int ghost_row, int mid_row, int i, int j, double rest, double k) {
       parts.springs.push_back(bend_spring(base + ghost_row, mid_row * g.nx, j * g.nx + i, rest, k));
-      parts.damping_pairs.push_back({base + ghost_row, j * g.nx + i,
-                                     bend_pair_damping(w1, p.grammage, area_v, rest, sheet().width)});
+      parts.damping_pairs.push_back(
+          {base + ghost_row, j * g.nx + i,
+           bend_pair_damping(w1, p.grammage, area_v, rest, sheet().width)});
     };
     for (int j = 0; j < g.ny; ++j) {
       const double share = (j == 0 || j == g.ny - 1) ? 0.5 : 1.0;

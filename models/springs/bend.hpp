@@ -55,6 +55,7 @@ class SpringBend final : public SpringModel {
  public:
   explicit SpringBend(const ModelOptions& options);
   std::string_view name() const override { return "spring-bend"; }
+
  protected:
   std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const override {
     return std::make_unique<SpringBend>(o);

@@ -7,10 +7,10 @@
 #include <map>
 #include <utility>
 
-#include "models/springs/dihedral_kernels.hpp"
 #include "models/core/mesh.hpp"
 #include "models/springs/bend.hpp"
 #include "models/springs/calibration.hpp"
+#include "models/springs/dihedral_kernels.hpp"
 
 namespace pageturn::springs {
 
@@ -124,7 +124,8 @@ SpringDihedral::SpringDihedral(const ModelOptions& options)
         const auto& side = edges.at({j * g.nx, (j + 1) * g.nx}).front();
         const int ghost = base + side.opposite / g.nx;
         const double r = (h.hx + h.hx) / 6.0;
-        parts.hinges.push_back({side.a, side.b, side.opposite, ghost, 0.0, 0.5 * 2.0 * k_bend * h.hy / r});
+        parts.hinges.push_back(
+            {side.a, side.b, side.opposite, ghost, 0.0, 0.5 * 2.0 * k_bend * h.hy / r});
       }
     }
   }

@@ -11,6 +11,7 @@ class SpringDihedral final : public SpringModel {
  public:
   explicit SpringDihedral(const ModelOptions& options);
   std::string_view name() const override { return "spring-dihedral"; }
+
  protected:
   std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const override {
     return std::make_unique<SpringDihedral>(o);

@@ -21,20 +21,33 @@ template <class T>
 struct V3 {
   T x, y, z;
 };
-template <class T> V3<T> operator-(const V3<T>& a, const V3<T>& b) {
+template <class T>
+V3<T> operator-(const V3<T>& a, const V3<T>& b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
-template <class T> V3<T> scale(const T& s, const V3<T>& a) { return {s * a.x, s * a.y, s * a.z}; }
-template <class T> V3<T> add(const V3<T>& a, const V3<T>& b) {
+template <class T>
+V3<T> scale(const T& s, const V3<T>& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+template <class T>
+V3<T> add(const V3<T>& a, const V3<T>& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
-template <class T> T dot(const V3<T>& a, const V3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-template <class T> V3<T> cross(const V3<T>& a, const V3<T>& b) {
+template <class T>
+T dot(const V3<T>& a, const V3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+V3<T> cross(const V3<T>& a, const V3<T>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
-template <class T> V3<T> load(const T* x, int i) { return {x[3 * i], x[3 * i + 1], x[3 * i + 2]}; }
-template <class T> void store(T* g, int i, const V3<T>& v) {
+template <class T>
+V3<T> load(const T* x, int i) {
+  return {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+}
+template <class T>
+void store(T* g, int i, const V3<T>& v) {
   g[3 * i] = v.x;
   g[3 * i + 1] = v.y;
   g[3 * i + 2] = v.z;
@@ -118,8 +131,8 @@ void area_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
   const double ratio = 1.0 - area / rest_area;
   if (energy) *energy = k * rest_area * ratio * ratio;
   if (!grad && !hess) return;
-  const double de = -2.0 * k * ratio;       // ∂E/∂A
-  const double d2e = 2.0 * k / rest_area;   // ∂²E/∂A²
+  const double de = -2.0 * k * ratio;      // ∂E/∂A
+  const double d2e = 2.0 * k / rest_area;  // ∂²E/∂A²
   const Eigen::Vector3d v[3] = {a, b, c};
   double x[9], g[9], ar = 0;
   for (int i = 0; i < 3; ++i)
@@ -177,8 +190,8 @@ void area_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d& 
   *hess = 0.5 * (*hess + hess->transpose()).eval();
 }
 
-double dihedral_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                      const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+double dihedral_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                      const Eigen::Vector3d& d) {
   const Eigen::Vector3d e = b - a;
   const Eigen::Vector3d n1 = e.cross(c - a);
   const Eigen::Vector3d n2 = (d - a).cross(e);
@@ -295,8 +308,7 @@ void hinge_hessian_forward_mode(const Eigen::Vector3d& a, const Eigen::Vector3d&
   }
   const double dt = th.v - rest_angle;
   for (int i = 0; i < 12; ++i)
-    for (int j = 0; j < 12; ++j)
-      (*hess)(i, j) = 2.0 * weight * (g[i].v * g[j].v + dt * g[i].d[j]);
+    for (int j = 0; j < 12; ++j) (*hess)(i, j) = 2.0 * weight * (g[i].v * g[j].v + dt * g[i].d[j]);
   *hess = 0.5 * (*hess + hess->transpose()).eval();
 }
 

@@ -37,8 +37,8 @@ void area_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
 /// 0 when flat, ±π when folded flat over; lifting d above a flat hinge in the
 /// z = 0 plane (normals +z) gives θ < 0. Eq. 19 uses (θ − θ0)², so only the
 /// magnitude matters for a flat rest state.
-double dihedral_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                      const Eigen::Vector3d& c, const Eigen::Vector3d& d);
+double dihedral_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                      const Eigen::Vector3d& d);
 
 /// ∇θ stacked (a, b, c, d), in the closed form of Bridson et al. (2003):
 ///   ∇_c θ = −|e| N1/|N1|²,  ∇_d θ = −|e| N2/|N2|²,

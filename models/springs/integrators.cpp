@@ -2,10 +2,10 @@
 // strain limit (§4.1), BDF2 (§4.2, Choi & Ko) and Newmark (§4.3), run until
 // the sheet is at rest.
 #include <algorithm>
-#include <functional>
-#include <memory>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,10 +27,10 @@ struct StepContext {
   Eigen::VectorXd& v_;
   solvers::ReusedFactorSolver& solver_;
   double dt;
-  double tol_;               ///< the model's rest tolerance
-  double step_force;         ///< what a step's linear solves must resolve, N
-  double contact_band;       ///< BDF2's (IntegratorSettings::bdf2_contact_band)
-  std::function<void(int)> move_corner;  ///< the corner to where it is at step n
+  double tol_;                                   ///< the model's rest tolerance
+  double step_force;                             ///< what a step's linear solves must resolve, N
+  double contact_band;                           ///< BDF2's (IntegratorSettings::bdf2_contact_band)
+  std::function<void(int)> move_corner;          ///< the corner to where it is at step n
   std::function<void(const std::string&)> fail;  ///< SpringModel::fail (throws)
 };
 
@@ -40,8 +40,15 @@ struct StepContext {
 class Stepper {
  public:
   explicit Stepper(StepContext& c)
-      : c_(c), sys(c.sys), x_(c.x_), v_(c.v_), solver_(c.solver_), dt(c.dt),
-        fv(c.sys.free_vertices()), parts(c.sys.parts()), m(c.sys.mass_dofs()) {
+      : c_(c),
+        sys(c.sys),
+        x_(c.x_),
+        v_(c.v_),
+        solver_(c.solver_),
+        dt(c.dt),
+        fv(c.sys.free_vertices()),
+        parts(c.sys.parts()),
+        m(c.sys.mass_dofs()) {
     sys.gather(m, mr);
   }
   virtual ~Stepper() = default;
@@ -72,14 +79,14 @@ class ExplicitEuler final : public Stepper {
  public:
   using Stepper::Stepper;
   void step(int n, Eigen::VectorXd& g) override {
-      // Eq. 7–8 (symplectic: position from the new velocity), then §4.1.2.
-      sys.damping_force(v_, fd);
-      for (int v : fv) {
-        v_.segment<3>(3 * v) += dt * (fd.segment<3>(3 * v) - g.segment<3>(3 * v)) / parts.mass[v];
-        x_.segment<3>(3 * v) += dt * v_.segment<3>(3 * v);
-      }
-      move_corner(n);
-      sys.limit_strain(x_);
+    // Eq. 7–8 (symplectic: position from the new velocity), then §4.1.2.
+    sys.damping_force(v_, fd);
+    for (int v : fv) {
+      v_.segment<3>(3 * v) += dt * (fd.segment<3>(3 * v) - g.segment<3>(3 * v)) / parts.mass[v];
+      x_.segment<3>(3 * v) += dt * v_.segment<3>(3 * v);
+    }
+    move_corner(n);
+    sys.limit_strain(x_);
   }
 };
 
@@ -88,60 +95,59 @@ class Bdf2 final : public Stepper {
  public:
   using Stepper::Stepper;
   void step(int n, Eigen::VectorXd& g) override {
-      // Eqs. 13–15 linearized once per step (Choi & Ko): with p, v the state
-      // at h − Δh and p', v' at h, solve for Δv = v'' − v'
-      //   [M + ⅔Δh C + 4⁄9 Δh² H] Δv = ⅓ M (v' − v) + ⅔Δh [F' − H (⅓(p' − p) + ⅔Δh v')],
-      // p'' = 4⁄3 p' − ⅓ p + ⅔ Δh v''. The first step of a pose is backward
-      // Euler: [M + Δh C + Δh² H] Δv = Δh (F' − Δh H v'), p'' = p' + Δh v''.
-      move_corner(n);
-      sys.gradient(x_, g);
-      sys.damping_force(v_, fd);
-      sys.gather(Eigen::VectorXd(fd - g), fr);
-      Eigen::VectorXd xr, vr, hw;
-      sys.gather(x_, xr);
-      sys.gather(v_, vr);
-      if (!have_prev) {
-        sys.set_contact_band(c_.contact_band);
-        sys.assemble(x_, 1.0, dt, dt * dt, SpringSystem::Linearization::smooth_psd);
-        sys.set_contact_band(0);
-        hessian_times(1.0, dt, dt * dt, vr, hw);
-        rhs = dt * (fr - dt * hw);
-      } else {
-        Eigen::VectorXd xpr, vpr;
-        sys.gather(x_prev, xpr);
-        sys.gather(v_prev, vpr);
-        sys.set_contact_band(c_.contact_band);
-        sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9,
-                     SpringSystem::Linearization::smooth_psd);
-        sys.set_contact_band(0);
-        w = (xr - xpr) / 3 + (2 * dt / 3) * vr;
-        hessian_times(1.0, 2 * dt / 3, 4 * dt * dt / 9, w, hw);
-        rhs = mr.cwiseProduct(vr - vpr) / 3 + (2 * dt / 3) * (fr - hw);
-      }
-      // The Jacobian is the smooth positive semi-definite one of
-      // SpringSystem::Linearization::smooth_psd: the exact one is indefinite under
-      // compression (a compressed bend spring's transverse term) and jumps
-      // whenever a one-sided spring switches, which made every 100×100 step
-      // refactorize (4.8 s/step); the forces F' are exact, so the rest state
-      // is the same.
-      // Initial guess: the previous step's Δv (smooth in time).
-      if (dv.size() != rhs.size()) dv.setZero(rhs.size());
-      if (!solver_.solve(sys.matrix(), rhs, dv)) fail("BDF2 system not positive definite");
-      Eigen::VectorXd vnew = vr + dv, xnew;
-      if (!have_prev) {
-        xnew = xr + dt * vnew;
-      } else {
-        Eigen::VectorXd xpr;
-        sys.gather(x_prev, xpr);
-        xnew = (4.0 / 3) * xr - xpr / 3 + (2 * dt / 3) * vnew;
-      }
-      x_prev = x_;
-      v_prev = v_;
-      have_prev = true;
-      for (std::size_t f = 0; f < fv.size(); ++f) {
-        x_.segment<3>(3 * fv[f]) = xnew.segment<3>(3 * f);
-        v_.segment<3>(3 * fv[f]) = vnew.segment<3>(3 * f);
-      }
+    // Eqs. 13–15 linearized once per step (Choi & Ko): with p, v the state
+    // at h − Δh and p', v' at h, solve for Δv = v'' − v'
+    //   [M + ⅔Δh C + 4⁄9 Δh² H] Δv = ⅓ M (v' − v) + ⅔Δh [F' − H (⅓(p' − p) + ⅔Δh v')],
+    // p'' = 4⁄3 p' − ⅓ p + ⅔ Δh v''. The first step of a pose is backward
+    // Euler: [M + Δh C + Δh² H] Δv = Δh (F' − Δh H v'), p'' = p' + Δh v''.
+    move_corner(n);
+    sys.gradient(x_, g);
+    sys.damping_force(v_, fd);
+    sys.gather(Eigen::VectorXd(fd - g), fr);
+    Eigen::VectorXd xr, vr, hw;
+    sys.gather(x_, xr);
+    sys.gather(v_, vr);
+    if (!have_prev) {
+      sys.set_contact_band(c_.contact_band);
+      sys.assemble(x_, 1.0, dt, dt * dt, SpringSystem::Linearization::smooth_psd);
+      sys.set_contact_band(0);
+      hessian_times(1.0, dt, dt * dt, vr, hw);
+      rhs = dt * (fr - dt * hw);
+    } else {
+      Eigen::VectorXd xpr, vpr;
+      sys.gather(x_prev, xpr);
+      sys.gather(v_prev, vpr);
+      sys.set_contact_band(c_.contact_band);
+      sys.assemble(x_, 1.0, 2 * dt / 3, 4 * dt * dt / 9, SpringSystem::Linearization::smooth_psd);
+      sys.set_contact_band(0);
+      w = (xr - xpr) / 3 + (2 * dt / 3) * vr;
+      hessian_times(1.0, 2 * dt / 3, 4 * dt * dt / 9, w, hw);
+      rhs = mr.cwiseProduct(vr - vpr) / 3 + (2 * dt / 3) * (fr - hw);
+    }
+    // The Jacobian is the smooth positive semi-definite one of
+    // SpringSystem::Linearization::smooth_psd: the exact one is indefinite under
+    // compression (a compressed bend spring's transverse term) and jumps
+    // whenever a one-sided spring switches, which made every 100×100 step
+    // refactorize (4.8 s/step); the forces F' are exact, so the rest state
+    // is the same.
+    // Initial guess: the previous step's Δv (smooth in time).
+    if (dv.size() != rhs.size()) dv.setZero(rhs.size());
+    if (!solver_.solve(sys.matrix(), rhs, dv)) fail("BDF2 system not positive definite");
+    Eigen::VectorXd vnew = vr + dv, xnew;
+    if (!have_prev) {
+      xnew = xr + dt * vnew;
+    } else {
+      Eigen::VectorXd xpr;
+      sys.gather(x_prev, xpr);
+      xnew = (4.0 / 3) * xr - xpr / 3 + (2 * dt / 3) * vnew;
+    }
+    x_prev = x_;
+    v_prev = v_;
+    have_prev = true;
+    for (std::size_t f = 0; f < fv.size(); ++f) {
+      x_.segment<3>(3 * fv[f]) = xnew.segment<3>(3 * f);
+      v_.segment<3>(3 * fv[f]) = vnew.segment<3>(3 * f);
+    }
   }
 
  private:
@@ -170,75 +176,74 @@ class Newmark final : public Stepper {
     sys.gradient(x_, g);
     sys.damping_force(v_, fd);
     acc = Eigen::VectorXd::Zero(x_.size());  // fixed and massless ghost vertices: 0
-    for (int v : fv)
-      acc.segment<3>(3 * v) = (fd - g).segment<3>(3 * v) / parts.mass[v];
+    for (int v : fv) acc.segment<3>(3 * v) = (fd - g).segment<3>(3 * v) / parts.mass[v];
   }
   void step(int n, Eigen::VectorXd& g) override {
-      // Average-acceleration Newmark (§4.3.2, β = ¼, γ = ½), solved by Newton:
-      //   a'(p') = 4/Δh² (p' − p − Δh v) − a,  v' = v + Δh/2 (a + a'),
-      //   R(p') = M a' − F(p', v') = 0,  ∂R/∂p' = 4/Δh² M + 2/Δh C + H.
-      //
-      // Newton's starting point: the quadratic extrapolation 3p − 3p₋₁ + p₋₂
-      // of the last three positions of this run (p + Δh v for the first two
-      // steps), not the Taylor predictor p + Δh v + ½Δh² a: on the stiff
-      // membrane the acceleration term moves each vertex by its own ½Δh² a,
-      // which stretches springs (at 100×100 the first step's residual was 10⁶
-      // vertex weights from it, and every step took 6 Newton iterations);
-      // a smooth path's extrapolation keeps lengths to third order (residual
-      // 15–30 weights, 3 iterations). Same equations, same tolerance.
-      //
-      // The Jacobian is the positive definite one of the projected Hessian
-      // (SpringSystem::Linearization::smooth_psd): measured at 100×100, Newton takes
-      // as many iterations with it as with the exact Hessian (a hinge's
-      // dropped term is θ ∇²θ, θ ~ h κ small on a fine grid), the assembly is
-      // 15 instead of 48 ms, and no indefinite first attempt is wasted.
-      //
-      // Inexact Newton (Eisenstat & Walker 1996, choice 2): the k-th linear
-      // solve only to a relative η_k = 0.9 (‖R_k‖/‖R_{k−1}‖)², safeguarded by
-      // 0.9 η_{k−1}² when that is above 0.1, in [1e-8, 0.02] (η₀ = 0.02), or to
-      // half the step's tolerance outright: early iterations do not pay for
-      // digits the next linearization discards. (η_max 0.5: 5 Newton
-      // iterations per step instead of 3, 20% slower at 100×100; 0.02 best.)
-      xp = x_;
-      vp = v_;
-      ap = acc;
-      move_corner(n);
-      if (history >= 2) {
-        for (int v : fv)
-          x_.segment<3>(3 * v) =
-              3 * xp.segment<3>(3 * v) - 3 * x_back1.segment<3>(3 * v) + x_back2.segment<3>(3 * v);
-      } else {
-        for (int v : fv) x_.segment<3>(3 * v) += dt * vp.segment<3>(3 * v);
+    // Average-acceleration Newmark (§4.3.2, β = ¼, γ = ½), solved by Newton:
+    //   a'(p') = 4/Δh² (p' − p − Δh v) − a,  v' = v + Δh/2 (a + a'),
+    //   R(p') = M a' − F(p', v') = 0,  ∂R/∂p' = 4/Δh² M + 2/Δh C + H.
+    //
+    // Newton's starting point: the quadratic extrapolation 3p − 3p₋₁ + p₋₂
+    // of the last three positions of this run (p + Δh v for the first two
+    // steps), not the Taylor predictor p + Δh v + ½Δh² a: on the stiff
+    // membrane the acceleration term moves each vertex by its own ½Δh² a,
+    // which stretches springs (at 100×100 the first step's residual was 10⁶
+    // vertex weights from it, and every step took 6 Newton iterations);
+    // a smooth path's extrapolation keeps lengths to third order (residual
+    // 15–30 weights, 3 iterations). Same equations, same tolerance.
+    //
+    // The Jacobian is the positive definite one of the projected Hessian
+    // (SpringSystem::Linearization::smooth_psd): measured at 100×100, Newton takes
+    // as many iterations with it as with the exact Hessian (a hinge's
+    // dropped term is θ ∇²θ, θ ~ h κ small on a fine grid), the assembly is
+    // 15 instead of 48 ms, and no indefinite first attempt is wasted.
+    //
+    // Inexact Newton (Eisenstat & Walker 1996, choice 2): the k-th linear
+    // solve only to a relative η_k = 0.9 (‖R_k‖/‖R_{k−1}‖)², safeguarded by
+    // 0.9 η_{k−1}² when that is above 0.1, in [1e-8, 0.02] (η₀ = 0.02), or to
+    // half the step's tolerance outright: early iterations do not pay for
+    // digits the next linearization discards. (η_max 0.5: 5 Newton
+    // iterations per step instead of 3, 20% slower at 100×100; 0.02 best.)
+    xp = x_;
+    vp = v_;
+    ap = acc;
+    move_corner(n);
+    if (history >= 2) {
+      for (int v : fv)
+        x_.segment<3>(3 * v) =
+            3 * xp.segment<3>(3 * v) - 3 * x_back1.segment<3>(3 * v) + x_back2.segment<3>(3 * v);
+    } else {
+      for (int v : fv) x_.segment<3>(3 * v) += dt * vp.segment<3>(3 * v);
+    }
+    x_back2.swap(x_back1);
+    x_back1 = xp;
+    ++history;
+    Eigen::VectorXd anew = acc, r;
+    solvers::ForcingTerm forcing(1e-8, 0.02);
+    for (int k = 0; k < 20; ++k) {
+      for (int v : fv) {
+        anew.segment<3>(3 * v) =
+            4 / (dt * dt) *
+                (x_.segment<3>(3 * v) - xp.segment<3>(3 * v) - dt * vp.segment<3>(3 * v)) -
+            ap.segment<3>(3 * v);
+        v_.segment<3>(3 * v) =
+            vp.segment<3>(3 * v) + 0.5 * dt * (ap.segment<3>(3 * v) + anew.segment<3>(3 * v));
       }
-      x_back2.swap(x_back1);
-      x_back1 = xp;
-      ++history;
-      Eigen::VectorXd anew = acc, r;
-      solvers::ForcingTerm forcing(1e-8, 0.02);
-      for (int k = 0; k < 20; ++k) {
-        for (int v : fv) {
-          anew.segment<3>(3 * v) = 4 / (dt * dt) *
-                                       (x_.segment<3>(3 * v) - xp.segment<3>(3 * v) -
-                                        dt * vp.segment<3>(3 * v)) -
-                                   ap.segment<3>(3 * v);
-          v_.segment<3>(3 * v) = vp.segment<3>(3 * v) +
-                                 0.5 * dt * (ap.segment<3>(3 * v) + anew.segment<3>(3 * v));
-        }
-        sys.gradient(x_, g);
-        sys.damping_force(v_, fd);
-        Eigen::VectorXd full = m.cwiseProduct(anew) + g - fd;
-        if (!full.allFinite()) fail("non-finite Newmark residual");
-        const double res = sys.relative_residual(full);
-        if (res <= std::max(0.1 * c_.tol_, 1e-9)) break;
-        solver_.tolerance = forcing.next(res);
-        solver_.absolute_tolerance = 0.5 * c_.step_force;
-        sys.gather(full, r);
-        sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, SpringSystem::Linearization::smooth_psd);
-        dv.setZero(r.size());
-        if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
-        sys.scatter_add(dv, x_);
-      }
-      acc = anew;
+      sys.gradient(x_, g);
+      sys.damping_force(v_, fd);
+      Eigen::VectorXd full = m.cwiseProduct(anew) + g - fd;
+      if (!full.allFinite()) fail("non-finite Newmark residual");
+      const double res = sys.relative_residual(full);
+      if (res <= std::max(0.1 * c_.tol_, 1e-9)) break;
+      solver_.tolerance = forcing.next(res);
+      solver_.absolute_tolerance = 0.5 * c_.step_force;
+      sys.gather(full, r);
+      sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, SpringSystem::Linearization::smooth_psd);
+      dv.setZero(r.size());
+      if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
+      sys.scatter_add(dv, x_);
+    }
+    acc = anew;
   }
 
  private:
@@ -263,11 +268,13 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
   // right-hand side) only cost CG iterations: at 100×100 each is a ~13 ms
   // back-substitution.
   double min_weight = std::numeric_limits<double>::infinity();
-  for (int v : sys.free_vertices()) min_weight = std::min(min_weight, parts.mass[v] * parts.gravity);
+  for (int v : sys.free_vertices())
+    min_weight = std::min(min_weight, parts.mass[v] * parts.gravity);
   const double step_force = std::max(0.1 * tol_, 1e-9) * min_weight;
   solver_.tolerance = 1e-12;
   solver_.absolute_tolerance = (2 * dt / 3) * step_force;
-  solver_.max_cg_iterations = 10;  // then refactorize (at 100×100 BDF2: 490 ms per step against 850 with 30)
+  solver_.max_cg_iterations =
+      10;  // then refactorize (at 100×100 BDF2: 490 ms per step against 850 with 30)
   const Eigen::VectorXd& m = sys.mass_dofs();
   // Corner ramp: along the path at constant speed in arc length (sampled; the
   // path's parameter is not arc length: the heuristic height rises steeply at
@@ -321,9 +328,11 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
     set_corner(true, c);
     v_.segment<3>(3 * corner_) = (x_.segment<3>(3 * corner_) - old) / dt;
   };
-  StepContext ctx{sys, x_, v_, solver_, dt, tol_, step_force,
-                  integrator_settings_.bdf2_contact_band, move_corner,
-                  [this](const std::string& why) { fail(why); }};
+  StepContext ctx{sys,         x_,
+                  v_,          solver_,
+                  dt,          tol_,
+                  step_force,  integrator_settings_.bdf2_contact_band,
+                  move_corner, [this](const std::string& why) { fail(why); }};
   std::unique_ptr<Stepper> stepper;
   switch (integrator_) {
     case Integrator::explicit_euler: stepper = std::make_unique<ExplicitEuler>(ctx); break;
@@ -342,7 +351,8 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
       if (rising >= 50) fail("mechanical energy grew for 50 steps at rest");
     }
     stepper->step(n, g);
-    if (!x_.allFinite() || !v_.allFinite()) fail("non-finite state after step " + std::to_string(n));
+    if (!x_.allFinite() || !v_.allFinite())
+      fail("non-finite state after step " + std::to_string(n));
     const double strain = sys.max_strain(x_);
     if (strain > parts.strain_bound)
       fail("strain " + std::to_string(strain) + " past the bound " +

@@ -34,11 +34,17 @@ double arc_bend_force(double s) {
   if (!(u > lo && u < hi)) u = 0.5 * (lo + hi);
   for (int it = 0; it < 100; ++it) {
     const double f = std::sin(u) / u - s;
-    if (f > 0) lo = u; else hi = u;
+    if (f > 0)
+      lo = u;
+    else
+      hi = u;
     const double df = (u * std::cos(u) - std::sin(u)) / (u * u);
     double next = u - f / df;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - u) < 1e-15) { u = next; break; }
+    if (std::abs(next - u) < 1e-15) {
+      u = next;
+      break;
+    }
     u = next;
   }
   if (u < 1e-6) return 12.0 / (1.0 - u * u / 10.0);

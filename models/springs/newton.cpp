@@ -54,8 +54,7 @@ bool SpringModel::backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double 
   return false;
 }
 
-bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations,
-                         bool inexact) {
+bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterations, bool inexact) {
   // Levenberg–Marquardt trust region on the total energy with the exact
   // Hessian: solve (H + μM) p = −∇E, take p if the energy falls, and adapt μ by
   // the ratio ρ of actual to predicted decrease. μ = 0 is Newton's step
@@ -170,14 +169,16 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
     // the assembled H + μM).
     hp = sys.matrix() * p;
     double pmp = 0;
-    for (std::size_t f = 0; f < fv.size(); ++f) pmp += mass[fv[f]] * p.segment<3>(3 * f).squaredNorm();
+    for (std::size_t f = 0; f < fv.size(); ++f)
+      pmp += mass[fv[f]] * p.segment<3>(3 * f).squaredNorm();
     const double predicted = -(gr.dot(p) + 0.5 * (p.dot(hp) - mu * pmp));
     trial_point(sys, p, 1.0, contact, xt, contact_t);
     const double et = sys.gradient(xt, gt);
     const double actual = e - et;
     const double noise = 1e-13 * std::abs(e) + 1e-300;
     const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
-    const bool accept = std::isfinite(et) && gt.allFinite() && (actual > 0 || (actual >= -noise && residual(gt) < r));
+    const bool accept = std::isfinite(et) && gt.allFinite() &&
+                        (actual > 0 || (actual >= -noise && residual(gt) < r));
     if (accept) {
       x_ = xt;
       g = gt;
@@ -191,7 +192,8 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
       } else if (rho < 0.1) {
         mu = std::max(mu0, 2 * mu);
       }
-    } else if (std::isfinite(et) && backtrack(sys, p, gr.dot(p), p.dot(hp) - mu * pmp, e, g, contact)) {
+    } else if (std::isfinite(et) &&
+               backtrack(sys, p, gr.dot(p), p.dot(hp) - mu * pmp, e, g, contact)) {
       // A shortened step did lower the energy: the trust region was too
       // large, but not by the 8× a rejection assumes.
       mu = std::max(mu0, 2 * mu);

@@ -26,8 +26,7 @@ std::string check_options(const ModelOptions& o) {
   if (o.max_iterations < 0 || o.max_iterations > 100'000'000)
     fail_input("max iterations must be in [1, 1e8] (0 for the default)");
   if (!std::isfinite(o.stiffness_scale) || o.stiffness_scale < 1e-3 || o.stiffness_scale > 1e3)
-    fail_input("stiffness scale must be in [1e-3, 1e3], got " +
-               std::to_string(o.stiffness_scale));
+    fail_input("stiffness scale must be in [1e-3, 1e3], got " + std::to_string(o.stiffness_scale));
   return o.paper;
 }
 
@@ -45,7 +44,8 @@ void SpringModel::init(SpringParts parts, double default_survey_dt) {
   if (parts.support_stiffness <= 0) {
     // k_c: the stiffest stretch-type spring (see system.hpp for why).
     for (const auto& s : parts.springs)
-      if (s.law != SpringLaw::arc_bend) parts.support_stiffness = std::max(parts.support_stiffness, s.k);
+      if (s.law != SpringLaw::arc_bend)
+        parts.support_stiffness = std::max(parts.support_stiffness, s.k);
     if (parts.support_stiffness <= 0) parts.support_stiffness = stock_.membrane_stiffness();
   }
   weight_ = 0;
@@ -91,7 +91,7 @@ void SpringModel::init(SpringParts parts, double default_survey_dt) {
     budget_ = static_settings_.budget;
   } else {
     budget_ = integrator_ == Integrator::explicit_euler ? integrator_settings_.explicit_euler_budget
-                                                       : integrator_settings_.implicit_budget;
+                                                        : integrator_settings_.implicit_budget;
   }
   reset();
 }
@@ -199,8 +199,8 @@ void SpringModel::run(bool held, const Vec3& target, Pose& out) {
   const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
   const Vec3 from{c.x(), c.y(), c.z()};
   SpringSystem& sys = held ? *held_ : *free_;
-  const int iterations = survey_ ? integrate(sys, held, from, target)
-                                 : solve_static(sys, held, from, target);
+  const int iterations =
+      survey_ ? integrate(sys, held, from, target) : solve_static(sys, held, from, target);
   if (!x_.allFinite() || !v_.allFinite()) fail("non-finite state");
   if (survey_) gravity_level_ = 1.0;
   x_good_ = x_;

@@ -152,9 +152,7 @@ class SpringModel : public PageModel {
   /// @throws InvalidInput for a negative or non-finite load.
   void set_edge_load(double newtons);
   /// The system with the corner held (true) or free (false): for tests.
-  const SpringSystem& system(bool corner_held) const {
-    return corner_held ? *held_ : *free_;
-  }
+  const SpringSystem& system(bool corner_held) const { return corner_held ? *held_ : *free_; }
   /// The sparse solver (its factorization and CG counters, for benchmarks).
   const solvers::ReusedFactorSolver& linear_solver() const { return solver_; }
   /// The stock after ModelOptions::stiffness_scale.

@@ -37,18 +37,25 @@ int SpringModel::solve_static(SpringSystem& sys, bool held, const Vec3& from, co
   // than either path.
   using Strategy = bool (SpringModel::*)(StaticPose&);
   static constexpr Strategy kStrategies[] = {
-      &SpringModel::from_free_start,          // a cold free sheet in the air
-      &SpringModel::press_onto_stack,         // a cold held sheet: onto the stack first
-      &SpringModel::direct_move,              // a small move from a warm pose
-      &SpringModel::lift_through_coarse_grid, // a large move on a fine grid
-      &SpringModel::stiffness_continuation,   // the softened membrane stiffened ×10 at a time
-      &SpringModel::walk_at_full_stiffness,   // a smooth sheet's last resort
+      &SpringModel::from_free_start,           // a cold free sheet in the air
+      &SpringModel::press_onto_stack,          // a cold held sheet: onto the stack first
+      &SpringModel::direct_move,               // a small move from a warm pose
+      &SpringModel::lift_through_coarse_grid,  // a large move on a fine grid
+      &SpringModel::stiffness_continuation,    // the softened membrane stiffened ×10 at a time
+      &SpringModel::walk_at_full_stiffness,    // a smooth sheet's last resort
   };
   v_.setZero();
   solver_.tolerance = 1e-10;
   solver_.max_cg_iterations = 12;
   const bool fine = grid().vertex_count() >= static_settings_.coarse_vertices;
-  StaticPose s{sys, held, from, to, x_, gravity_level_, gravity_level_ >= 1.0, fine,
+  StaticPose s{sys,
+               held,
+               from,
+               to,
+               x_,
+               gravity_level_,
+               gravity_level_ >= 1.0,
+               fine,
                !fine && sys.energy_is_smooth()};
   x_ = s.start;
   sys.set_gravity_scale(s.g0);
@@ -205,8 +212,7 @@ bool SpringModel::continuation(StaticPose& s, double tol_final, int per_step) {
   const Eigen::Vector3d c = x_.segment<3>(3 * corner_);
   const Vec3 c0 = held ? Vec3{c.x(), c.y(), c.z()} : s.from;
   const double dist = held ? std::hypot(to.x - c0.x, to.y - c0.y) + std::abs(to.z - c0.z) : 0;
-  const double max_step =
-      dist > 0 ? std::min(1.0, static_settings_.substep * w / dist) : 1.0;
+  const double max_step = dist > 0 ? std::min(1.0, static_settings_.substep * w / dist) : 1.0;
   const double gstart = sys.gravity_scale();
   if (max_step >= 1.0 && gstart >= 1.0) {
     // Nothing to continue along (the corner is there, gravity full): one
@@ -363,8 +369,12 @@ bool SpringModel::coarse_pose(const Vec3& to) {
   const Grid& g = grid();
   if (!coarse_) {
     ModelOptions o = options();
-    o.grid = {std::max(3, (g.nx - 1 + static_settings_.coarse_factor - 1) / static_settings_.coarse_factor + 1),
-              std::max(3, (g.ny - 1 + static_settings_.coarse_factor - 1) / static_settings_.coarse_factor + 1)};
+    o.grid = {std::max(3, (g.nx - 1 + static_settings_.coarse_factor - 1) /
+                                  static_settings_.coarse_factor +
+                              1),
+              std::max(3, (g.ny - 1 + static_settings_.coarse_factor - 1) /
+                                  static_settings_.coarse_factor +
+                              1)};
     o.physics_grid = o.grid;  // that sheet itself (not resampled from kSpringPhysicsSide)
     // A budget of its own: the coarse model now poses at every small move (the
     // predictor), so a sheet it cannot pose must not cost the default budget
@@ -394,7 +404,8 @@ void SpringModel::prolong(const Eigen::VectorXd& xc, Eigen::VectorXd& out) const
   out.resize(3 * g.vertex_count());
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
-      const double s = double(i) / (g.nx - 1) * (cg.nx - 1), t = double(j) / (g.ny - 1) * (cg.ny - 1);
+      const double s = double(i) / (g.nx - 1) * (cg.nx - 1),
+                   t = double(j) / (g.ny - 1) * (cg.ny - 1);
       const int i0 = std::min(int(s), cg.nx - 2), j0 = std::min(int(t), cg.ny - 2);
       const double a = s - i0, b = t - j0;
       auto c = [&](int di, int dj) { return xc.segment<3>(3 * ((j0 + dj) * cg.nx + i0 + di)); };

@@ -6,8 +6,8 @@
 #include <unordered_map>
 #include <utility>
 
-#include "models/springs/dihedral_kernels.hpp"
 #include "models/core/error.hpp"
+#include "models/springs/dihedral_kernels.hpp"
 
 namespace pageturn::springs {
 
@@ -105,10 +105,12 @@ void SpringSystem::build_pattern() {
 
 double SpringSystem::energy(const Eigen::VectorXd& x) const {
   double e = 0;
-  for (const auto& s : parts_.springs) e += law_of(s, (at(x, s.b) - at(x, s.a)).norm(), membrane_scale_).energy;
+  for (const auto& s : parts_.springs)
+    e += law_of(s, (at(x, s.b) - at(x, s.a)).norm(), membrane_scale_).energy;
   for (const auto& t : parts_.areas) {
     double et = 0;
-    area_energy(at(x, t.a), at(x, t.b), at(x, t.c), t.rest_area, t.k * membrane_scale_, &et, nullptr, nullptr);
+    area_energy(at(x, t.a), at(x, t.b), at(x, t.c), t.rest_area, t.k * membrane_scale_, &et,
+                nullptr, nullptr);
     e += et;
   }
   for (const auto& h : parts_.hinges) {
@@ -141,7 +143,8 @@ double SpringSystem::gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) cons
   for (const auto& t : parts_.areas) {
     double et = 0;
     Vec9 gt;
-    area_energy(at(x, t.a), at(x, t.b), at(x, t.c), t.rest_area, t.k * membrane_scale_, &et, &gt, nullptr);
+    area_energy(at(x, t.a), at(x, t.b), at(x, t.c), t.rest_area, t.k * membrane_scale_, &et, &gt,
+                nullptr);
     e += et;
     g.segment<3>(3 * t.a) += gt.segment<3>(0);
     g.segment<3>(3 * t.b) += gt.segment<3>(3);
@@ -182,8 +185,8 @@ void SpringSystem::damping_force(const Eigen::VectorXd& v, Eigen::VectorXd& f) c
   }
 }
 
-void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_coef,
-                            double k_coef, Linearization lin) {
+void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_coef, double k_coef,
+                            Linearization lin) {
   const bool project = lin != Linearization::exact;
   double* val = a_.valuePtr();
   std::fill(val, val + a_.nonZeros(), 0.0);
@@ -227,7 +230,6 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
         }
         sc.d2 = std::max(sc.d2, 0.0);
         sc.d1 = std::max(sc.d1, 0.0);
-
       }
       if (sc.d1 == 0.0 && sc.d2 == 0.0) continue;
       Eigen::Matrix3d k;
@@ -248,7 +250,8 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
         const Vec9 grad_a = ga / (2 * ratio);
         ht = (2 * t.k * membrane_scale_ / t.rest_area) * grad_a * grad_a.transpose();
       } else {
-        area_energy(at(x, t.a), at(x, t.b), at(x, t.c), t.rest_area, t.k * membrane_scale_, nullptr, nullptr, &ht);
+        area_energy(at(x, t.a), at(x, t.b), at(x, t.c), t.rest_area, t.k * membrane_scale_, nullptr,
+                    nullptr, &ht);
       }
       scatter(&area_slots_[9 * i], 3, ht, k_coef);
     }

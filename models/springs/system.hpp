@@ -36,10 +36,10 @@ enum class SpringLaw : unsigned char {
 
 struct SpringElement {
   int a = 0, b = 0;
-  double rest = 0;   ///< l0, m
-  double k = 0;      ///< N/m (hooke, tension_only) or K = B/L² in N (arc_bend)
+  double rest = 0;  ///< l0, m
+  double k = 0;     ///< N/m (hooke, tension_only) or K = B/L² in N (arc_bend)
   SpringLaw law = SpringLaw::hooke;
-  bool limited = false;  ///< subject to Provot's strain limit (explicit Euler)
+  bool limited = false;   ///< subject to Provot's strain limit (explicit Euler)
   bool membrane = false;  ///< a stretch/shear spring (scaled by set_membrane_scale)
 };
 
@@ -64,8 +64,8 @@ struct DampingPair {
 /// Everything that defines a discrete sheet. Built by a model, then fixed.
 struct SpringParts {
   int vertex_count = 0;
-  std::vector<double> mass;               ///< kg per vertex
-  std::vector<double> absolute_damping;   ///< eq. 5 (and air drag), N·s/m per vertex
+  std::vector<double> mass;              ///< kg per vertex
+  std::vector<double> absolute_damping;  ///< eq. 5 (and air drag), N·s/m per vertex
   std::vector<SpringElement> springs;
   std::vector<AreaElement> areas;
   std::vector<HingeElement> hinges;
@@ -76,15 +76,15 @@ struct SpringParts {
   /// True when the model enforces the clamp itself (ghost column, spine column
   /// fixed, column 1 free); false: the clamp fixes columns 0 and 1.
   bool ghost_clamp = false;
-  double gravity = 9.81;          ///< m/s², along −z
+  double gravity = 9.81;  ///< m/s², along −z
   /// A downward dead load on each vertex besides its weight, N (empty: none):
   /// the end-shear cantilever's tip force (SpringModel::set_edge_load). Scaled
   /// with gravity by set_gravity_scale (the static solver's load continuation).
   std::vector<double> dead_load;
-  bool support = true;            ///< z ≥ 0 penalty on
-  double support_stiffness = 0;   ///< k_c, N/m
-  double strain_limit = 0.1;      ///< τc of §4.1.2
-  double strain_bound = 0.5;      ///< past this a limited/stretch spring means divergence
+  bool support = true;           ///< z ≥ 0 penalty on
+  double support_stiffness = 0;  ///< k_c, N/m
+  double strain_limit = 0.1;     ///< τc of §4.1.2
+  double strain_bound = 0.5;     ///< past this a limited/stretch spring means divergence
 };
 
 /// Evaluates the sheet's total potential energy (elements + gravity + support)

@@ -30,8 +30,8 @@ std::vector<CachedPose> poses_for(const CacheKey& k, int b) {
     for (int j = 0; j < k.grid.ny; ++j)
       for (int i = 0; i < k.grid.nx; ++i)
         out[a].vertices.push_back({0.15 * i / (k.grid.nx - 1) * std::cos(0.1 * a),
-                          0.22 * j / (k.grid.ny - 1) + 0.001 * b,
-                          0.05 * std::sin(0.3 * a + i) * (b + 1)});
+                                   0.22 * j / (k.grid.ny - 1) + 0.001 * b,
+                                   0.05 * std::sin(0.3 * a + i) * (b + 1)});
   }
   return out;
 }
@@ -168,7 +168,8 @@ TEST(CacheFile, TheBandIsPartOfTheKeyAndTheName) {
   const CacheFile file(bytes);
   EXPECT_EQ(file.key().lattice.below, 0.1);
   EXPECT_EQ(file.key().lattice.above, 0.5);
-  EXPECT_EQ(file_name(k), "spring-basic_0.15x0.22_3x4_office80_hinged-stack_5x3_band0.1-0.5.ptcache");
+  EXPECT_EQ(file_name(k),
+            "spring-basic_0.15x0.22_3x4_office80_hinged-stack_5x3_band0.1-0.5.ptcache");
   CacheKey whole = k;
   whole.lattice.above = 1.0;
   try {
@@ -223,7 +224,7 @@ TEST(CacheFile, RoundTripWithinTheQuantizationStep) {
       }
     }
   }
-  EXPECT_GT(worst, 0.0);     // really quantized
+  EXPECT_GT(worst, 0.0);                     // really quantized
   EXPECT_LT(worst, 0.4 / 65535 / 2 + 1e-7);  // widest box: z over 0.4 m
 }
 
@@ -246,8 +247,10 @@ TEST(CacheFile, UnconvergedPosesAreMarkedInTheFile) {
   const FileLayout l = layout(k);
   const std::size_t block0 = l.header_bytes;
   f[block0 + 8 + 36] = 2;
-  const std::uint64_t h = fnv1a64(std::span<const std::uint8_t>(f.data() + block0, l.block_bytes - 8));
-  for (int i = 0; i < 8; ++i) f[block0 + l.block_bytes - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
+  const std::uint64_t h =
+      fnv1a64(std::span<const std::uint8_t>(f.data() + block0, l.block_bytes - 8));
+  for (int i = 0; i < 8; ++i)
+    f[block0 + l.block_bytes - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
   EXPECT_EQ(damage_of(f), Damage::bad_block);
 }
 
@@ -284,14 +287,14 @@ TEST(CacheFileDamage, TruncatedAtEverySection) {
   const auto full = file_for(k);
   const FileLayout f = layout(k);
   const std::size_t cuts[] = {1,
-                              4,                        // inside the magic
-                              kFileMagic.size(),        // after the magic
-                              20,                       // inside the fixed fields
-                              kFixedHeaderBytes,        // before the strings
-                              kFixedHeaderBytes + 3,    // inside the strings
-                              f.header_bytes - 1,       // in the header checksum
-                              f.header_bytes,           // header only
-                              f.header_bytes + 5,       // inside block 0's prefix
+                              4,                                   // inside the magic
+                              kFileMagic.size(),                   // after the magic
+                              20,                                  // inside the fixed fields
+                              kFixedHeaderBytes,                   // before the strings
+                              kFixedHeaderBytes + 3,               // inside the strings
+                              f.header_bytes - 1,                  // in the header checksum
+                              f.header_bytes,                      // header only
+                              f.header_bytes + 5,                  // inside block 0's prefix
                               f.header_bytes + f.block_bytes / 2,  // mid block
                               f.header_bytes + f.block_bytes,      // one block of three
                               full.size() - 1};                    // last byte missing
@@ -384,11 +387,10 @@ TEST(CacheFileDamage, WrongKeyNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("grid is 3x4, expected 16x24"), std::string::npos)
         << e.what();
   }
-  for (auto edit : {+[](CacheKey& x) { x.model = "fem-shell"; },
-                    +[](CacheKey& x) { x.youngs_modulus *= 2; },
-                    +[](CacheKey& x) { x.version = "0.2.0"; },
-                    +[](CacheKey& x) { x.tolerance = 1e-3; },
-                    +[](CacheKey& x) { x.lattice.along = 64; }}) {
+  for (auto edit :
+       {+[](CacheKey& x) { x.model = "fem-shell"; }, +[](CacheKey& x) { x.youngs_modulus *= 2; },
+        +[](CacheKey& x) { x.version = "0.2.0"; }, +[](CacheKey& x) { x.tolerance = 1e-3; },
+        +[](CacheKey& x) { x.lattice.along = 64; }}) {
     CacheKey e = k;
     edit(e);
     EXPECT_FALSE(key_difference(k, e).empty());

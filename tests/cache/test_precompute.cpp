@@ -99,8 +99,8 @@ TEST(Precompute, KilledMidRunResumesToTheSameBytes) {
 
   // Uninterrupted, one thread.
   const fs::path ref = dir.path() / "ref";
-  ASSERT_EQ(run(with(kKey, {"--threads", "1", "--cache-dir", ref.string()}), dir.path() / "ref.log"),
-            0)
+  ASSERT_EQ(
+      run(with(kKey, {"--threads", "1", "--cache-dir", ref.string()}), dir.path() / "ref.log"), 0)
       << read_text(dir.path() / "ref.log");
   const std::string reference = read_text(ref / name);
   ASSERT_EQ(reference.size(), sizes.file_bytes);
@@ -108,9 +108,9 @@ TEST(Precompute, KilledMidRunResumesToTheSameBytes) {
   // Slowed down (40 ms per pose, 2 threads) and killed once 3 lines are done.
   const fs::path cut = dir.path() / "cut";
   const fs::path partial = cut / (name.string() + ".partial");
-  const pid_t pid = start(with(kKey, {"--threads", "2", "--pose-delay-ms", "40", "--cache-dir",
-                                      cut.string()}),
-                          dir.path() / "cut.log");
+  const pid_t pid =
+      start(with(kKey, {"--threads", "2", "--pose-delay-ms", "40", "--cache-dir", cut.string()}),
+            dir.path() / "cut.log");
   ASSERT_GT(pid, 0);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (size_or_zero(partial) < sizes.header_bytes + 3 * sizes.block_bytes &&
@@ -218,7 +218,7 @@ TEST(Precompute, RefusesBadInput) {
   const fs::path log = dir.path() / "bad.log";
   const std::string d = dir.path().string();
   EXPECT_EQ(run({"--model", "nosuch", "--cache-dir", d}, log), 2);
-  EXPECT_EQ(run({"--model", "cone"}, log), 2);                                   // no --cache-dir
+  EXPECT_EQ(run({"--model", "cone"}, log), 2);  // no --cache-dir
   EXPECT_EQ(run({"--model", "cone", "--lattice", "1x8", "--cache-dir", d}, log), 2);
   EXPECT_EQ(run({"--model", "cone", "--lattice", "32", "--cache-dir", d}, log), 2);
   EXPECT_EQ(run({"--model", "cone", "--threads", "0", "--cache-dir", d}, log), 2);

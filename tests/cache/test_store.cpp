@@ -91,8 +91,9 @@ TEST(CacheStore, APointerBeyondTheBandIsServedTheBandsEdge) {
     model->pose({top.x, top.y + 0.02, Corner::bottom}, beyond);
     model->pose({top.x, top.y, Corner::bottom}, edge);
     EXPECT_LT(max_error(beyond.vertices, edge.vertices), 1e-12) << a;
-    EXPECT_LT(max_error(edge.vertices, store.tables()[0]->file().vertices(a, key.lattice.across - 1)),
-              1e-8);
+    EXPECT_LT(
+        max_error(edge.vertices, store.tables()[0]->file().vertices(a, key.lattice.across - 1)),
+        1e-8);
     EXPECT_LT(norm(beyond.target.position - edge.target.position), 1e-12);
     ++checked;
   }
@@ -140,7 +141,8 @@ TEST(CacheStore, InterpolationConvergesWithTheLatticeDensity) {
   // the lattice gets denser: the RMS vertex error falls (bench/cache_accuracy
   // prints the full table, max and RMS, for every model).
   double previous = HUGE_VAL;
-  for (cache::Lattice lattice : {cache::Lattice{8, 3}, cache::Lattice{16, 5}, cache::Lattice{48, 12}}) {
+  for (cache::Lattice lattice :
+       {cache::Lattice{8, 3}, cache::Lattice{16, 5}, cache::Lattice{48, 12}}) {
     TempDir dir;
     write_cache(dir.path(), "cone", options(), lattice);
     const CacheStore store(dir.path());
@@ -205,8 +207,9 @@ TEST(CacheStore, RefusesDamagedAndForeignFilesAndServesTheRest) {
   // Every refusal is logged with the file's path.
   for (const auto& r : store.refused()) {
     bool named = false;
-    for (const auto& line : log) named |= line.find(r.path.string()) != std::string::npos &&
-                                          line.find("refusing") != std::string::npos;
+    for (const auto& line : log)
+      named |= line.find(r.path.string()) != std::string::npos &&
+               line.find("refusing") != std::string::npos;
     EXPECT_TRUE(named) << r.path;
   }
   // The valid file is still served.
@@ -226,11 +229,11 @@ TEST(CacheStore, NotCachedGivesTheCommandThatFillsIt) {
   o.support = Support::none;
   EXPECT_FALSE(store.find("cone", o));
   const std::string cmd = store.precompute_command("fem-shell", options({16, 24}));
-  EXPECT_EQ(cmd, "pageturn precompute --model fem-shell --page 0.15x0.22 --grid 16x24 --paper "
-                 "office80 --lattice " +
-                     std::to_string(kDefaultLattice.along) + "x" +
-                     std::to_string(kDefaultLattice.across) + " --cache-dir " +
-                     dir.path().string());
+  EXPECT_EQ(cmd,
+            "pageturn precompute --model fem-shell --page 0.15x0.22 --grid 16x24 --paper "
+            "office80 --lattice " +
+                std::to_string(kDefaultLattice.along) + "x" +
+                std::to_string(kDefaultLattice.across) + " --cache-dir " + dir.path().string());
   // A missing directory is an empty store, not an error.
   const CacheStore none(dir.path() / "missing");
   EXPECT_TRUE(none.tables().empty());
@@ -247,9 +250,14 @@ TEST(CacheStore, AnotherGridIsTheTableResampled) {
   auto same = store.make_model("cone", options({8, 10}));
   auto fine = store.make_model("cone", options({15, 19}));
   ASSERT_TRUE(same && fine);
-  EXPECT_FALSE(store.make_model("cone", [] { auto o = options({15, 19}); o.paper = "survey"; return o; }()));
+  EXPECT_FALSE(store.make_model("cone", [] {
+    auto o = options({15, 19});
+    o.paper = "survey";
+    return o;
+  }()));
   Pose a, b;
-  for (const Pointer& p : {Pointer{0.11, 0.02, Corner::bottom}, Pointer{-0.03, 0.05, Corner::top}}) {
+  for (const Pointer& p :
+       {Pointer{0.11, 0.02, Corner::bottom}, Pointer{-0.03, 0.05, Corner::top}}) {
     same->pose(p, a);
     fine->pose(p, b);
     ASSERT_EQ(b.grid.nx, 15);
@@ -259,13 +267,14 @@ TEST(CacheStore, AnotherGridIsTheTableResampled) {
       for (int i = 0; i < 8; ++i) {
         // (2i, 2j) of the fine grid is (i, j) of the table; between two table
         // vertices inside a row, the Catmull-Rom midpoint (−P₋₁ + 9P₀ + 9P₁ − P₂)/16.
-        worst_node = std::max(worst_node, norm(b.vertices[2 * j * 15 + 2 * i] - a.vertices[j * 8 + i]));
+        worst_node =
+            std::max(worst_node, norm(b.vertices[2 * j * 15 + 2 * i] - a.vertices[j * 8 + i]));
         if (i >= 1 && i < 6) {
           const Vec3* r = &a.vertices[j * 8];
           const Vec3 mid = (1.0 / 16) * (9.0 * (r[i] + r[i + 1]) - (r[i - 1] + r[i + 2]));
           worst_mid = std::max(worst_mid, norm(b.vertices[2 * j * 15 + 2 * i + 1] - mid));
-          worst_linear =
-              std::max(worst_linear, norm(b.vertices[2 * j * 15 + 2 * i + 1] - 0.5 * (r[i] + r[i + 1])));
+          worst_linear = std::max(
+              worst_linear, norm(b.vertices[2 * j * 15 + 2 * i + 1] - 0.5 * (r[i] + r[i + 1])));
         }
       }
     EXPECT_LT(worst_node, 1e-12);

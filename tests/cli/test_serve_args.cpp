@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "models/core/error.hpp"
 #include "cli/serve.hpp"
+#include "models/core/error.hpp"
 #include "server/server.hpp"
 
 namespace pageturn::server {
@@ -40,9 +40,8 @@ TEST(ServeArgs, Defaults) {
 
 TEST(ServeArgs, Values) {
   const ServerConfig c = parse_serve_args({"--port", "0", "--address", "0.0.0.0", "--threads=3",
-                                           "--max-sessions", "5", "--max-grid", "32",
-                                           "--log-level", "error", "--web-root", "/tmp",
-                                           "--idle-timeout", "30"});
+                                           "--max-sessions", "5", "--max-grid", "32", "--log-level",
+                                           "error", "--web-root", "/tmp", "--idle-timeout", "30"});
   EXPECT_EQ(c.idle_timeout_seconds, 30.0);
   EXPECT_EQ(c.port, 0);
   EXPECT_EQ(c.address, "0.0.0.0");

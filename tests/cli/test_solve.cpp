@@ -11,10 +11,10 @@
 #include <sstream>
 #include <string>
 
+#include "cli/args.hpp"
 #include "models/core/error.hpp"
 #include "models/core/model.hpp"
 #include "models/registry.hpp"
-#include "cli/args.hpp"
 
 namespace pageturn {
 namespace {
@@ -103,8 +103,10 @@ TEST(Solve, Peel2dWritesPolygonsWithTextureCoordinates) {
 }
 
 TEST(Solve, ObjHasTextureCoordinatesAndBothSides) {
-  const fs::path out = fs::temp_directory_path() / ("pageturn-solve-" + std::to_string(::getpid()) + ".obj");
-  const SolveRun r = solve("--model cylinder --grid 4x3 --pointer -0.04,0 --format obj --out " + out.string());
+  const fs::path out =
+      fs::temp_directory_path() / ("pageturn-solve-" + std::to_string(::getpid()) + ".obj");
+  const SolveRun r =
+      solve("--model cylinder --grid 4x3 --pointer -0.04,0 --format obj --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.out;
   std::ifstream f(out);
   std::stringstream ss;
@@ -125,7 +127,8 @@ TEST(Solve, ObjHasTextureCoordinatesAndBothSides) {
 TEST(Solve, PhysicsGridSolvesThereAndWritesTheOutputGrid) {
   // spring-dihedral solved on 9x13 and written on 17x25: the JSON says both
   // grids, and every other vertex is the 9x13 pose's own.
-  const SolveRun r = solve("--model spring-dihedral --grid 17x25 --physics-grid 9x13 --pointer 0.1,0.02");
+  const SolveRun r =
+      solve("--model spring-dihedral --grid 17x25 --physics-grid 9x13 --pointer 0.1,0.02");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["grid"], nlohmann::json::array({17, 25}));

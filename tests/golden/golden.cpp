@@ -23,10 +23,10 @@
 #include <string>
 #include <vector>
 
+#include "cache/precompute.hpp"
 #include "models/core/error.hpp"
 #include "models/core/model.hpp"
 #include "models/registry.hpp"
-#include "cache/precompute.hpp"
 
 namespace pageturn {
 namespace {
@@ -90,14 +90,14 @@ std::uint64_t fnv1a(const std::vector<std::uint8_t>& bytes) {
 }
 
 constexpr std::array<std::string_view, 8> kModels{
-    "peel2d", "peel3d", "cylinder", "cone",
+    "peel2d",       "peel3d",      "cylinder",        "cone",
     "spring-basic", "spring-bend", "spring-dihedral", "fem-shell"};
 
 bool physical(std::string_view m) { return m.starts_with("spring-") || m == "fem-shell"; }
 
 /// A reader's drag of the bottom corner across the turn on the default page
 /// (0.15 × 0.22 m): lifted, over the spine, nearly turned.
-const std::vector<Pointer> kDrag{{0.14, 0.005, Corner::bottom}, {0.11, 0.02, Corner::bottom},
+const std::vector<Pointer> kDrag{{0.14, 0.005, Corner::bottom},  {0.11, 0.02, Corner::bottom},
                                  {0.075, 0.035, Corner::bottom}, {0.03, 0.04, Corner::bottom},
                                  {-0.02, 0.035, Corner::bottom}, {-0.07, 0.02, Corner::bottom},
                                  {-0.13, 0.005, Corner::bottom}};
@@ -158,12 +158,13 @@ Records compute() {
     ModelOptions o;
     o.grid = Grid{50, 50};
     o.physics_grid = o.grid;
-    drag(out, "spring-dihedral", o, "fine", {{0.13, 0.01, Corner::bottom}, {0.125, 0.012, Corner::bottom}});
+    drag(out, "spring-dihedral", o, "fine",
+         {{0.13, 0.01, Corner::bottom}, {0.125, 0.012, Corner::bottom}});
   }
   // Cache tables: a geometric and a physical model, small lattices.
-  for (auto [model, lattice] :
-       {std::pair{"cylinder", cache::Lattice{6, 3}}, std::pair{"spring-dihedral", cache::Lattice{6, 3}},
-        std::pair{"fem-shell", cache::Lattice{4, 3}}}) {
+  for (auto [model, lattice] : {std::pair{"cylinder", cache::Lattice{6, 3}},
+                                std::pair{"spring-dihedral", cache::Lattice{6, 3}},
+                                std::pair{"fem-shell", cache::Lattice{4, 3}}}) {
     ModelOptions o;
     o.grid = Grid{9, 13};
     const auto key = precompute_key(model, o, with_default_band(model, lattice));
@@ -182,7 +183,8 @@ void write(const Records& records, std::ostream& os) {
   os << "pageturn-golden 1\n";
   char buf[32];
   for (const auto& [name, r] : records) {
-    os << "case " << name << "\n" << r.kind << " " << r.iterations << " " << r.values.size() << "\n";
+    os << "case " << name << "\n"
+       << r.kind << " " << r.iterations << " " << r.values.size() << "\n";
     if (r.kind == "error" || r.kind == "bytes") os << r.text << "\n";
     for (double v : r.values) {
       std::snprintf(buf, sizeof buf, "%.17g", v);

@@ -204,10 +204,10 @@ TEST(Frame, KnownBytesOfASmallFrame) {
       0x00, 0x00, 0x00, 0x00,                          // scale z 0 (flat)
       0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // no crease
       0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
-      0x00, 0x00, 0x00, 0x00, 0x00, 0x00,              // (0, 0, 0)
-      0xff, 0xff, 0x00, 0x00, 0x00, 0x00,              // (W, 0, 0)
-      0x00, 0x00, 0xff, 0xff, 0x00, 0x00,              // (0, H, 0)
-      0xff, 0xff, 0xff, 0xff, 0x00, 0x00,              // (W, H, 0)
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // (0, 0, 0)
+      0xff, 0xff, 0x00, 0x00, 0x00, 0x00,  // (W, 0, 0)
+      0x00, 0x00, 0xff, 0xff, 0x00, 0x00,  // (0, H, 0)
+      0xff, 0xff, 0xff, 0xff, 0x00, 0x00,  // (W, H, 0)
   };
   EXPECT_EQ(buf, expected);
   std::string hex;
@@ -251,9 +251,14 @@ TEST(Frame, KnownBytesOfARestingPeel2dFrame) {
 
 TEST(Frame, Q16ErrorBoundHoldsAndIsTight) {
   std::mt19937_64 rng(42);
-  for (auto [lo, hi] : std::vector<std::pair<double, double>>{
-           {-0.15, 0.15}, {0.0, 0.22}, {0.0, 0.0954}, {-0.3, -0.1}, {1.0, 1.0}, {0.1, 0.1 + 1e-9},
-           {-2.0, 2.0}, {0.07, 0.0700001}}) {
+  for (auto [lo, hi] : std::vector<std::pair<double, double>>{{-0.15, 0.15},
+                                                              {0.0, 0.22},
+                                                              {0.0, 0.0954},
+                                                              {-0.3, -0.1},
+                                                              {1.0, 1.0},
+                                                              {0.1, 0.1 + 1e-9},
+                                                              {-2.0, 2.0},
+                                                              {0.07, 0.0700001}}) {
     const double bound = q16_error_bound(lo, hi);
     // Three points of the box plus many random ones, as the x axis of a grid pose.
     Pose pose;
@@ -403,7 +408,8 @@ TEST(Frame, DecodingIntoAReusedFrameGivesTheSameResult) {
       EXPECT_EQ(reused.crease.present, f.crease.present);
       EXPECT_EQ(reused.polygons.size(), f.polygons.size());
       ASSERT_EQ(reused.points.size(), f.points.size());
-      for (std::size_t k = 0; k < f.points.size(); ++k) EXPECT_EQ(reused.points[k].x, f.points[k].x);
+      for (std::size_t k = 0; k < f.points.size(); ++k)
+        EXPECT_EQ(reused.points[k].x, f.points[k].x);
     }
   }
   // A refused frame reports its error through the reuse overload too.
@@ -466,14 +472,25 @@ std::vector<BadFrame> bad_frames() {
   add("one byte too many", g16, [](auto& b) { b.push_back(0); });
   add("polygons truncated", p16, [](auto& b) { b.resize(b.size() - 4); });
   add("bad magic", g16, [](auto& b) { b[0] = 'X'; });
-  add("version 2", g16, [](auto& b) { b[4] = 2; }, ErrorCode::unsupported_protocol);
-  add("version 0", g16, [](auto& b) { b[4] = 0; }, ErrorCode::unsupported_protocol);
+  add(
+      "version 2", g16, [](auto& b) { b[4] = 2; }, ErrorCode::unsupported_protocol);
+  add(
+      "version 0", g16, [](auto& b) { b[4] = 0; }, ErrorCode::unsupported_protocol);
   add("kind 3", g16, [](auto& b) { b[5] = 3; });
   add("encoding 2", g16, [](auto& b) { b[6] = 2; });
   add("unknown flag bit", g16, [](auto& b) { b[7] |= 0x80; });
-  add("nx 0", g16, [](auto& b) { b[12] = 0; b[13] = 0; });
-  add("nx 1", g16, [](auto& b) { b[12] = 1; b[13] = 0; });
-  add("nx 257", g16, [](auto& b) { b[12] = 1; b[13] = 1; });
+  add("nx 0", g16, [](auto& b) {
+    b[12] = 0;
+    b[13] = 0;
+  });
+  add("nx 1", g16, [](auto& b) {
+    b[12] = 1;
+    b[13] = 0;
+  });
+  add("nx 257", g16, [](auto& b) {
+    b[12] = 1;
+    b[13] = 1;
+  });
   add("P not nx*ny", g16, [](auto& b) { put32(b, 16, 21); });
   add("P huge", g16, [](auto& b) { put32(b, 16, 0xFFFFFFFFu); });
   add("grid as profile (P != nx)", g16, [](auto& b) { b[5] = 2; });
@@ -486,13 +503,18 @@ std::vector<BadFrame> bad_frames() {
   add("f32 scale not 1", g32, [](auto& b) { putf(b, 36, 2.0f); });
   add("f32 offset not 0", g32, [](auto& b) { putf(b, 24, 0.5f); });
   add("NaN crease", g16, [](auto& b) { putf(b, 52, std::nanf("")); });
-  add("NaN coordinate in f32 payload", g32, [](auto& b) { putf(b, 64 + 12 * 3 + 8, std::nanf("")); });
+  add("NaN coordinate in f32 payload", g32,
+      [](auto& b) { putf(b, 64 + 12 * 3 + 8, std::nanf("")); });
   add("inf coordinate in f32 payload", g32, [](auto& b) { putf(b, 64, -INFINITY); });
-  add("polygon count over the cap", p16, [](auto& b) { b[12] = 65; b[13] = 0; });
+  add("polygon count over the cap", p16, [](auto& b) {
+    b[12] = 65;
+    b[13] = 0;
+  });
   add("polygons with ny != 0", p16, [](auto& b) { b[14] = 1; });
   add("polygon side 3", p16, [](auto& b) { b[64] = 3; });
   add("polygon reserved byte", p16, [](auto& b) { b[65] = 1; });
-  add("polygon table sum too small", p16, [](auto& b) { b[66] = static_cast<std::uint8_t>(b[66] - 1); });
+  add("polygon table sum too small", p16,
+      [](auto& b) { b[66] = static_cast<std::uint8_t>(b[66] - 1); });
   add("NaN uv in f32 polygons", p32, [](auto& b) { putf(b, b.size() - 4, std::nanf("")); });
   return t;
 }

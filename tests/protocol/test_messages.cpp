@@ -94,8 +94,8 @@ TEST(Messages, GrabCornerDefaultsToBottom) {
 }
 
 TEST(Messages, ReleaseRoundTripsWithAndWithoutSeq) {
-  for (std::optional<std::uint32_t> seq : {std::optional<std::uint32_t>{},
-                                           std::optional<std::uint32_t>{18u}}) {
+  for (std::optional<std::uint32_t> seq :
+       {std::optional<std::uint32_t>{}, std::optional<std::uint32_t>{18u}}) {
     const std::string text = to_json(Release{seq});
     EXPECT_EQ(expect_as<Release>(parse_client_message(text), text).seq, seq) << text;
   }
@@ -188,9 +188,10 @@ TEST(Messages, ErrorWithInvalidUtf8MessageStillSerializes) {
 TEST(Messages, ErrorCodeNamesAreStableAndUnique) {
   // The names are part of the protocol: this list must only grow.
   const std::vector<std::string> expected = {
-      "bad_json",   "bad_message",  "unknown_model",       "unknown_paper", "out_of_range",
-      "unsupported_protocol", "not_cached", "not_ready",   "overloaded",    "binary_not_expected",
-      "too_large",  "model_failed", "internal"};
+      "bad_json",     "bad_message",          "unknown_model", "unknown_paper",
+      "out_of_range", "unsupported_protocol", "not_cached",    "not_ready",
+      "overloaded",   "binary_not_expected",  "too_large",     "model_failed",
+      "internal"};
   std::vector<std::string> names;
   for (ErrorCode c : all_error_codes()) {
     names.emplace_back(to_string(c));
@@ -202,7 +203,8 @@ TEST(Messages, ErrorCodeNamesAreStableAndUnique) {
 }
 
 TEST(Messages, EnumNamesRoundTrip) {
-  for (Encoding e : {Encoding::f32, Encoding::q16}) EXPECT_EQ(encoding_from_string(to_string(e)), e);
+  for (Encoding e : {Encoding::f32, Encoding::q16})
+    EXPECT_EQ(encoding_from_string(to_string(e)), e);
   for (Corner c : {Corner::bottom, Corner::top}) EXPECT_EQ(corner_from_string(to_string(c)), c);
   for (Source s : {Source::live, Source::cache}) EXPECT_EQ(source_from_string(to_string(s)), s);
   EXPECT_FALSE(encoding_from_string("Q16"));
@@ -227,7 +229,8 @@ std::vector<Malformed> malformed_table() {
       {"Infinity literal", R"({"type":"grab","seq":1,"x":Infinity,"y":0})", ErrorCode::bad_json},
       {"-Infinity literal", R"({"type":"grab","seq":1,"x":-Infinity,"y":0})", ErrorCode::bad_json},
       {"1e999 overflows double", R"({"type":"grab","seq":1,"x":1e999,"y":0})", ErrorCode::bad_json},
-      {"-1e999 overflows double", R"({"type":"grab","seq":1,"x":-1e999,"y":0})", ErrorCode::bad_json},
+      {"-1e999 overflows double", R"({"type":"grab","seq":1,"x":-1e999,"y":0})",
+       ErrorCode::bad_json},
       {"invalid UTF-8", "{\"type\":\"hello\",\"model\":\"\xff\"}", ErrorCode::bad_json},
       {"single quotes", "{'type':'hello'}", ErrorCode::bad_json},
       {"array", R"([{"type":"hello"}])", ErrorCode::bad_message},
@@ -251,18 +254,23 @@ std::vector<Malformed> malformed_table() {
       {"x bool", R"({"type":"grab","seq":5,"x":true,"y":0})", ErrorCode::bad_message, 5u},
       {"x array", R"({"type":"grab","seq":5,"x":[0.1],"y":0})", ErrorCode::bad_message, 5u},
       {"x huge", R"({"type":"grab","seq":5,"x":1e300,"y":0})", ErrorCode::out_of_range, 5u},
-      {"y huge negative", R"({"type":"grab","seq":5,"x":0,"y":-1e308})", ErrorCode::out_of_range, 5u},
-      {"x just past 10 m", R"({"type":"grab","seq":5,"x":10.000001,"y":0})", ErrorCode::out_of_range, 5u},
+      {"y huge negative", R"({"type":"grab","seq":5,"x":0,"y":-1e308})", ErrorCode::out_of_range,
+       5u},
+      {"x just past 10 m", R"({"type":"grab","seq":5,"x":10.000001,"y":0})",
+       ErrorCode::out_of_range, 5u},
       {"x huge integer", R"({"type":"grab","seq":5,"x":123456789012345678901234567890,"y":0})",
        ErrorCode::out_of_range, 5u},
       {"seq as string", R"({"type":"grab","seq":"5","x":0,"y":0})", ErrorCode::bad_message},
       {"seq negative", R"({"type":"grab","seq":-1,"x":0,"y":0})", ErrorCode::out_of_range},
       {"seq 2^32", R"({"type":"grab","seq":4294967296,"x":0,"y":0})", ErrorCode::out_of_range},
-      {"seq 2^64-1", R"({"type":"grab","seq":18446744073709551615,"x":0,"y":0})", ErrorCode::out_of_range},
+      {"seq 2^64-1", R"({"type":"grab","seq":18446744073709551615,"x":0,"y":0})",
+       ErrorCode::out_of_range},
       {"seq 1e30", R"({"type":"grab","seq":1e30,"x":0,"y":0})", ErrorCode::out_of_range},
       {"seq fractional", R"({"type":"grab","seq":1.5,"x":0,"y":0})", ErrorCode::out_of_range},
-      {"corner unknown", R"({"type":"grab","seq":5,"x":0,"y":0,"corner":"left"})", ErrorCode::out_of_range, 5u},
-      {"corner number", R"({"type":"grab","seq":5,"x":0,"y":0,"corner":1})", ErrorCode::bad_message, 5u},
+      {"corner unknown", R"({"type":"grab","seq":5,"x":0,"y":0,"corner":"left"})",
+       ErrorCode::out_of_range, 5u},
+      {"corner number", R"({"type":"grab","seq":5,"x":0,"y":0,"corner":1})", ErrorCode::bad_message,
+       5u},
       // Release.
       {"release seq string", R"({"type":"release","seq":"x"})", ErrorCode::bad_message},
       {"release seq negative", R"({"type":"release","seq":-3})", ErrorCode::out_of_range},
@@ -289,23 +297,30 @@ std::vector<Malformed> malformed_table() {
       {"grid of strings", R"({"type":"hello","grid":["16","24"]})", ErrorCode::bad_message},
       {"page not object", R"({"type":"hello","page":[0.15,0.22]})", ErrorCode::bad_message},
       {"page missing height", R"({"type":"hello","page":{"width":0.15}})", ErrorCode::bad_message},
-      {"page width string", R"({"type":"hello","page":{"width":"0.15","height":0.22}})", ErrorCode::bad_message},
-      {"page zero", R"({"type":"hello","page":{"width":0,"height":0.22}})", ErrorCode::out_of_range},
-      {"page negative", R"({"type":"hello","page":{"width":0.15,"height":-0.22}})", ErrorCode::out_of_range},
-      {"page huge", R"({"type":"hello","page":{"width":1e300,"height":0.22}})", ErrorCode::out_of_range},
+      {"page width string", R"({"type":"hello","page":{"width":"0.15","height":0.22}})",
+       ErrorCode::bad_message},
+      {"page zero", R"({"type":"hello","page":{"width":0,"height":0.22}})",
+       ErrorCode::out_of_range},
+      {"page negative", R"({"type":"hello","page":{"width":0.15,"height":-0.22}})",
+       ErrorCode::out_of_range},
+      {"page huge", R"({"type":"hello","page":{"width":1e300,"height":0.22}})",
+       ErrorCode::out_of_range},
       {"page 3 m", R"({"type":"hello","page":{"width":3,"height":0.22}})", ErrorCode::out_of_range},
       // Model switch.
       {"model switch without model", R"({"type":"model","grid":[8,8]})", ErrorCode::bad_message},
       {"model switch unknown model", R"({"type":"model","model":"x"})", ErrorCode::unknown_model},
-      {"model switch bad grid", R"({"type":"model","model":"cone","grid":[0,0]})", ErrorCode::out_of_range},
-      {"model switch protocol 9", R"({"type":"model","model":"cone","protocol":9})", ErrorCode::unsupported_protocol},
+      {"model switch bad grid", R"({"type":"model","model":"cone","grid":[0,0]})",
+       ErrorCode::out_of_range},
+      {"model switch protocol 9", R"({"type":"model","model":"cone","protocol":9})",
+       ErrorCode::unsupported_protocol},
       // Size.
       {"one byte over the cap",
        R"({"type":"hello","pad":")" + std::string(kMaxControlMessageBytes - 24, 'a') + R"("})",
        ErrorCode::too_large},
       {"a megabyte", std::string(1 << 20, '['), ErrorCode::too_large},
-      {"deep nesting under the cap", std::string(kMaxControlMessageBytes / 2, '[') +
-                                         std::string(kMaxControlMessageBytes / 2, ']'),
+      {"deep nesting under the cap",
+       std::string(kMaxControlMessageBytes / 2, '[') +
+           std::string(kMaxControlMessageBytes / 2, ']'),
        ErrorCode::bad_message},
   };
   return t;
@@ -330,7 +345,8 @@ TEST(Messages, EveryMalformedInputGetsItsErrorCode) {
 TEST(Messages, SizeCapIsExact) {
   const std::string head = R"({"type":"hello","pad":")";
   const std::string tail = R"("})";
-  std::string at_cap = head + std::string(kMaxControlMessageBytes - head.size() - tail.size(), 'a') + tail;
+  std::string at_cap =
+      head + std::string(kMaxControlMessageBytes - head.size() - tail.size(), 'a') + tail;
   ASSERT_EQ(at_cap.size(), kMaxControlMessageBytes);
   EXPECT_TRUE(std::holds_alternative<Hello>(parse_client_message(at_cap)));
   at_cap.insert(head.size(), "a");
@@ -343,8 +359,7 @@ TEST(Messages, BoundaryValuesAreAccepted) {
   for (const char* text : {
            R"({"type":"grab","seq":0,"x":10,"y":-10})",
            R"({"type":"grab","seq":4294967295,"x":-10.0,"y":1e-300})",
-           R"({"type":"hello","grid":[2,2]})",
-           R"({"type":"hello","grid":[256,256]})",
+           R"({"type":"hello","grid":[2,2]})", R"({"type":"hello","grid":[256,256]})",
            R"({"type":"hello","grid":[16.0,24]})",  // reads as a float, which is not an integer
        }) {
     const ClientMessage m = parse_client_message(text);
@@ -391,25 +406,24 @@ TEST(Messages, CanonicalGrabFastPathAgreesWithTheFullParser) {
   for (int k = 0; k < 2000; ++k) {
     const double x = u(rng), y = u(rng);
     const unsigned seq = static_cast<unsigned>(rng());
-    const char* corner = k % 3 == 0 ? "" : k % 3 == 1 ? R"(,"corner":"top")" : R"(,"corner":"bottom")";
+    const char* corner = k % 3 == 0   ? ""
+                         : k % 3 == 1 ? R"(,"corner":"top")"
+                                      : R"(,"corner":"bottom")";
     std::snprintf(buf, sizeof buf, R"({"type":"grab","seq":%u,"x":%.*g,"y":%.6e%s})", seq,
                   1 + k % 17, x, y, corner);
     check(buf);
   }
-  for (const char* odd : {R"({"type":"grab","seq":01,"x":0.1,"y":0})",
-                          R"({"type":"grab","seq":4294967296,"x":0.1,"y":0})",
-                          R"({"type":"grab","seq":4294967295,"x":0.1,"y":0})",
-                          R"({"type":"grab","seq":-1,"x":0.1,"y":0})",
-                          R"({"type":"grab","seq":1.0,"x":0.1,"y":0})",
-                          R"({"type":"grab","seq":1,"x":.1,"y":0})",
-                          R"({"type":"grab","seq":1,"x":1.,"y":0})",
-                          R"({"type":"grab","seq":1,"x":+1,"y":0})",
-                          R"({"type":"grab","seq":1,"x":1e999,"y":0})",
-                          R"({"type":"grab","seq":1,"x":-0,"y":1E-3})",
-                          R"({"type":"grab","seq":1,"x":0.1,"y":0,"corner":"left"})",
-                          R"({"type":"grab","seq":1,"x":0.1,"y":0,"y":1})",
-                          R"({"type":"grab","seq":1,"x":0.1,"y":0}x)",
-                          R"({"type":"grab","seq":1,"x":NaN,"y":0})"}) {
+  for (const char* odd :
+       {R"({"type":"grab","seq":01,"x":0.1,"y":0})",
+        R"({"type":"grab","seq":4294967296,"x":0.1,"y":0})",
+        R"({"type":"grab","seq":4294967295,"x":0.1,"y":0})",
+        R"({"type":"grab","seq":-1,"x":0.1,"y":0})", R"({"type":"grab","seq":1.0,"x":0.1,"y":0})",
+        R"({"type":"grab","seq":1,"x":.1,"y":0})", R"({"type":"grab","seq":1,"x":1.,"y":0})",
+        R"({"type":"grab","seq":1,"x":+1,"y":0})", R"({"type":"grab","seq":1,"x":1e999,"y":0})",
+        R"({"type":"grab","seq":1,"x":-0,"y":1E-3})",
+        R"({"type":"grab","seq":1,"x":0.1,"y":0,"corner":"left"})",
+        R"({"type":"grab","seq":1,"x":0.1,"y":0,"y":1})",
+        R"({"type":"grab","seq":1,"x":0.1,"y":0}x)", R"({"type":"grab","seq":1,"x":NaN,"y":0})"}) {
     check(odd);
   }
   EXPECT_GT(fast_ok, 1000);

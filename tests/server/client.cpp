@@ -49,7 +49,8 @@ WsClient::~WsClient() = default;
 void WsClient::connect(unsigned short port, const std::string& target, int receive_buffer) {
   auto& s = beast::get_lowest_layer(impl_->ws);
   s.socket().open(tcp::v4());
-  if (receive_buffer > 0) s.socket().set_option(net::socket_base::receive_buffer_size(receive_buffer));
+  if (receive_buffer > 0)
+    s.socket().set_option(net::socket_base::receive_buffer_size(receive_buffer));
   s.expires_after(std::chrono::seconds(10));
   s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
   s.expires_never();
@@ -125,7 +126,8 @@ HttpReply http_raw(unsigned short port, const std::string& raw) {
 }
 
 HttpReply http_get(unsigned short port, const std::string& target, const std::string& method) {
-  return http_raw(port, method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+  return http_raw(
+      port, method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
 }
 
 std::string source_dir() {
@@ -145,7 +147,8 @@ std::string run_command(const std::string& command) {
   std::size_t n;
   while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
   const int status = pclose(p);
-  if (status != 0) throw std::runtime_error(command + " failed with status " + std::to_string(status));
+  if (status != 0)
+    throw std::runtime_error(command + " failed with status " + std::to_string(status));
   return out;
 }
 

@@ -60,7 +60,8 @@ struct HttpReply {
 /// reply until the server closes (send "Connection: close").
 HttpReply http_raw(unsigned short port, const std::string& raw);
 /// GET (or another method) of @p target with Connection: close.
-HttpReply http_get(unsigned short port, const std::string& target, const std::string& method = "GET");
+HttpReply http_get(unsigned short port, const std::string& target,
+                   const std::string& method = "GET");
 
 /// `pageturn serve` as a child process on a free port.
 class ServeProcess {

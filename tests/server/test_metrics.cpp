@@ -40,12 +40,12 @@ TEST(Metrics, PoseHistogramIsCumulativePerModel) {
   const int cone = Metrics::model_index("cone");
   ASSERT_GE(cone, 0);
   EXPECT_EQ(Metrics::model_index("no-such-model"), -1);
-  m.pose_time(cone, 3e-6);   // in le=5e-06 and above
-  m.pose_time(cone, 2e-3);   // in le=0.0025 and above
-  m.pose_time(cone, 20.0);   // only in +Inf
+  m.pose_time(cone, 3e-6);  // in le=5e-06 and above
+  m.pose_time(cone, 2e-3);  // in le=0.0025 and above
+  m.pose_time(cone, 20.0);  // only in +Inf
   m.pose_time(Metrics::model_index("peel2d"), 1e-7);
-  m.pose_time(-1, 1.0);      // ignored
-  m.pose_time(99, 1.0);      // ignored
+  m.pose_time(-1, 1.0);  // ignored
+  m.pose_time(99, 1.0);  // ignored
   const std::string t = m.prometheus();
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"2.5e-06\"} 0")) << t;
   EXPECT_TRUE(has(t, "pageturn_pose_seconds_bucket{model=\"cone\",le=\"5e-06\"} 1"));

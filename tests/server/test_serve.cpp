@@ -46,7 +46,8 @@ Ready expect_ready(WsClient& c) {
   if (!m) throw std::runtime_error("no ready: connection closed or timed out");
   if (m->binary) throw std::runtime_error("expected ready, got a binary frame");
   auto parsed = protocol::parse_server_message(m->data);
-  if (!std::holds_alternative<Ready>(parsed)) throw std::runtime_error("expected ready, got " + m->data);
+  if (!std::holds_alternative<Ready>(parsed))
+    throw std::runtime_error("expected ready, got " + m->data);
   return std::get<Ready>(parsed);
 }
 
@@ -66,19 +67,21 @@ DecodedFrame expect_frame(WsClient& c) {
   if (!m->binary) throw std::runtime_error("expected a frame, got " + m->data);
   auto decoded = protocol::decode_frame(m->bytes());
   if (!std::holds_alternative<DecodedFrame>(decoded))
-    throw std::runtime_error("undecodable frame: " + std::get<protocol::ProtocolError>(decoded).message);
+    throw std::runtime_error("undecodable frame: " +
+                             std::get<protocol::ProtocolError>(decoded).message);
   return std::get<DecodedFrame>(decoded);
 }
 
 using test::grab;
 
 /// `pageturn solve` for the same input, as JSON.
-json solve(const std::string& model, int nx, int ny, double x, double y, const std::string& corner) {
+json solve(const std::string& model, int nx, int ny, double x, double y,
+           const std::string& corner) {
   char pointer[64];
   std::snprintf(pointer, sizeof pointer, "%.17g,%.17g", x, y);
-  const std::string cmd = test::binary_dir() + "/pageturn solve --model " + model +
-                          " --grid " + std::to_string(nx) + "x" + std::to_string(ny) +
-                          " --pointer " + pointer + " --corner " + corner + " --format json";
+  const std::string cmd = test::binary_dir() + "/pageturn solve --model " + model + " --grid " +
+                          std::to_string(nx) + "x" + std::to_string(ny) + " --pointer " + pointer +
+                          " --corner " + corner + " --format json";
   return json::parse(test::run_command(cmd));
 }
 
@@ -113,7 +116,9 @@ struct WebFixture {
     std::error_code ec;
     fs::remove_all(dir, ec);
   }
-  static void write(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+  static void write(const fs::path& p, const std::string& s) {
+    std::ofstream(p, std::ios::binary) << s;
+  }
 };
 
 class InProcess : public ::testing::Test {
@@ -231,9 +236,12 @@ TEST_P(GrabMatchesSolve, DecodedFrameEqualsSolveOutput) {
       const auto& pts = polys[p].at("points");
       ASSERT_EQ(f.polygons[p].points.size(), pts.size());
       const std::string side = polys[p].at("side");
-      EXPECT_EQ(f.polygons[p].side, side == "front" ? Side::front : side == "back" ? Side::back : Side::beneath);
+      EXPECT_EQ(f.polygons[p].side, side == "front"  ? Side::front
+                                    : side == "back" ? Side::back
+                                                     : Side::beneath);
       for (std::size_t k = 0; k < pts.size(); ++k, ++checked)
-        EXPECT_TRUE(close_to(f.polygons[p].points[k], vec(pts[k]))) << "polygon " << p << " point " << k;
+        EXPECT_TRUE(close_to(f.polygons[p].points[k], vec(pts[k])))
+            << "polygon " << p << " point " << k;
     }
   } else {
     const auto got = f.grid_vertices(0.22);
@@ -254,7 +262,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values("peel2d", "peel3d", "cylinder", "cone"),
                        ::testing::Values("f32", "q16"), ::testing::Values("bottom", "top")),
     [](const auto& info) {
-      return std::get<0>(info.param) + "_" + std::get<1>(info.param) + "_" + std::get<2>(info.param);
+      return std::get<0>(info.param) + "_" + std::get<1>(info.param) + "_" +
+             std::get<2>(info.param);
     });
 
 // ---------------------------------------------------------------- model switch
@@ -472,7 +481,8 @@ TEST_F(InProcess, SessionCapAnswersOverloadedAndCloses) {
     d.connect(port);
     d.send_text(R"({"type":"hello"})");
     auto m = d.read();
-    admitted = m && !m->binary && std::holds_alternative<Ready>(protocol::parse_server_message(m->data));
+    admitted =
+        m && !m->binary && std::holds_alternative<Ready>(protocol::parse_server_message(m->data));
     if (!admitted) usleep(10000);
   }
   EXPECT_TRUE(admitted);
@@ -501,12 +511,20 @@ TEST_F(InProcess, IdlePeersArePingedAndSilentOnesClosed) {
 // ---------------------------------------------------------------- static files
 
 TEST_F(InProcess, StaticFilesWithContentTypes) {
-  const std::vector<std::pair<std::string, std::string>> cases{
-      {"/", "text/html"},           {"/index.html", "text/html"}, {"/app.mjs", "text/javascript"},
-      {"/old.js", "text/javascript"}, {"/data.json", "application/json"}, {"/icon.svg", "image/svg+xml"},
-      {"/m.wasm", "application/wasm"}, {"/s.css", "text/css"},    {"/p.png", "image/png"},
-      {"/p.jpg", "image/jpeg"},     {"/sub/", "text/html"},       {"/sub", "text/html"},
-      {"/inner.mjs", "text/javascript"}, {"/app.mjs?v=3", "text/javascript"}};
+  const std::vector<std::pair<std::string, std::string>> cases{{"/", "text/html"},
+                                                               {"/index.html", "text/html"},
+                                                               {"/app.mjs", "text/javascript"},
+                                                               {"/old.js", "text/javascript"},
+                                                               {"/data.json", "application/json"},
+                                                               {"/icon.svg", "image/svg+xml"},
+                                                               {"/m.wasm", "application/wasm"},
+                                                               {"/s.css", "text/css"},
+                                                               {"/p.png", "image/png"},
+                                                               {"/p.jpg", "image/jpeg"},
+                                                               {"/sub/", "text/html"},
+                                                               {"/sub", "text/html"},
+                                                               {"/inner.mjs", "text/javascript"},
+                                                               {"/app.mjs?v=3", "text/javascript"}};
   for (const auto& [target, type] : cases) {
     SCOPED_TRACE(target);
     const auto r = test::http_get(port, target);
@@ -533,16 +551,31 @@ TEST_F(InProcess, PathTraversalIsRefused) {
   std::string absolute = "/";  // the secret's absolute path as a target
   absolute += web.dir.string();
   absolute += "/secret.txt";
-  const std::vector<std::string> attacks{
-      "/../secret.txt",          "/%2e%2e/secret.txt",      "/%2E%2E/secret.txt",
-      "/.%2e/secret.txt",        "/%2e%2e%2fsecret.txt",    "/..%2fsecret.txt",
-      "/sub/../../secret.txt",   "/sub/%2e%2e/%2e%2e/secret.txt", "/..\\secret.txt",
-      "/%5c..%5csecret.txt",     "/%2e%2e%5csecret.txt",    "/escape.txt",
-      "/outside/secret.txt",     "/%00",                    "/index.html%00.txt",
-      "//secret.txt",            "/%2fsecret.txt",          "/%2F..%2Fsecret.txt",
-      "secret.txt",              "http://127.0.0.1/../secret.txt", "/%",
-      "/%zz",                    "/./index.html",           "/sub/./../../secret.txt",
-      absolute};
+  const std::vector<std::string> attacks{"/../secret.txt",
+                                         "/%2e%2e/secret.txt",
+                                         "/%2E%2E/secret.txt",
+                                         "/.%2e/secret.txt",
+                                         "/%2e%2e%2fsecret.txt",
+                                         "/..%2fsecret.txt",
+                                         "/sub/../../secret.txt",
+                                         "/sub/%2e%2e/%2e%2e/secret.txt",
+                                         "/..\\secret.txt",
+                                         "/%5c..%5csecret.txt",
+                                         "/%2e%2e%5csecret.txt",
+                                         "/escape.txt",
+                                         "/outside/secret.txt",
+                                         "/%00",
+                                         "/index.html%00.txt",
+                                         "//secret.txt",
+                                         "/%2fsecret.txt",
+                                         "/%2F..%2Fsecret.txt",
+                                         "secret.txt",
+                                         "http://127.0.0.1/../secret.txt",
+                                         "/%",
+                                         "/%zz",
+                                         "/./index.html",
+                                         "/sub/./../../secret.txt",
+                                         absolute};
   for (const auto& target : attacks) {
     SCOPED_TRACE(target);
     const auto r = test::http_get(port, target);
@@ -591,7 +624,8 @@ TEST(ServeProcess, SigtermClosesSessionsWithGoingAwayAndExits) {
   const int status = proc.signal_and_wait(SIGTERM, std::chrono::seconds(5), &took);
   for (auto& t : readers) t.join();
   EXPECT_EQ(status, 0);
-  std::cout << "[ figure ] SIGTERM to exit with 4 sessions: " << took.count() << " ms (target <= 1000 ms)\n";
+  std::cout << "[ figure ] SIGTERM to exit with 4 sessions: " << took.count()
+            << " ms (target <= 1000 ms)\n";
   for (std::size_t k = 0; k < clients.size(); ++k) {
     EXPECT_EQ(got[k], 1) << "a message instead of the close";
     EXPECT_EQ(clients[k]->close_code(), 1001);  // going_away
@@ -631,8 +665,8 @@ TEST(ServeProcess, ReaderThatNeverReadsDoesNotGrowMemory) {
   burst(30000);
   EXPECT_EQ(sync(), 33000);
   const long after = proc.rss_kb();
-  std::cout << "[ figure ] server RSS after 3,000 unread grabs: " << before << " kB, after 33,000: "
-            << after << " kB\n";
+  std::cout << "[ figure ] server RSS after 3,000 unread grabs: " << before
+            << " kB, after 33,000: " << after << " kB\n";
   EXPECT_GT(before, 0);
   EXPECT_LT(after - before, 2048) << "the server's memory grew with grabs a reader never read";
   const long stale = counter("pageturn_grabs_stale_total");

@@ -16,13 +16,13 @@
 
 #include <gtest/gtest.h>
 
+#include "cache/precompute.hpp"
+#include "cache/store.hpp"
+#include "models/registry.hpp"
 #include "protocol/frame.hpp"
 #include "protocol/messages.hpp"
-#include "cache/store.hpp"
-#include "cache/precompute.hpp"
 #include "server/server.hpp"
 #include "tests/server/client.hpp"
-#include "models/registry.hpp"
 
 namespace pageturn {
 namespace {
@@ -46,7 +46,8 @@ Ready expect_ready(WsClient& c) {
   auto m = read_one(c);
   if (!m || m->binary) throw std::runtime_error("expected ready");
   auto parsed = protocol::parse_server_message(m->data);
-  if (!std::holds_alternative<Ready>(parsed)) throw std::runtime_error("expected ready, got " + m->data);
+  if (!std::holds_alternative<Ready>(parsed))
+    throw std::runtime_error("expected ready, got " + m->data);
   return std::get<Ready>(parsed);
 }
 
@@ -86,7 +87,8 @@ class ServeCache : public ::testing::Test {
     const auto key = precompute_key(kModel, options(), kLattice);
     const auto bytes = compute_cache_file(key, 2, true);
     std::ofstream(*dir_ / cache::file_name(key), std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
     // A corrupt file for another grid: refused at start-up, never served.
     ModelOptions other = options();
     other.grid = {3, 3};
@@ -144,7 +146,8 @@ TEST_F(ServeCache, HelloReadyFromCacheAndFramesEqualTheInterpolatedPose) {
     const auto got = f.grid_vertices(0.22);
     ASSERT_EQ(got.size(), want.vertices.size());
     double worst = 0;
-    for (std::size_t k = 0; k < got.size(); ++k) worst = std::max(worst, norm(got[k] - want.vertices[k]));
+    for (std::size_t k = 0; k < got.size(); ++k)
+      worst = std::max(worst, norm(got[k] - want.vertices[k]));
     EXPECT_LT(worst, 1e-6) << "grab " << seq;  // f32 rounding of the frame
     EXPECT_NEAR(f.progress, want.progress, 1e-6);
   }

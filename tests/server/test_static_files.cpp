@@ -50,16 +50,26 @@ TEST_F(WebRootTest, ResolvesFilesInsideTheRoot) {
 TEST_F(WebRootTest, RefusesEscapesAndMalformedPaths) {
   const WebRoot root(dir / "www");
   const std::pair<const char*, S> cases[] = {
-      {"/../secret", S::forbidden},       {"/%2e%2e/secret", S::forbidden},
-      {"/js/../../secret", S::forbidden}, {"/js/%2E%2E/%2e%2e/secret", S::forbidden},
-      {"/./index.html", S::forbidden},    {"/..%2fsecret", S::forbidden},
-      {"/out", S::forbidden},             {"/..\\secret", S::bad_request},
-      {"/%5csecret", S::bad_request},     {"/%00", S::bad_request},
-      {"/a%0a", S::bad_request},          {"//secret", S::bad_request},
-      {"/%2fsecret", S::bad_request},     {"secret", S::bad_request},
-      {"", S::bad_request},               {"http://h/x", S::bad_request},
-      {"/%", S::bad_request},             {"/%4", S::bad_request},
-      {"/%g0", S::bad_request},           {"/missing", S::not_found},
+      {"/../secret", S::forbidden},
+      {"/%2e%2e/secret", S::forbidden},
+      {"/js/../../secret", S::forbidden},
+      {"/js/%2E%2E/%2e%2e/secret", S::forbidden},
+      {"/./index.html", S::forbidden},
+      {"/..%2fsecret", S::forbidden},
+      {"/out", S::forbidden},
+      {"/..\\secret", S::bad_request},
+      {"/%5csecret", S::bad_request},
+      {"/%00", S::bad_request},
+      {"/a%0a", S::bad_request},
+      {"//secret", S::bad_request},
+      {"/%2fsecret", S::bad_request},
+      {"secret", S::bad_request},
+      {"", S::bad_request},
+      {"http://h/x", S::bad_request},
+      {"/%", S::bad_request},
+      {"/%4", S::bad_request},
+      {"/%g0", S::bad_request},
+      {"/missing", S::not_found},
   };
   for (const auto& [target, status] : cases) {
     const Resolved r = root.resolve(target);

@@ -10,13 +10,13 @@
 #include <functional>
 #include <vector>
 
-#include "models/solvers/elastica.hpp"
 #include "models/core/error.hpp"
 #include "models/core/mesh.hpp"
 #include "models/core/model.hpp"
 #include "models/core/resample.hpp"
-#include "models/springs/spring_model.hpp"
 #include "models/registry.hpp"
+#include "models/solvers/elastica.hpp"
+#include "models/springs/spring_model.hpp"
 
 namespace pageturn {
 using namespace pageturn::springs;
@@ -33,7 +33,8 @@ std::vector<Vec3> sample(const Grid& g, const Surface& f) {
 }
 
 double distance(const Vec3& a, const Vec3& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
 }
 
 /// Largest distance between the resampled @p from-grid samples of @p f and f
@@ -98,7 +99,9 @@ TEST(GridResampler, ReproducesQuadraticSurfacesAndNoMore) {
   const Surface cubic = [](double u, double v) { return Vec3{u * u * u, v, u * v * v}; };
   EXPECT_GT(resample_error(from, to, cubic), 1e-4);
   // A 2-vertex line is linear interpolation: exact for linear surfaces.
-  const Surface linear = [](double u, double v) { return Vec3{0.3 * u - 0.1 * v + 0.2, 2 * v, u + v}; };
+  const Surface linear = [](double u, double v) {
+    return Vec3{0.3 * u - 0.1 * v + 0.2, 2 * v, u + v};
+  };
   EXPECT_LT(resample_error(Grid{2, 2}, to, linear), 1e-14);
 }
 

@@ -48,9 +48,9 @@ TEST(Cone, ClosedFormCornerAndItsJacobian) {
       const double bp = std::min(b + h, 1.5707963267948), bm = std::max(b - h, 0.0);
       const double tp = std::min(t + h, 1.0), tm = std::max(t - h, 0.0);
       const Vec2 fb = (1.0 / (bp - bm)) * (cone_detail::corner_and_jacobian(w, bp, t).p -
-                                          cone_detail::corner_and_jacobian(w, bm, t).p);
+                                           cone_detail::corner_and_jacobian(w, bm, t).p);
       const Vec2 ft = (1.0 / (tp - tm)) * (cone_detail::corner_and_jacobian(w, b, tp).p -
-                                          cone_detail::corner_and_jacobian(w, b, tm).p);
+                                           cone_detail::corner_and_jacobian(w, b, tm).p);
       const double scale = 1e-5 * w + 1e-4 * (norm(fb) + norm(ft));
       EXPECT_NEAR(j.d_b.x, fb.x, scale) << b << "," << t;
       EXPECT_NEAR(j.d_b.y, fb.y, scale) << b << "," << t;

@@ -150,9 +150,19 @@ TEST_P(GridModel, DegeneratePointersGiveAValidPoseOrAClearError) {
   const double w = options.sheet.width, h = options.sheet.height;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  const Pointer valid[] = {{w, 0},         {0, 0},     {0, h},      {0, 0.5 * h}, {0, -h},
-                           {-w, 0},        {1e12, 3},  {-1e12, -1}, {w, h},       {0.5 * w, 1e-300},
-                           {w, 0, Corner::top}, {w * (1 - 1e-15), 1e-15}, {-w, 1e-9}};
+  const Pointer valid[] = {{w, 0},
+                           {0, 0},
+                           {0, h},
+                           {0, 0.5 * h},
+                           {0, -h},
+                           {-w, 0},
+                           {1e12, 3},
+                           {-1e12, -1},
+                           {w, h},
+                           {0.5 * w, 1e-300},
+                           {w, 0, Corner::top},
+                           {w * (1 - 1e-15), 1e-15},
+                           {-w, 1e-9}};
   for (const Pointer& q : valid) {
     Pose p;
     ASSERT_NO_THROW(model->pose(q, p)) << q.x << "," << q.y;
@@ -168,8 +178,8 @@ TEST_P(GridModel, DegeneratePointersGiveAValidPoseOrAClearError) {
 const Grid kGrids[] = {{2, 2}, {5, 7}, {16, 24}, {33, 17}, {100, 100}};
 
 std::string name_of(const ::testing::TestParamInfo<Param>& info) {
-  std::string n = std::get<0>(info.param) + "_" + std::to_string(std::get<1>(info.param).nx) +
-                  "x" + std::to_string(std::get<1>(info.param).ny);
+  std::string n = std::get<0>(info.param) + "_" + std::to_string(std::get<1>(info.param).nx) + "x" +
+                  std::to_string(std::get<1>(info.param).ny);
   for (auto& ch : n)
     if (ch == '-') ch = '_';
   return n;

@@ -33,8 +33,10 @@ Areas areas(const Sheet& s, const Grid& g, const std::vector<Vec3>& v) {
     if (std::abs(det) < 1e-18) continue;
     const double minx = std::min({p0.x, p1.x, p2.x}), maxx = std::max({p0.x, p1.x, p2.x});
     const double miny = std::min({p0.y, p1.y, p2.y}), maxy = std::max({p0.y, p1.y, p2.y});
-    for (int iy = std::max(0, int(miny / s.height * ry)); iy < std::min(ry, int(maxy / s.height * ry) + 1); ++iy)
-      for (int ix = std::max(0, int(minx / s.width * rx)); ix < std::min(rx, int(maxx / s.width * rx) + 1); ++ix) {
+    for (int iy = std::max(0, int(miny / s.height * ry));
+         iy < std::min(ry, int(maxy / s.height * ry) + 1); ++iy)
+      for (int ix = std::max(0, int(minx / s.width * rx));
+           ix < std::min(rx, int(maxx / s.width * rx) + 1); ++ix) {
         const double x = (ix + 0.5) * s.width / rx, y = (iy + 0.5) * s.height / ry;
         const double l1 = ((p1.x - x) * (p2.y - y) - (p2.x - x) * (p1.y - y)) / det;
         const double l2 = ((p2.x - x) * (p0.y - y) - (p0.x - x) * (p2.y - y)) / det;

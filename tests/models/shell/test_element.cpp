@@ -96,7 +96,8 @@ TEST(FemElement, GradientAndHessianMatchFiniteDifferences) {
     EXPECT_LT((hess - hess.transpose()).norm(), 1e-12 * hess.norm());
     // The gradient-only kernel (the solver's residual) gives the same values.
     ElementVector grad_only;
-    EXPECT_DOUBLE_EQ(element_energy_gradient(g.stiffness, m, st, grad_only), E(ElementVector::Zero()));
+    EXPECT_DOUBLE_EQ(element_energy_gradient(g.stiffness, m, st, grad_only),
+                     E(ElementVector::Zero()));
     EXPECT_LT((grad_only - grad).norm(), 1e-14 * std::max(1.0, grad.norm()));
   }
 }
@@ -181,8 +182,8 @@ TEST(FemElement, ReducedIntegrationHasTwoNamedSpuriousModes) {
     return S;
   };
   EXPECT_LT(sub(inp, outp).norm(), 1e-14 * K.norm());  // decoupled at rest
-  EXPECT_EQ(zero_modes(sub(inp, inp)), 3 + 1);    // + membrane hourglass
-  EXPECT_EQ(zero_modes(sub(outp, outp)), 3 + 1);  // + Mindlin-plate w-hourglass
+  EXPECT_EQ(zero_modes(sub(inp, inp)), 3 + 1);         // + membrane hourglass
+  EXPECT_EQ(zero_modes(sub(outp, outp)), 3 + 1);       // + Mindlin-plate w-hourglass
   // The rigid motions are among them.
   Eigen::Matrix<double, kElementDofs, 6> rigid = Eigen::Matrix<double, kElementDofs, 6>::Zero();
   for (int i = 0; i < kNodes; ++i) {
@@ -256,8 +257,9 @@ bool on_boundary(const Eigen::Vector2d&, int lattice_i, int lattice_j) {
 /// strain or constant curvature) imposed on every node gives zero force on the
 /// interior nodes of the patch, i.e. imposing it on the boundary alone reproduces it
 /// inside.
-void expect_patch_passes(const Patch& p, const std::function<Eigen::Matrix<double, 5, 1>(
-                                             const Eigen::Vector2d&)>& field) {
+void expect_patch_passes(
+    const Patch& p,
+    const std::function<Eigen::Matrix<double, 5, 1>(const Eigen::Vector2d&)>& field) {
   const Eigen::MatrixXd K = assemble(p, thick_material());
   Eigen::VectorXd q(K.rows());
   for (std::size_t k = 0; k < p.nodes.size(); ++k) q.segment<5>(5 * k) = field(p.nodes[k]);

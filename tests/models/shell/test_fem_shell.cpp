@@ -10,10 +10,10 @@
 #include <cmath>
 
 #include "models/core/error.hpp"
-#include "models/shell/mesh.hpp"
-#include "models/shell/shell_solver.hpp"
 #include "models/core/model.hpp"
 #include "models/registry.hpp"
+#include "models/shell/mesh.hpp"
+#include "models/shell/shell_solver.hpp"
 
 namespace pageturn {
 using namespace pageturn::shell;
@@ -160,7 +160,8 @@ TEST(FemShell, ASweepPastThePagesFlopConverges) {
   const int points = 32;
   for (int k = 0; k < points; ++k) {
     const double phi = M_PI * k / (points - 1);
-    ASSERT_NO_THROW(m->pose(Pointer{W * std::cos(phi), 0.5 * W * std::sin(phi), Corner::bottom}, pose))
+    ASSERT_NO_THROW(
+        m->pose(Pointer{W * std::cos(phi), 0.5 * W * std::sin(phi), Corner::bottom}, pose))
         << "point " << k;
     ASSERT_TRUE(finite(pose));
     if (!last.empty())

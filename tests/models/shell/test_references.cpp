@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "models/solvers/elastica.hpp"
-#include "models/shell/fem_shell.hpp"
-#include "models/shell/shell_solver.hpp"
 #include "models/core/model.hpp"
 #include "models/registry.hpp"
+#include "models/shell/fem_shell.hpp"
+#include "models/shell/shell_solver.hpp"
+#include "models/solvers/elastica.hpp"
 #include "tests/models/sze2004.hpp"
 
 namespace pageturn {
@@ -53,7 +53,8 @@ void load_tip(ShellSolver& s, double P) {
     share[2 * f + 1] += 4.0 / 6 / ey;
     share[2 * f + 2] += 1.0 / 6 / ey;
   }
-  for (int J = 0; J <= 2 * ey; ++J) s.set_point_force(m.node_at(I, J), Eigen::Vector3d(0, 0, -P * share[J]));
+  for (int J = 0; J <= 2 * ey; ++J)
+    s.set_point_force(m.node_at(I, J), Eigen::Vector3d(0, 0, -P * share[J]));
 }
 
 /// Tip displacement (inward u, downward w) averaged over the tip edge nodes.
@@ -100,7 +101,7 @@ TEST(FemReferences, SzeLiuLoEndShearCantileverEveryRowWithinTwoPercent) {
   double worst = 0;
   for (const auto& row : rows) {
     load_tip(s, row.load_ratio * reference::kSzeMaxLoad);  // a dead (fixed-direction) load
-    const auto r = s.solve_static(tight());  // warm start from the previous load
+    const auto r = s.solve_static(tight());                // warm start from the previous load
     ASSERT_TRUE(r.converged) << r.message << " at P/Pmax " << row.load_ratio;
     const auto [u, w] = tip(s);
     EXPECT_NEAR(u, row.u, 0.02 * row.u) << "u at P/Pmax " << row.load_ratio;
@@ -128,8 +129,9 @@ ModelOptions cantilever(int nx, int ny, const std::string& solver = "fast") {
 double elastica_error(const ModelOptions& o, const Pose& pose) {
   const PaperStock& stock = paper_stock(o.paper);
   const double g = 9.81;
-  const ElasticaShape ref = heavy_cantilever(o.sheet.width, stock.bending_stiffness() * o.sheet.height,
-                                             stock.grammage * g * o.sheet.height);
+  const ElasticaShape ref =
+      heavy_cantilever(o.sheet.width, stock.bending_stiffness() * o.sheet.height,
+                       stock.grammage * g * o.sheet.height);
   double worst = 0;
   for (int j = 0; j < o.grid.ny; ++j)
     for (int i = 0; i < o.grid.nx; ++i) {
@@ -150,9 +152,10 @@ TEST(FemReferences, HeavyElasticaWithinOnePercentOfPageWidth) {
   const double tip_sag = -pose.vertices[10].z;
   EXPECT_GT(tip_sag, 0.3 * o.sheet.width);  // a large deflection (κ = qL³/B ≈ 8)
   EXPECT_LT(err, 0.01 * o.sheet.width);
-  std::printf("heavy elastica, office80 page 0.15 x 0.22 m, 11x11 grid: tip sag %.4f m, "
-              "largest deviation %.3f %% of the width\n",
-              tip_sag, 100 * err / o.sheet.width);
+  std::printf(
+      "heavy elastica, office80 page 0.15 x 0.22 m, 11x11 grid: tip sag %.4f m, "
+      "largest deviation %.3f %% of the width\n",
+      tip_sag, 100 * err / o.sheet.width);
 }
 
 TEST(FemReferences, ConvergesUnderMeshRefinement) {

@@ -116,7 +116,6 @@ TEST(ReusedFactorSolver, CholmodRunsOnTheCallingThreadOnly) {
   EXPECT_EQ(thread_count(), before) << "CHOLMOD started threads of its own";
 }
 
-
 TEST(ReusedFactorSolver, SolversOnTwoThreadsGiveTheSameBitsAsOne) {
   // The precompute sweeps one lattice line per core, each with its own solver:
   // a line's poses must not depend on what the other thread is doing (a BLAS

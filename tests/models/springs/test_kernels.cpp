@@ -2,8 +2,8 @@
 // energy, dihedral hinge energy, and the assembled system of each model, on random
 // and degenerate configurations. Each check counts the entries it compared and
 // requires a non-zero derivative, so it cannot pass empty.
-#include <array>
 #include <gtest/gtest.h>
+#include <array>
 
 #include <cmath>
 #include <functional>
@@ -13,11 +13,11 @@
 
 #include <Eigen/Dense>
 
-#include "models/springs/dihedral_kernels.hpp"
 #include "models/core/model.hpp"
+#include "models/registry.hpp"
+#include "models/springs/dihedral_kernels.hpp"
 #include "models/springs/kernels.hpp"
 #include "models/springs/spring_model.hpp"
-#include "models/registry.hpp"
 
 namespace pageturn {
 using namespace pageturn::springs;
@@ -180,7 +180,8 @@ TEST(DihedralKernels, AreaEnergyMatchesFiniteDifferences) {
     cases.push_back(stack({Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)),
                            Vector3d(u(rng), u(rng), u(rng))}));
   cases.push_back(stack({Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0, 1, 0)}));  // flat
-  cases.push_back(stack({Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0.5, 1e-3, 1e-4)}));  // sliver
+  cases.push_back(
+      stack({Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0.5, 1e-3, 1e-4)}));  // sliver
   for (const VectorXd& x : cases) {
     auto e = [](const VectorXd& y) {
       double en = 0;
@@ -196,8 +197,8 @@ TEST(DihedralKernels, AreaEnergyMatchesFiniteDifferences) {
     };
     Mat9 h;
     area_energy(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), 0.3, 2.0, nullptr, nullptr, &h);
-    const double step = 1e-7 * std::max(1e-3, 2 * triangle_area(x.segment<3>(0), x.segment<3>(3),
-                                                                x.segment<3>(6)));
+    const double step =
+        1e-7 * std::max(1e-3, 2 * triangle_area(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6)));
     ASSERT_GT(g(x).norm(), 0.0);
     ASSERT_GT(h.norm(), 0.0);
     compared += check_gradient(e, x, g(x), step, 1e-5);
@@ -216,22 +217,22 @@ TEST(DihedralKernels, HingeEnergyMatchesFiniteDifferences) {
     for (int i = 0; i < 12; ++i) x(i) += 0.3 * u(rng);
     cases.push_back(x);
   }
-  cases.push_back(stack({a, b, c, d}));                                   // flat
-  cases.push_back(stack({a, b, c, Vector3d(0.6, 0.95, 0.3)}));            // folded over, θ ≈ ±150°
-  cases.push_back(stack({a, b, Vector3d(0.4, 2e-3, 1e-3), d}));           // near-zero-area T1
+  cases.push_back(stack({a, b, c, d}));                          // flat
+  cases.push_back(stack({a, b, c, Vector3d(0.6, 0.95, 0.3)}));   // folded over, θ ≈ ±150°
+  cases.push_back(stack({a, b, Vector3d(0.4, 2e-3, 1e-3), d}));  // near-zero-area T1
   int compared = 0;
   for (const VectorXd& x : cases) {
     for (double rest : {0.0, 0.2}) {
       auto e = [rest](const VectorXd& y) {
         double en = 0;
-        hinge_energy(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6), y.segment<3>(9), rest,
-                     0.5, &en, nullptr, nullptr);
+        hinge_energy(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6), y.segment<3>(9), rest, 0.5,
+                     &en, nullptr, nullptr);
         return en;
       };
       auto g = [rest](const VectorXd& y) {
         Vec12 gr;
-        hinge_energy(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6), y.segment<3>(9), rest,
-                     0.5, nullptr, &gr, nullptr);
+        hinge_energy(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6), y.segment<3>(9), rest, 0.5,
+                     nullptr, &gr, nullptr);
         return VectorXd(gr);
       };
       Mat12 h;
@@ -283,7 +284,8 @@ TEST(DihedralKernels, ClosedFormHessiansMatchTheForwardModeDerivative) {
   const Vector3d a(0, 0, 0), b(1, 0, 0), c(0.4, 1, 0), d(0.6, -1, 0);
   std::vector<std::array<Vector3d, 4>> hinges = {
       {a, b, c, d}, {a, b, c, Vector3d(0.6, 0.95, 0.3)}, {a, b, Vector3d(0.4, 2e-3, 1e-3), d}};
-  for (int t = 0; t < 20; ++t) hinges.push_back({a + 0.3 * rnd(), b + 0.3 * rnd(), c + 0.3 * rnd(), d + 0.3 * rnd()});
+  for (int t = 0; t < 20; ++t)
+    hinges.push_back({a + 0.3 * rnd(), b + 0.3 * rnd(), c + 0.3 * rnd(), d + 0.3 * rnd()});
   for (int t = 0; t < 5; ++t) hinges.push_back({rnd(), rnd(), rnd(), rnd()});
   for (const auto& h : hinges)
     for (double rest : {0.0, 0.2, -2.5}) {
@@ -378,7 +380,8 @@ TEST_P(SpringSystemFd, GradientAndHessianMatchFiniteDifferences) {
   m->set_edge_load(0);
   sys.gradient(m->positions(), g_plain);
   const int edge_vertex = o.grid.nx * 2 + o.grid.nx - 1;  // row 2 of 5, last column
-  EXPECT_NEAR(g_loaded(3 * edge_vertex + 2) - g_plain(3 * edge_vertex + 2), 0.01 / (o.grid.ny - 1), 1e-12);
+  EXPECT_NEAR(g_loaded(3 * edge_vertex + 2) - g_plain(3 * edge_vertex + 2), 0.01 / (o.grid.ny - 1),
+              1e-12);
 }
 
 // Every sheet on the configurations where a kink or a degenerate element would
@@ -407,7 +410,8 @@ TEST_P(SpringSystemFd, MatchAtFlatFoldedAndDegenerate) {
   VectorXd degenerate = flat;
   // Vertex (2, 2) moved to within 1e-4 of an edge length of (2, 1): a
   // near-zero-length edge between two near-zero-area cells.
-  degenerate.segment<3>(3 * 12) = flat.segment<3>(3 * 7) + 1e-4 * (flat.segment<3>(3 * 12) - flat.segment<3>(3 * 7));
+  degenerate.segment<3>(3 * 12) =
+      flat.segment<3>(3 * 7) + 1e-4 * (flat.segment<3>(3 * 12) - flat.segment<3>(3 * 7));
   degenerate(3 * 12 + 2) += 1e-6;
   int checked = 0;
   for (VectorXd x : {flat, folded, degenerate}) {

@@ -11,12 +11,12 @@
 #include <utility>
 #include <vector>
 
-#include "models/solvers/elastica.hpp"
 #include "models/core/error.hpp"
 #include "models/core/mesh.hpp"
 #include "models/core/model.hpp"
-#include "models/springs/spring_model.hpp"
 #include "models/registry.hpp"
+#include "models/solvers/elastica.hpp"
+#include "models/springs/spring_model.hpp"
 #include "tests/models/pose_checks.hpp"
 #include "tests/models/sze2004.hpp"
 
@@ -125,7 +125,8 @@ INSTANTIATE_TEST_SUITE_P(Kappa, SpringCantilever,
                            std::string s = std::get<0>(info.param);
                            for (char& ch : s)
                              if (ch == '-') ch = '_';
-                           return s + "_W" + std::to_string(int(std::lround(1000 * std::get<1>(info.param))));
+                           return s + "_W" +
+                                  std::to_string(int(std::lround(1000 * std::get<1>(info.param))));
                          });
 
 TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
@@ -140,12 +141,13 @@ TEST(SpringModels, DihedralCantileverConvergesUnderRefinement) {
     m->pose_free(p);
     ASSERT_TRUE(all_finite(p));
     const double err = middle_row_error(p, o);
-    std::printf("spring-dihedral %dx24 kappa=%.1f: middle-row sag error %.3f%% of W\n", nx, kappa_of(o),
-                100 * err);
+    std::printf("spring-dihedral %dx24 kappa=%.1f: middle-row sag error %.3f%% of W\n", nx,
+                kappa_of(o), 100 * err);
     EXPECT_LT(err, previous);
     previous = err;
     // No twist: the tip row is level across the width.
-    EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z, 1e-3 * o.sheet.width);
+    EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z,
+                1e-3 * o.sheet.width);
   }
 }
 
@@ -181,7 +183,8 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
     if (std::abs(std::remainder(row.load_ratio, 0.25)) > 1e-9) continue;
     const double alpha = row.load_ratio * reference::kSzeMaxLoad * reference::kSzeLength *
                          reference::kSzeLength / reference::kSzeBending;
-    Case c{alpha, row.u / reference::kSzeLength, row.w / reference::kSzeLength, solve_elastica({kappa, alpha})};
+    Case c{alpha, row.u / reference::kSzeLength, row.w / reference::kSzeLength,
+           solve_elastica({kappa, alpha})};
     // The strip's weight moves the elastica off the weightless table by little.
     EXPECT_NEAR(-c.elastica.tip_z(), c.table_w, 0.01) << "alpha " << alpha;
     EXPECT_NEAR(1 - c.elastica.tip_x(), c.table_u, 0.01) << "alpha " << alpha;
@@ -212,7 +215,8 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
         u += (L - p.vertices[j * nx + nx - 1].x) / (ny * L);
         w += -p.vertices[j * nx + nx - 1].z / (ny * L);
       }
-      worst_elastica = std::max({worst_elastica, std::abs(w + e.tip_z()), std::abs(u - (1 - e.tip_x()))});
+      worst_elastica =
+          std::max({worst_elastica, std::abs(w + e.tip_z()), std::abs(u - (1 - e.tip_x()))});
       worst_table = std::max({worst_table, std::abs(w - c.table_w), std::abs(u - c.table_u)});
       deepest = std::max(deepest, w);
       ++compared;
@@ -220,14 +224,17 @@ TEST(SpringModels, EndShearCantileverMatchesSze2004AndTheElastica) {
       // the edge rows (0 for a cross-section that stays straight).
       const int i = nx / 2;
       const double curl = p.vertices[(ny / 2) * nx + i].z / p.vertices[i].z - 1;
-      std::printf("%s end shear alpha=%.0f kappa=%.3f: tip u/L %.4f w/L %.4f, elastica %.4f %.4f, "
-                  "Sze 2004 %.4f %.4f, %d iterations; mid-length middle row sags %.1f%% more than "
-                  "the edge\n",
-                  name, c.alpha, kappa, u, w, 1 - e.tip_x(), -e.tip_z(), c.table_u, c.table_w,
-                  p.iterations, 100 * curl);
+      std::printf(
+          "%s end shear alpha=%.0f kappa=%.3f: tip u/L %.4f w/L %.4f, elastica %.4f %.4f, "
+          "Sze 2004 %.4f %.4f, %d iterations; mid-length middle row sags %.1f%% more than "
+          "the edge\n",
+          name, c.alpha, kappa, u, w, 1 - e.tip_x(), -e.tip_z(), c.table_u, c.table_w, p.iterations,
+          100 * curl);
     }
-    std::printf("%s end shear: largest tip error %.2f%% of L from the elastica {kappa, alpha}, "
-                "%.2f%% from the table\n", name, 100 * worst_elastica, 100 * worst_table);
+    std::printf(
+        "%s end shear: largest tip error %.2f%% of L from the elastica {kappa, alpha}, "
+        "%.2f%% from the table\n",
+        name, 100 * worst_elastica, 100 * worst_table);
     if (std::string(name) == "spring-basic") continue;  // measured and reported, not held to it
     EXPECT_EQ(compared, 4) << name;
     EXPECT_GT(deepest, 0.5) << name;  // it does bend far: a guard for the comparison
@@ -270,11 +277,12 @@ TEST(SpringModels, BendCantileverConvergesUnderRefinement) {
       m->pose_free(p);
       ASSERT_TRUE(all_finite(p));
       const double err = middle_row_error(p, o);
-      std::printf("spring-bend %dx24 kappa=%.1f: middle-row sag error %.3f%% of W, %d iterations\n", nx,
-                  kappa_of(o), 100 * err, p.iterations);
+      std::printf("spring-bend %dx24 kappa=%.1f: middle-row sag error %.3f%% of W, %d iterations\n",
+                  nx, kappa_of(o), 100 * err, p.iterations);
       EXPECT_LT(err, previous);
       previous = err;
-      EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z, 1e-3 * o.sheet.width);
+      EXPECT_NEAR(p.vertices[(o.grid.ny - 1) * nx + nx - 1].z, p.vertices[nx - 1].z,
+                  1e-3 * o.sheet.width);
     }
   }
 }
@@ -370,9 +378,10 @@ TEST(SpringModels, SpringBasicNewtonPosesTheFreeCantileverAtTheDefaultGrid) {
     ASSERT_NO_THROW(m->pose_free(p)) << "W=" << w;
     ASSERT_TRUE(all_finite(p));
     const double err = middle_row_error(p, o);
-    std::printf("spring-basic Newton W=%.3f kappa=%.1f grid 16x24: %d iterations, middle-row sag "
-                "error %.2f%% of W\n",
-                w, kappa_of(o), p.iterations, 100 * err);
+    std::printf(
+        "spring-basic Newton W=%.3f kappa=%.1f grid 16x24: %d iterations, middle-row sag "
+        "error %.2f%% of W\n",
+        w, kappa_of(o), p.iterations, 100 * err);
     EXPECT_LT(err, 0.35);
     EXPECT_LT(p.vertices[12 * 16 + 15].z, -0.02 * w);  // the tip of a middle row sagged
     EXPECT_GT(p.vertices[12 * 16 + 15].z, -w);
@@ -392,8 +401,9 @@ TEST(SpringModels, SurveyExplicitEulerAndNewtonReachTheSamePose) {
   ASSERT_TRUE(all_finite(a));
   ASSERT_TRUE(all_finite(b));
   const double worst = test::max_distance(a.vertices, b.vertices);
-  std::printf("spring-basic 6x6: explicit Euler %d steps vs Newton %d iterations, max distance %.2e m\n",
-              b.iterations, a.iterations, worst);
+  std::printf(
+      "spring-basic 6x6: explicit Euler %d steps vs Newton %d iterations, max distance %.2e m\n",
+      b.iterations, a.iterations, worst);
   EXPECT_LT(worst, 1e-3 * o.sheet.width);
   EXPECT_GT(b.iterations, a.iterations);
   // and it really sagged
@@ -419,8 +429,9 @@ TEST(SpringModels, SurveyNewmarkAndNewtonReachTheSameRest) {
   ASSERT_TRUE(all_finite(a));
   ASSERT_TRUE(all_finite(b));
   const double worst = test::max_distance(a.vertices, b.vertices);
-  std::printf("spring-dihedral 4x4: Newmark %d steps vs Newton %d iterations, max distance %.2e m\n",
-              b.iterations, a.iterations, worst);
+  std::printf(
+      "spring-dihedral 4x4: Newmark %d steps vs Newton %d iterations, max distance %.2e m\n",
+      b.iterations, a.iterations, worst);
   EXPECT_LT(worst, 2e-3 * o.sheet.width);
   EXPECT_LT(a.vertices.back().z, -0.1 * o.sheet.width);  // it sagged
 }
@@ -674,7 +685,8 @@ TEST(SpringModels, StabilitySweepConvergesOrReportsCleanly) {
         try {
           m->pose_free(p);
           EXPECT_TRUE(all_finite(p));
-          result = "rest after " + std::to_string(p.iterations) + (dt > 0 ? " steps" : " iterations");
+          result =
+              "rest after " + std::to_string(p.iterations) + (dt > 0 ? " steps" : " iterations");
           ++rested;
         } catch (const SolveError& e) {
           result = std::string("SolveError: ") + e.what();
@@ -758,8 +770,9 @@ TEST(SpringModels, FreeSheetHangsStraightDownFromAHingedSpine) {
     double worst = 0;
     for (std::size_t v = 0; v < rest.size(); ++v)
       worst = std::max(worst, norm(p.vertices[v] - Vec3{0, rest[v].y, -rest[v].x}));
-    std::printf("%s hinged, no support: %d iterations, farthest %.2e m from hanging straight down\n", name,
-                p.iterations, worst);
+    std::printf(
+        "%s hinged, no support: %d iterations, farthest %.2e m from hanging straight down\n", name,
+        p.iterations, worst);
     EXPECT_LT(worst, 1e-3 * o.sheet.width) << name;
   }
 }
