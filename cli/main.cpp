@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,6 +37,7 @@ commands:
           [--band LO,HI] [--threads N] [--keep-going]
           [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
           --cache-dir DIR
+  models  [--served live|cache]     the model names, one a line
   --help, --version
 )";
 
@@ -59,6 +61,20 @@ std::string usage() {
   return out;
 }
 
+/// `pageturn models [--served live|cache]`: the registry's names, one a line
+/// (scripts take the list from here instead of writing it again).
+int list_models(const std::vector<std::string>& args) {
+  std::optional<bool> live;
+  if (args.size() == 2 && args[0] == "--served" && (args[1] == "live" || args[1] == "cache")) {
+    live = args[1] == "live";
+  } else if (!args.empty()) {
+    pageturn::fail_input("expected no flag or --served live|cache");
+  }
+  for (const pageturn::ModelInfo& m : pageturn::model_registry())
+    if (!live || m.live() == *live) std::cout << m.name << '\n';
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -77,6 +93,7 @@ int main(int argc, char** argv) {
     if (command == "solve") return pageturn::run_solve(rest);
     if (command == "precompute") return pageturn::run_precompute(rest);
     if (command == "serve") return pageturn::run_serve(rest);
+    if (command == "models") return list_models(rest);
     std::cerr << "pageturn: unknown command '" << command << "'\n" << usage();
     return 2;
   } catch (const pageturn::InvalidInput& e) {

@@ -41,6 +41,19 @@ SolveRun run(const std::string& command, const std::string& args) {
   return r;
 }
 
+TEST(Cli, ModelsListsTheRegistryNamesByHowTheyAreServed) {
+  for (const char* served : {"live", "cache"}) {
+    const SolveRun r = run("models", std::string("--served ") + served);
+    ASSERT_EQ(r.status, 0) << r.out;
+    std::string want;
+    for (const ModelInfo& m : model_registry())
+      if (m.live() == (std::string(served) == "live")) want += std::string(m.name) + "\n";
+    EXPECT_EQ(r.out, want);
+  }
+  EXPECT_EQ(run("models", "").out.size(), model_list("\n").size() + 1);
+  EXPECT_EQ(run("models", "--served nowhere").status, 2);
+}
+
 /// Runs `pageturn solve <args>`.
 SolveRun solve(const std::string& args) { return run("solve", args); }
 
