@@ -17,12 +17,11 @@
 /// @note Newmark's parameters. Eq. 33 is the trapezoidal rule (β = ¼, γ = ½),
 /// which does not damp modes with ω Δh ≫ 1. A paper sheet's membrane modes have
 /// ω ≈ 4·10⁴ rad/s (ω Δh ≈ 800 at 20 ms); with the nonlinear shell their energy is
-/// not conserved but pumped up: measured on a 3 × 2-element cantilever, the
-/// residual force grew from 1e-3 to 2e-2 N over 600 steps and the sheet never came
-/// to rest. The survey solver therefore uses the dissipative member of the same
-/// Newmark family, γ = 0.6, β = (γ + ½)²/4 = 0.3025 (Hughes, The Finite Element
-/// Method, §9.1), which damps those modes and leaves the slow bending modes that
-/// make up a page turn nearly untouched; the cantilever then rests after ~40 steps.
+/// not conserved but pumped up, and the sheet never comes to rest. The survey
+/// solver therefore uses the dissipative member of the same Newmark family,
+/// γ = 0.6, β = (γ + ½)²/4 = 0.3025 (Hughes, The Finite Element Method, §9.1),
+/// which damps those modes and leaves the slow bending modes that make up a page
+/// turn nearly untouched.
 ///
 /// Constants from the paper stock: E (× stiffness_scale), ν, t, K, and the
 /// grammage as areal density; gravity 9.81 m/s² along −z. Newmark's damping is

@@ -22,11 +22,9 @@ constexpr double kStrainBound = 0.05;
 constexpr int kDirectBudget = 12;
 /// Newton iterations per continuation stage before the stage is halved.
 constexpr int kStageBudget = 8;
-/// Membrane/shear stiffness factors of the stiffness continuation (solve_static).
-/// Measured on a 20-pose turn: at 10 × 10 (1e-4, 1e-2, 1) took 871 Newton
-/// iterations and these five stages 982, (1e-3, 1) 778 but failed one pose, 1e-6
-/// failed; at 20 × 30 (1e-4, 1e-2, 1) failed 15 of 21 poses (the last stage's
-/// ×100 jump), hence the five.
+/// Membrane/shear stiffness factors of the stiffness continuation (solve_static),
+/// ×10 per stage from 1e-4: at 20 × 30 elements a ×100 jump to the real sheet
+/// fails most poses of a turn, and a softer start (1e-6) fails even at 10 × 10.
 constexpr std::array<double, 5> kStiffnessSchedule{1e-4, 1e-3, 1e-2, 1e-1, 1.0};
 
 }  // namespace
@@ -324,7 +322,7 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
     if (inertia_.on && problem_.stack && inertia_.x0[i].z() < 0) {
       // Paper landing on paper does not bounce: a critically damped dashpot
       // c_k = 2√(k_c m) acts with the contact penalty in Newmark (without it the
-      // page chattered on the stack and never came to rest).
+      // page chatters on the stack and never comes to rest).
       const double yz = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
       const double pz = in.p(in.v0[i], in.a0[i]).z();
       gradient[o + 2] += contact_damping_ * (pz + in.gamma / (in.beta * in.dt) * yz);
@@ -581,8 +579,9 @@ SolveReport ShellSolver::solve_static(const SolveSettings& st) {
     if (report.message.empty()) report.message = why;
     return report;
   };
-  // The direct attempt only pays when the corner moves little (a large corner
-  // move always needed the stiffness continuation in the 20-pose turns measured).
+  // The direct attempt only pays when the corner moves little: a large corner
+  // move needs the stiffness continuation, and a direct attempt first only adds
+  // its iterations.
   const bool small_move =
       prescribed_ < 0 || (goal_ - state_.x[prescribed_]).norm() <= 0.5 * st.max_substep;
   SolveSettings direct = st;
@@ -593,8 +592,8 @@ SolveReport ShellSolver::solve_static(const SolveSettings& st) {
     for (double s : kStiffnessSchedule) {
       problem_.material.stiff_scale = real_scale * s;
       SolveSettings stage = st;
-      // Intermediate stages only need to be near their equilibrium: 1e4 × the
-      // tolerance took 23–25 % fewer iterations on the 20-pose turns than 1e3 ×.
+      // Intermediate stages only need to be near their equilibrium, which the
+      // next stage starts from: iterations that tighten them are wasted.
       if (s < 1.0) stage.force_tolerance = 1e4 * st.force_tolerance;
       ok = continuation(stage, report);
       if (!ok) break;

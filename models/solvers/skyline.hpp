@@ -2,13 +2,12 @@
 /// @file A profile (skyline, variable-band) LDLᵀ factorisation for the shell's
 /// tangent: the linear solver of models/shell/shell_solver.cpp.
 ///
-/// Why not Eigen's SimplicialLDLT: profiled with callgrind on bench_fem at 10 × 10
-/// (433 dofs), its up-looking factorisation was 62 % of the whole solve, ~7.6 M
-/// instructions per factorisation for ~1.5 M multiply-adds, because every update
-/// goes through an index. The shell's mesh is a structured rectangle whose nodes,
-/// numbered row by row along the shorter side, give a band of two node rows; in
-/// profile storage every row of L is contiguous from its first non-zero to the
-/// diagonal, and the factorisation is dense dot products of row segments
+/// Why not Eigen's SimplicialLDLT: its up-looking factorisation sends every update
+/// through an index, several instructions per multiply-add, and dominates the
+/// shell's solve (bench_fem). The shell's mesh is a structured rectangle whose
+/// nodes, numbered row by row along the shorter side, give a band of two node
+/// rows; in profile storage every row of L is contiguous from its first non-zero
+/// to the diagonal, and the factorisation is dense dot products of row segments
 /// (Jennings' profile method; George & Liu, Computer Solution of Large Sparse
 /// Positive Definite Systems, 1981, ch. 4), which the compiler vectorises.
 /// The symbolic part (ordering, envelope, the map from the tangent's entries) is

@@ -3,11 +3,10 @@
 /// physical models' Newton and implicit integrators).
 ///
 /// The factorization is CHOLMOD's supernodal Cholesky (SuiteSparse, AMD ordering,
-/// dense supernodes through BLAS). Measured on the real 100×100 matrices (29,700
-/// unknowns, 1.48M nonzeros, spring-dihedral and spring-bend): factor 180–200 ms
-/// and a back-substitution ~12 ms on an idle machine (tools/spring_step_costs;
-/// 250–390 ms with other work beside it), against 1.7–2.9 s and 26–33 ms for
-/// Eigen's SimplicialLDLT. Consecutive matrices of a warm-started Newton iteration
+/// dense supernodes through BLAS): on the 100×100 spring matrices (29,700
+/// unknowns, 1.48M nonzeros) a factorization costs ~200 ms and a back-substitution
+/// ~12 ms (tools/spring_step_costs); Eigen's SimplicialLDLT takes about ten and
+/// two times as long. Consecutive matrices of a warm-started Newton iteration
 /// or of small time steps differ little, so solve() first runs conjugate gradients
 /// on the new matrix preconditioned by the *old* factor; only when that does not
 /// converge within a few iterations (or meets negative curvature) does it
@@ -15,9 +14,10 @@
 ///
 /// Cholesky (LLᵀ) rather than LDLᵀ: every caller only needs to know whether the
 /// matrix is positive definite, and regularizes when it is not (the static
-/// Newton raises its Levenberg–Marquardt shift, Newmark falls back to the
-/// projected Hessian, BDF2's matrix is positive definite by construction); a
-/// Cholesky that meets a non-positive pivot answers exactly that.
+/// Newton falls back to the projected Hessian and raises its Levenberg–Marquardt
+/// shift; Newmark's and BDF2's matrices, on the smooth projected Hessian, are
+/// positive definite by construction); a Cholesky that meets a non-positive pivot
+/// answers exactly that.
 
 #include <memory>
 
@@ -59,8 +59,8 @@ class ReusedFactorSolver {
   /// Refactorize when it pays (ski rental): the CG iterations beyond
   /// kBaselineIterations per solve, summed since the last factorization, are
   /// what the stale factor has cost; once they pass this (a factorization's
-  /// cost in back-substitutions: ~25 at 100×100, 300 ms / 13 ms), the next
-  /// solve factorizes its matrix first. At most twice the cost of the best
+  /// cost in back-substitutions: ~20–25 at 100×100, tools/spring_step_costs),
+  /// the next solve factorizes its matrix first. At most twice the cost of the best
   /// refactoring schedule in hindsight. 0: only when CG fails.
   int refactor_after = 25;
   /// Relative residual ‖b − A x‖₂/‖b‖₂ of the last successful solve (0 after a

@@ -13,10 +13,10 @@ using solvers::value_of;
 
 namespace {
 
-/// A 3-vector of any scalar (double or Dual) for the templated closed forms.
 using std::atan2;
 using std::sqrt;
 
+/// A 3-vector of any scalar (double or Dual) for the templated closed forms.
 template <class T>
 struct V3 {
   T x, y, z;
@@ -239,9 +239,8 @@ void hinge_energy(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   // N2 = (d − a) × e, and, with P = I − êêᵀ, ∂ê/∂b = −∂ê/∂a = P/|e|,
   // ∂|e|/∂b = −∂|e|/∂a = ê. Closed rather than the forward-mode derivative of ∇θ
   // (hinge_hessian_forward_mode, kept as the tests' reference): the same to
-  // rounding in under half the time per hinge, which the assembly feels;
-  // spring-dihedral's exact assembly at 100×100 (tools/spring_step_costs) 88 →
-  // 71 ms.
+  // rounding in under half the time per hinge, which spring-dihedral's exact
+  // assembly feels (tools/spring_step_costs).
   const Eigen::Vector3d e = b - a;
   const double el = e.norm();
   const Eigen::Vector3d eh = e / el;

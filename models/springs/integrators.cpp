@@ -127,9 +127,8 @@ class Bdf2 final : public Stepper {
     // The Jacobian is the smooth positive semi-definite one of
     // SpringSystem::Linearization::smooth_psd: the exact one is indefinite under
     // compression (a compressed bend spring's transverse term) and jumps
-    // whenever a one-sided spring switches, which made every 100×100 step
-    // refactorize (4.8 s/step); the forces F' are exact, so the rest state
-    // is the same.
+    // whenever a one-sided spring switches, which would make every step
+    // refactorize; the forces F' are exact, so the rest state is the same.
     // Initial guess: the previous step's Δv (smooth in time).
     if (dv.size() != rhs.size()) dv.setZero(rhs.size());
     if (!solver_.solve(sys.matrix(), rhs, dv)) fail("BDF2 system not positive definite");
@@ -187,23 +186,24 @@ class Newmark final : public Stepper {
     // of the last three positions of this run (p + Δh v for the first two
     // steps), not the Taylor predictor p + Δh v + ½Δh² a: on the stiff
     // membrane the acceleration term moves each vertex by its own ½Δh² a,
-    // which stretches springs (at 100×100 the first step's residual was 10⁶
-    // vertex weights from it, and every step took 6 Newton iterations);
-    // a smooth path's extrapolation keeps lengths to third order (residual
-    // 15–30 weights, 3 iterations). Same equations, same tolerance.
+    // which stretches springs and starts Newton far from the answer; a smooth
+    // path's extrapolation keeps lengths to third order, and a step needs about
+    // half the Newton iterations. Same equations, same tolerance.
     //
     // The Jacobian is the positive definite one of the projected Hessian
-    // (SpringSystem::Linearization::smooth_psd): measured at 100×100, Newton takes
-    // as many iterations with it as with the exact Hessian (a hinge's
-    // dropped term is θ ∇²θ, θ ~ h κ small on a fine grid), the assembly is
-    // 15 instead of 48 ms, and no indefinite first attempt is wasted.
+    // (SpringSystem::Linearization::smooth_psd): Newton takes as many
+    // iterations with it as with the exact Hessian (a hinge's dropped term is
+    // θ ∇²θ, θ ~ h κ small on a fine grid), its assembly costs about a third of
+    // the exact one (tools/spring_step_costs), and no indefinite first attempt
+    // is wasted.
     //
     // Inexact Newton (Eisenstat & Walker 1996, choice 2): the k-th linear
     // solve only to a relative η_k = 0.9 (‖R_k‖/‖R_{k−1}‖)², safeguarded by
     // 0.9 η_{k−1}² when that is above 0.1, in [1e-8, 0.02] (η₀ = 0.02), or to
     // half the step's tolerance outright: early iterations do not pay for
-    // digits the next linearization discards. (η_max 0.5: 5 Newton
-    // iterations per step instead of 3, 20% slower at 100×100; 0.02 best.)
+    // digits the next linearization discards. η_max is 0.02, not a loose 0.5:
+    // looser early solves cost more Newton iterations per step than their CG
+    // iterations save.
     xp = x_;
     vp = v_;
     ap = acc;
@@ -260,21 +260,21 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
   // How exactly a time step's linear system is solved (preconditioned CG on
   // the factor of an earlier step's matrix, sparse_solver.hpp), in the units
   // that decide whether the sheet is at rest: a residual force below
-  // kStepForce = 0.1 tol of the lightest vertex's weight (the tolerance Newmark's
-  // Newton iteration of a step already had). BDF2's system is an impulse
-  // balance (⅔Δh × forces): its residual must be below ⅔Δh kStepForce, so that
-  // the step is that of the exact solve under a force perturbation ten times
-  // smaller than what counts as at rest. Tighter (it was a relative 1e-6 of the
-  // right-hand side) only cost CG iterations: at 100×100 each is a ~13 ms
-  // back-substitution.
+  // step_force = 0.1 tol of the lightest vertex's weight (the tolerance of
+  // Newmark's Newton iteration of a step). BDF2's system is an impulse balance
+  // (⅔Δh × forces): its residual must be below ⅔Δh step_force, so that the step
+  // is that of the exact solve under a force perturbation ten times smaller
+  // than what counts as at rest. A tighter target only costs CG iterations,
+  // each a back-substitution with the factor.
   double min_weight = std::numeric_limits<double>::infinity();
   for (int v : sys.free_vertices())
     min_weight = std::min(min_weight, parts.mass[v] * parts.gravity);
   const double step_force = std::max(0.1 * tol_, 1e-9) * min_weight;
   solver_.tolerance = 1e-12;
   solver_.absolute_tolerance = (2 * dt / 3) * step_force;
-  solver_.max_cg_iterations =
-      10;  // then refactorize (at 100×100 BDF2: 490 ms per step against 850 with 30)
+  // Then refactorize: past 10, more CG iterations on a stale factor cost a
+  // step more than a fresh factor does.
+  solver_.max_cg_iterations = 10;
   const Eigen::VectorXd& m = sys.mass_dofs();
   // Corner ramp: along the path at constant speed in arc length (sampled; the
   // path's parameter is not arc length: the heuristic height rises steeply at
@@ -294,8 +294,9 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
     }
     // At most one grid spacing per step: a step cannot follow a corner that
     // jumps past its neighbours (at 100×100 and Δh = 20 ms, 0.5 m/s is 7
-    // spacings per step and BDF2 met a strain of 7 in the first step). Coarser
-    // grids (spacing ≥ 1 cm at 20 ms, ≥ 2.5 mm at 5 ms) keep 0.5 m/s.
+    // spacings per step, and BDF2's first step stretches springs far past the
+    // strain bound). Coarser grids (spacing ≥ 1 cm at 20 ms, ≥ 2.5 mm at 5 ms)
+    // keep 0.5 m/s.
     const Spacing h = grid_spacing(sheet(), grid());
     const double speed = std::min(integrator_settings_.corner_speed, std::min(h.hx, h.hy) / dt);
     ramp = static_cast<int>(std::ceil(len / speed / dt));

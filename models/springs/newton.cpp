@@ -35,9 +35,9 @@ bool SpringModel::backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double 
   // springs (a tension-only spring's stiffness jumps from k to 0 at its rest
   // length, where a sheet lying on the stack has most of them) a full step
   // that makes slack springs taut raises the energy where the model predicted
-  // a fall, and μ had to grow ×8 per refused iteration, 8–10 times, before the
-  // step was short enough; the 16×24 drag (30 poses, 0.01 W) took 59 Newton
-  // iterations a pose and 7.1 s, with this 25 and 2.6 s.
+  // a fall; a few energy evaluations find a short enough step along p, where
+  // raising μ ×8 per refused iteration takes many new solves to get there
+  // (SpringModels.BendNewtonBacktracksThroughItsKinks).
   double alpha = 1;
   for (int k = 0; k < static_settings_.backtrack_steps; ++k) {
     alpha *= 0.5;
@@ -59,20 +59,18 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
   // Hessian: solve (H + μM) p = −∇E, take p if the energy falls, and adapt μ by
   // the ratio ρ of actual to predicted decrease. μ = 0 is Newton's step
   // (quadratic convergence at the end); a large μ is a short backward-Euler-like
-  // step of size 1/√μ. The exact Hessian, geometric stiffness included, is
-  // the first choice (the projected one throughout took 5× the iterations per
-  // pose on the 10×10 and 16×24 drags, and spring-bend's first lift failed);
-  // where H + μM is not positive definite (the bending of a buckled sheet is
-  // non-convex, a compressed membrane spring's transverse stiffness −T/l is
-  // large), that iteration uses the projected Hessian
+  // step of size 1/√μ. The exact Hessian, geometric stiffness included, comes
+  // first; where H + μM is not positive definite (the bending of a buckled
+  // sheet is non-convex, a compressed membrane spring's transverse stiffness
+  // −T/l is large), that iteration uses the projected Hessian
   // (SpringSystem::Linearization::psd) + μM instead, and μ is raised only if
-  // that fails too. Not the integrators' smooth_psd: it prices a slack
+  // that fails too. The projected one throughout converges several times
+  // slower; raising μ on the exact one until it is positive definite takes μM
+  // up to the membrane's own stiffness and the steps down to fractions of a
+  // millimetre. Not the integrators' smooth_psd: it prices a slack
   // tension-only spring as a stretched one, and with it spring-bend's Newton
-  // lost 4 of the stability sweep's 36 abrupt jumps (with psd: none).
-  // Raising μ tenfold per attempt on the exact Hessian, as
-  // before, ended at 100×100 at μ ≈ 1e12 (μ·m ≈ 1e6 N/m, the membrane's own
-  // stiffness) and 0.3 mm steps; with the fallback the 16×24 spring-dihedral
-  // drag takes 31 instead of 67 ms per pose. A step is also capped at
+  // loses abrupt jumps that it settles with psd
+  // (SpringModels.BendNewtonSettlesEveryAbruptJump). A step is also capped at
   // StaticSolverSettings::substep·W of vertex travel.
   //
   // Contact with the stack (support): the penalty's kink at z = 0 stalls Newton
@@ -117,8 +115,8 @@ bool SpringModel::newton(SpringSystem& sys, double tol, int budget, int& iterati
   // iteration): the linear solve to a relative η_k in [1e-10, 0.05], or until the linear
   // residual is a tenth of the pose's tolerance (in vertex weights) outright.
   // Else to a relative 1e-10. Only the direct attempt of a small move is
-  // inexact: on spring-bend's kinked energy (one-sided springs) inexact steps
-  // lost the 10×10 drag's last pose (2000 iterations without converging).
+  // inexact: further from the answer, on spring-bend's kinked energy
+  // (one-sided springs), inexact steps can keep Newton from converging at all.
   solvers::ForcingTerm forcing(1e-10, 0.05);
   double min_weight = std::numeric_limits<double>::infinity();
   for (int v : fv) min_weight = std::min(min_weight, mass[v] * gravity);

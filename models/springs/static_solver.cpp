@@ -92,9 +92,10 @@ void SpringModel::check_strain(SpringSystem& sys) {
 bool SpringModel::from_free_start(StaticPose& s) {
   // A cold free sheet in the air: Newton from where beam theory puts it
   // (free_start: hanging from a hinge, or on the elastica for a sheet with no
-  // bending stiffness when flat), not the load continuation from flat, which
-  // never converged for spring-basic. If Newton does not converge from
-  // there, the continuation runs from flat.
+  // bending stiffness when flat), not the load continuation from flat, on
+  // which spring-basic's Newton does not converge (its flat Hessian is
+  // singular under gravity). If Newton does not converge from there, the
+  // continuation runs from flat.
   if (s.warm || s.held || options().support != Support::none) return false;
   if (free_start(s.sys) &&
       newton_at_full_load(s.sys, std::min(static_settings_.free_start_budget, budget_), false,
@@ -297,9 +298,8 @@ bool SpringModel::free_start(const SpringSystem& sys) {
     // weight per area. Only for a sheet whose flat state has no bending
     // stiffness (spring-basic: Provot's bend springs change length only to
     // second order in the deflection, so its flat Hessian is singular under
-    // gravity): the others converge from flat, spring-bend faster (30–100
-    // iterations at 16×24 against 110–220 from the elastica: its one-sided
-    // springs).
+    // gravity): the others converge from flat, spring-bend faster from there
+    // than from the elastica (its one-sided springs).
     if (!sys.flat_has_no_bending_stiffness(rest_)) return false;
     const double d = stock_.bending_stiffness();
     if (!(length > 0) || !(d > 0)) return false;
@@ -314,9 +314,8 @@ bool SpringModel::free_start(const SpringSystem& sys) {
     // Each segment of a row keeps its rest length, turned to the elastica's
     // tangent at its middle: sampling x(s), z(s) at the vertices instead puts
     // them on chords shorter than their arcs (by h²φ'²/24, ~1e-5 here, ten
-    // times the membrane strain gravity causes), and spring-bend's
-    // tension-only springs then all start slack (its cantilever took 170–250
-    // Newton iterations from there, 30–100 from flat).
+    // times the membrane strain gravity causes), so that tension-only springs
+    // would all start slack, further from the answer than the flat sheet.
     for (int i = 0; i < g.nx; ++i) {
       const double x0 = rest_(3 * i);
       if (x0 <= clamp || i == 0) {
@@ -346,11 +345,11 @@ bool SpringModel::coarse_lift(SpringSystem& sys, const Vec3& to, int& iterations
   // stack moves by about one vertex per Newton iteration (the lift-off line
   // of a sheet raised at its corner advances a column at a time: each
   // linearization frees the vertex next to the lifted ones and pins the rest,
-  // and a plate's reactions alternate in sign along a row of supports), so the
-  // first lift from the flat sheet at 100×100 did not converge in 200
-  // iterations, through any continuation. The same pose on a grid 2× coarser
-  // costs little and puts the lift-off line within a coarse spacing of its
-  // place; its bilinear interpolation is the fine grid's starting point.
+  // and a plate's reactions alternate in sign along a row of supports), so on
+  // a fine grid a large lift costs an iteration per column the line travels,
+  // through any continuation. The same pose on a grid 2× coarser costs little
+  // and puts the lift-off line within a coarse spacing of its place; its
+  // bilinear interpolation is the fine grid's starting point.
   const Grid& g = grid();
   if (g.vertex_count() < static_settings_.coarse_vertices) return false;
   const int budget = std::min(150, budget_ - iterations);
@@ -376,12 +375,9 @@ bool SpringModel::coarse_pose(const Vec3& to) {
                                   static_settings_.coarse_factor +
                               1)};
     o.physics_grid = o.grid;  // that sheet itself (not resampled from kSpringPhysicsSide)
-    // A budget of its own: the coarse model now poses at every small move (the
-    // predictor), so a sheet it cannot pose must not cost the default budget
-    // each time. At most 135 were used on the 100×100 drags of bench_springs
-    // (spring-bend's 26×26 model; spring-dihedral's at most 71); spring-basic's
-    // 51×51 model took 1,225 for the bench's first lift (3 minutes), which the
-    // 100×100 sheet then failed from anyway.
+    // A budget of its own (StaticSolverSettings::coarse_budget): the coarse
+    // model poses at every small move (the predictor), so a sheet it cannot
+    // pose must not cost the default budget each time.
     o.max_iterations = static_settings_.coarse_budget;
     coarse_ = make_coarse(o);
   }

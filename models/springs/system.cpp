@@ -216,11 +216,10 @@ void SpringSystem::assemble(const Eigen::VectorXd& x, double m_coef, double c_co
         // Hooke stiffness in compression, a bend spring its quartic's slope
         // without the onset spike (kernels.hpp) and, in extension, the
         // slope at the onset (s = 1): on a nearly flat sheet the bend springs
-        // sit at l ≈ l0 and switch on and off from step to step, and with 0 in
-        // extension a factor was stale one step later (BDF2 at 30×30 and
-        // 100×100: 400 factorizations in 400 steps). Transverse terms ≥ 0.
-        // The forces stay exact, so the equilibrium is unchanged; only the
-        // step's linearization is stiffer (more implicit damping).
+        // sit at l ≈ l0 and switch on and off from step to step, so that with
+        // 0 in extension each factor would be stale one step later. Transverse
+        // terms ≥ 0. The forces stay exact, so the equilibrium is unchanged;
+        // only the step's linearization is stiffer (more implicit damping).
         if (lin == Linearization::smooth_psd) {
           if (s.law == SpringLaw::tension_only) {
             sc.d2 = s.membrane ? s.k * membrane_scale_ : s.k;

@@ -325,9 +325,9 @@ TEST(SpringModels, SurveyBdf2AndNewtonReachTheSameRest) {
   // prestressed sheet (models/springs/bend.hpp) land on the same cantilever: the two
   // sheets differ only where a bend spring is nearly straight. Measured 1.19%
   // of W apart on this coarse grid, each 3.7 / 2.6% of W from the elastica
-  // along the middle row (with the calibration in which the diagonal bend
-  // springs took the edges' half cells, models/springs/calibration.cpp); BDF2 does not
-  // come to rest on finer grids within minutes.
+  // along the middle row (the diagonal bend springs carry the edges' half
+  // cells, models/springs/calibration.cpp); BDF2 does not come to rest on finer
+  // grids within minutes.
   ModelOptions o = cantilever(0.1, {5, 5});
   o.sheet.height = 0.1;
   auto fast = make_model("spring-bend", o);
@@ -445,9 +445,10 @@ TEST_P(SmoothSpringDrag, FastSolverFollowsADragAcrossThePage) {
   // last), with the corner on its target, the spine in place and nothing below
   // the stack; the page ends on the left. At x = −0.136 m here the page's
   // upper part flops over, which the softened membrane meets at each of its
-  // stages: most poses are Newton straight from the last (kDirectMoveSmooth),
-  // and that one, where the softened path fails, the corner walked there at
-  // the physical stiffness (solve_static); this guards spring-basic's drag.
+  // stages: most poses are Newton straight from the last
+  // (StaticSolverSettings::direct_move_smooth), and that one, where the
+  // softened path fails, the corner walked there at the physical stiffness
+  // (solve_static); this guards spring-basic's drag.
   ModelOptions o;  // 16x24, hinged, stack
   auto model = make_model(GetParam(), o);
   const double w = o.sheet.width;
@@ -601,8 +602,8 @@ TEST(SpringModels, BendNewtonBacktracksThroughItsKinks) {
   // where the quadratic model promised a fall; it is shortened along the same
   // direction (SpringModel::backtrack) instead of raising μ eightfold per
   // refused iteration, and the direct attempt has 40 iterations. The bound
-  // keeps both: with them this drag takes ~280 Newton iterations, without
-  // them ~850.
+  // keeps both: this drag takes ~280 Newton iterations, about three times as
+  // many without them.
   ModelOptions o;
   o.grid = {10, 10};
   const long iterations = small_move_drag("spring-bend", o, 10);
