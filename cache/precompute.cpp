@@ -217,6 +217,7 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
   };
   const int n = std::max(1, std::min<int>(threads, static_cast<int>(lines.size())));
   std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(n));
   running = n;
   for (int t = 0; t < n; ++t) pool.emplace_back(worker);
   {

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     std::cout << "pageturn " << PAGETURN_VERSION << '\n';
     return 0;
   }
-  const std::string command = all[0];
+  const std::string& command = all[0];
   const std::vector<std::string> rest(all.begin() + 1, all.end());
   try {
     if (command == "solve") return pageturn::run_solve(rest);

@@ -31,6 +31,9 @@ websocket_session::~websocket_session() {
   if (joined_) state_->leave(this);
 }
 
+// By value, as Beast hands the upgrade request over: the session owns it until
+// the handshake that reads it completes.
+// NOLINTNEXTLINE(performance-unnecessary-value-param)
 void websocket_session::run(http::request<http::string_body> request) {
   // Beast's handshake timeouts (opening and closing), but not its idle timeout:
   // arm_idle_check() keeps that.

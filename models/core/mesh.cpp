@@ -12,7 +12,7 @@ std::vector<Vec3> rest_positions(const Sheet& sheet, const Grid& grid) {
 
 std::vector<std::array<int, 3>> grid_triangles(const Grid& grid, Side side) {
   std::vector<std::array<int, 3>> tris;
-  tris.reserve(static_cast<std::size_t>(2 * (grid.nx - 1) * (grid.ny - 1)));
+  tris.reserve(2 * static_cast<std::size_t>(grid.nx - 1) * static_cast<std::size_t>(grid.ny - 1));
   for (int j = 0; j + 1 < grid.ny; ++j) {
     for (int i = 0; i + 1 < grid.nx; ++i) {
       const int v00 = j * grid.nx + i, v10 = v00 + 1, v01 = v00 + grid.nx, v11 = v01 + 1;

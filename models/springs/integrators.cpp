@@ -58,8 +58,8 @@ class Stepper {
   virtual void step(int n, Eigen::VectorXd& g) = 0;
 
  protected:
-  void move_corner(int n) { c_.move_corner(n); }
-  void fail(const std::string& why) { c_.fail(why); }
+  void move_corner(int n) const { c_.move_corner(n); }
+  void fail(const std::string& why) const { c_.fail(why); }
 
   StepContext& c_;
   SpringSystem& sys;
