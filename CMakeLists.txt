@@ -13,6 +13,17 @@ option(PAGETURN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(PAGETURN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PAGETURN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+# pageturn_add_library(NAME SOURCES ... [PUBLIC libs...] [PRIVATE libs...]): one
+# library per layer, pageturn_NAME with the alias pageturn::NAME, included from the
+# source root, with the project's warnings.
+function(pageturn_add_library name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(pageturn_${name} ${L_SOURCES})
+  add_library(pageturn::${name} ALIAS pageturn_${name})
+  target_include_directories(pageturn_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(pageturn_${name} PUBLIC ${L_PUBLIC} PRIVATE pageturn::warnings ${L_PRIVATE})
+endfunction()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(warnings)
 include(eigen)

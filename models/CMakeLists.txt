@@ -1,7 +1,7 @@
 # The page models, one library: models/core (sheet, grid, pose, pointer, the
 # model interface), the families geometric/, springs/, shell/, the numerical
 # solvers/, and registry.cpp above them all (models/registry.hpp).
-add_library(pageturn_models
+pageturn_add_library(models SOURCES
   core/error.cpp
   core/sheet.cpp
   core/mesh.cpp
@@ -33,12 +33,7 @@ add_library(pageturn_models
   shell/shell_solver.cpp
   shell/fem_shell.cpp
   registry.cpp
-)
-add_library(pageturn::models ALIAS pageturn_models)
-target_include_directories(pageturn_models PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pageturn_models
-  PUBLIC Eigen3::Eigen
-  PRIVATE pageturn::warnings)
+  PUBLIC Eigen3::Eigen)
 # CHOLMOD (SuiteSparse) for the sparse Cholesky of solvers/sparse_solver.cpp, with
 # whatever BLAS/LAPACK the system selects (OpenBLAS from scripts/setup).
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
