@@ -1,6 +1,8 @@
 #include "models/core/model.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <utility>
 
 #include "models/core/error.hpp"
@@ -47,6 +49,21 @@ bool finite(const Pose& pose) {
       if (!finite(t)) return false;
   }
   return finite(pose.target.position);
+}
+
+void validate_physical_options(const ModelOptions& o) {
+  if (o.solver != "fast" && o.solver != "survey")
+    fail_input("solver must be 'fast' or 'survey', got '" + o.solver + "'");
+  if (!std::isfinite(o.time_step) || o.time_step < 0 || o.time_step > 1.0)
+    fail_input("time step must be in (0, 1] s (0 for the default), got " +
+               std::to_string(o.time_step));
+  if (!std::isfinite(o.tolerance) || o.tolerance < 0 || o.tolerance >= 1.0)
+    fail_input("tolerance must be in (0, 1) (0 for the default), got " +
+               std::to_string(o.tolerance));
+  if (o.max_iterations < 0 || o.max_iterations > 100'000'000)
+    fail_input("max iterations must be in [1, 1e8] (0 for the default)");
+  if (!std::isfinite(o.stiffness_scale) || o.stiffness_scale < 1e-3 || o.stiffness_scale > 1e3)
+    fail_input("stiffness scale must be in [1e-3, 1e3], got " + std::to_string(o.stiffness_scale));
 }
 
 PageModel::PageModel(ModelOptions options) : options_(std::move(options)) {

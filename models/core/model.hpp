@@ -46,6 +46,12 @@ struct ModelOptions {
   std::optional<Grid> physics_grid = std::nullopt;
 };
 
+/// Throws InvalidInput unless the options only the physical models read are in
+/// range: solver "fast" or "survey", time step in [0, 1] s and tolerance in
+/// [0, 1) (0: the model's default), max iterations in [0, 1e8], stiffness scale
+/// in [1e-3, 1e3]. The geometric models ignore these options.
+void validate_physical_options(const ModelOptions& o);
+
 /// One page model. Geometric models are pure functions of (sheet, pointer);
 /// physical ones hold state and warm-start from their previous pose, so pose()
 /// is not const. Not thread-safe: one instance per session or thread.

@@ -20,9 +20,6 @@ constexpr int kSurveyBudget = 3000;
 
 shell::ShellProblem make_problem(const ModelOptions& o) {
   const PaperStock& stock = paper_stock(o.paper);
-  if (!std::isfinite(o.stiffness_scale) || o.stiffness_scale <= 0)
-    fail_input("stiffness scale must be a positive number, got " +
-               std::to_string(o.stiffness_scale));
   shell::ShellProblem p;
   p.length = o.sheet.width;
   p.width = o.sheet.height;
@@ -41,16 +38,8 @@ shell::ShellProblem make_problem(const ModelOptions& o) {
 
 FemShell::FemShell(const ModelOptions& options) : PageModel(options) {
   const ModelOptions& o = this->options();
-  if (o.solver != "fast" && o.solver != "survey")
-    fail_input("fem-shell solver must be 'fast' or 'survey', got '" + o.solver + "'");
+  validate_physical_options(o);
   survey_ = o.solver == "survey";
-  if (!std::isfinite(o.time_step) || o.time_step < 0 || o.time_step > 1)
-    fail_input("time step must be in (0, 1] s (0 for the default), got " +
-               std::to_string(o.time_step));
-  if (!std::isfinite(o.tolerance) || o.tolerance < 0 || o.tolerance >= 1)
-    fail_input("tolerance must be in (0, 1) (0 for the default), got " +
-               std::to_string(o.tolerance));
-  if (o.max_iterations < 0) fail_input("max iterations must not be negative");
   shell_ = std::make_unique<shell::ShellSolver>(make_problem(o));
   samples_ = shell::grid_samples(shell_->mesh(), o.grid.nx, o.grid.ny);
   corner_ = shell_->mesh().node_at(2 * shell_->mesh().elements_x(), 0);

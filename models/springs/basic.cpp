@@ -7,7 +7,7 @@
 namespace pageturn::springs {
 
 SpringBasic::SpringBasic(const ModelOptions& options)
-    : SpringModel(options, Integrator::explicit_euler) {
+    : SpringModelOf(options, Integrator::explicit_euler) {
   const PaperStock& p = stock();
   const Grid& g = grid();
   const Spacing h = grid_spacing(sheet(), g);

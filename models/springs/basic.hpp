@@ -22,17 +22,11 @@ namespace pageturn::springs {
 /// point of §4.2); a fix is the solver's: e.g. trial steps that keep the
 /// membrane's lengths (a projection was tried: not enough alone), or a start
 /// from a bent sheet instead of the flat one.
-class SpringBasic final : public SpringModel {
+class SpringBasic final : public SpringModelOf<SpringBasic> {
  public:
   explicit SpringBasic(const ModelOptions& options);
   std::string_view name() const override { return "spring-basic"; }
 
- protected:
-  std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const override {
-    return std::make_unique<SpringBasic>(o);
-  }
-
- public:
   /// Curvature at which the Hooke bend springs store exactly the stock's
   /// bending energy ½ D κ² (a Hooke spring's energy is quartic in κ, so it can
   /// match only at one curvature): κ_ref = 1/W, a page bent over its own width.

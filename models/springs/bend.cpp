@@ -22,7 +22,7 @@ double bend_pair_damping(double omega1, double grammage, double vertex_area, dou
   return 2.0 * omega1 * grammage * vertex_area / (3.0 * length * length * k1 * k1);
 }
 
-SpringBend::SpringBend(const ModelOptions& options) : SpringModel(options, Integrator::bdf2) {
+SpringBend::SpringBend(const ModelOptions& options) : SpringModelOf(options, Integrator::bdf2) {
   const PaperStock& p = stock();
   const Grid& g = grid();
   const Spacing h = grid_spacing(sheet(), g);

@@ -51,15 +51,10 @@ namespace pageturn::springs {
 /// no prestress springs, BDF2.
 inline constexpr double kBendPrecompression = 0.02;
 
-class SpringBend final : public SpringModel {
+class SpringBend final : public SpringModelOf<SpringBend> {
  public:
   explicit SpringBend(const ModelOptions& options);
   std::string_view name() const override { return "spring-bend"; }
-
- protected:
-  std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const override {
-    return std::make_unique<SpringBend>(o);
-  }
 };
 
 /// Damping constants shared by spring-bend and spring-dihedral (eq. 12).

@@ -15,7 +15,7 @@
 namespace pageturn::springs {
 
 SpringDihedral::SpringDihedral(const ModelOptions& options)
-    : SpringModel(options, Integrator::newmark) {
+    : SpringModelOf(options, Integrator::newmark) {
   const PaperStock& p = stock();
   const Grid& g = grid();
   const Spacing h = grid_spacing(sheet(), g);

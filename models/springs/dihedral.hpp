@@ -7,15 +7,10 @@
 
 namespace pageturn::springs {
 
-class SpringDihedral final : public SpringModel {
+class SpringDihedral final : public SpringModelOf<SpringDihedral> {
  public:
   explicit SpringDihedral(const ModelOptions& options);
   std::string_view name() const override { return "spring-dihedral"; }
-
- protected:
-  std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const override {
-    return std::make_unique<SpringDihedral>(o);
-  }
 };
 
 }  // namespace pageturn::springs

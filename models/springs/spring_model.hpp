@@ -279,4 +279,15 @@ class SpringModel : public PageModel {
   double edge_load_ = 0;  ///< set_edge_load(), N
 };
 
+/// The base of a concrete mass-spring model @p M: it makes its own coarse
+/// model, the same model on a coarser grid.
+template <class M>
+class SpringModelOf : public SpringModel {
+ protected:
+  using SpringModel::SpringModel;
+  std::unique_ptr<SpringModel> make_coarse(const ModelOptions& o) const final {
+    return std::make_unique<M>(o);
+  }
+};
+
 }  // namespace pageturn::springs

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <functional>
+#include <vector>
+
 #include "models/core/error.hpp"
 
 namespace pageturn {
@@ -47,6 +51,32 @@ TEST(Factory, InvalidOptionsFailClearly) {
   o = {};
   o.paper = "papyrus";
   EXPECT_THROW(make_model("cylinder", o), InvalidInput);
+}
+
+TEST(Registry, EveryPhysicalModelRefusesTheSameBadSolverOptions) {
+  // One validation (validate_physical_options) for the springs and the shell:
+  // a bad value is refused by every physical model, ignored by the closed forms.
+  const std::vector<std::function<void(ModelOptions&)>> bad{
+      [](ModelOptions& o) { o.solver = "quick"; },
+      [](ModelOptions& o) { o.time_step = -1; },
+      [](ModelOptions& o) { o.time_step = std::nan(""); },
+      [](ModelOptions& o) { o.tolerance = 1; },
+      [](ModelOptions& o) { o.max_iterations = -1; },
+      [](ModelOptions& o) { o.stiffness_scale = 0; },
+      [](ModelOptions& o) { o.stiffness_scale = 1e4; },
+      [](ModelOptions& o) { o.stiffness_scale = std::nan(""); },
+  };
+  for (const ModelInfo& m : model_registry()) {
+    for (std::size_t k = 0; k < bad.size(); ++k) {
+      ModelOptions o;
+      o.grid = {6, 6};
+      bad[k](o);
+      if (m.physical())
+        EXPECT_THROW(make_model(m.name, o), InvalidInput) << m.name << " bad option " << k;
+      else
+        EXPECT_NO_THROW(make_model(m.name, o)) << m.name << " bad option " << k;
+    }
+  }
 }
 
 }  // namespace
