@@ -1,8 +1,9 @@
-// Shared by the browser-side tests: where the pageturn binary is, and starting
-// and stopping the real `pageturn serve` on a free port.
+// Shared by the browser-side tests: where the pageturn binary is, starting and
+// stopping the real `pageturn serve` on a free port, and Debian's Chromium.
 import { spawn } from 'node:child_process';
-import { existsSync } from 'node:fs';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import net from 'node:net';
+import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -57,4 +58,25 @@ export async function stopServer(server) {
   const timer = setTimeout(() => server.child.kill('SIGKILL'), 5000);
   await done;
   clearTimeout(timer);
+}
+
+/**
+ * Debian's Chromium (/usr/bin/chromium, never a downloaded browser), headless, in
+ * a fresh profile, driven by playwright-core. Returns { context, close() }.
+ */
+export async function launchChromium(viewport) {
+  const { chromium } = await import(path.join(repo, 'web/node_modules/playwright-core/index.mjs'));
+  const userDir = mkdtempSync(path.join(os.tmpdir(), 'pageturn-chromium-'));
+  const context = await chromium.launchPersistentContext(userDir, {
+    executablePath: '/usr/bin/chromium', headless: true, viewport,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--no-first-run'],
+  });
+  return {
+    context,
+    async close() {
+      await context.close();
+      rmSync(userDir, { recursive: true, force: true });
+    },
+  };
 }

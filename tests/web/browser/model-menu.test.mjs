@@ -8,13 +8,10 @@
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
-import { mkdtempSync, rmSync } from 'node:fs';
 import net from 'node:net';
-import os from 'node:os';
 import path from 'node:path';
-import { repo, skipReason as skip, freePort, sleep, startServer, stopServer } from './harness.mjs';
+import { repo, skipReason as skip, freePort, sleep, startServer, stopServer, launchChromium } from './harness.mjs';
 
-const chromiumPath = '/usr/bin/chromium';
 
 if (skip) console.log(`# SKIP model-menu browser tests: ${skip}`);
 
@@ -57,11 +54,10 @@ async function gate(target) {
 }
 
 describe('the model menu holds only what the server names in ready.models', { skip }, () => {
-  let chromium;
+  let browser;
   let server;
   let context;
   let page;
-  let userDir;
   let served; // ready.models of the real server, read by a peer of our own
   const errors = [];
 
@@ -130,25 +126,19 @@ describe('the model menu holds only what the server names in ready.models', { sk
   }
 
   before(async () => {
-    ({ chromium } = await import(path.join(repo, 'web/node_modules/playwright-core/index.mjs')));
     server = await startServer(await freePort());
     served = (await serverReady(server.port)).models;
     assert.ok(Array.isArray(served) && served.length > 0, `the server's ready.models: ${served}`);
     console.log(`# the server's ready.models: ${served.join(', ')}`);
-    userDir = mkdtempSync(path.join(os.tmpdir(), 'pageturn-chromium-'));
-    context = await chromium.launchPersistentContext(userDir, {
-      executablePath: chromiumPath, headless: true, viewport: { width: 1000, height: 760 },
-      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-        '--disable-component-update', '--disable-sync', '--no-first-run'],
-    });
+    browser = await launchChromium({ width: 1000, height: 760 });
+    context = browser.context;
     page = await context.newPage();
     page.on('pageerror', (e) => errors.push(e.message));
   });
 
   after(async () => {
-    await context?.close();
+    await browser?.close();
     await stopServer(server);
-    if (userDir) rmSync(userDir, { recursive: true, force: true });
   });
 
   test('the demo page: after ready the menu holds exactly the server\'s ready.models', async () => {

@@ -5,26 +5,23 @@
 // Mid-turn screenshots of every model go to artifacts/ (gitignored).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
-import os from 'node:os';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { readPng, changedFraction } from './png.mjs';
-import { repo, skipReason as skip, freePort, sleep, startServer, stopServer } from './harness.mjs';
+import { repo, skipReason as skip, freePort, sleep, startServer, stopServer, launchChromium } from './harness.mjs';
 
 const artifacts = path.join(repo, 'artifacts');
-const chromiumPath = '/usr/bin/chromium';
 const W = 0.15; // the demo's page: 1500 × 2200 canvas units → 0.15 × 0.22 m
 const H = 0.22;
 
 if (skip) console.log(`# SKIP browser tests: ${skip}`);
 
 describe('the book viewer in headless Chromium against pageturn serve', { skip }, () => {
-  let chromium;
+  let browser;
   let server;
   let port;
   let context;
   let page;
-  let userDir;
   const errors = [];
 
   /** The element's state, read in the page. */
@@ -72,24 +69,18 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
   }
 
   before(async () => {
-    ({ chromium } = await import(path.join(repo, 'web/node_modules/playwright-core/index.mjs')));
     mkdirSync(artifacts, { recursive: true });
     port = await freePort();
     server = await startServer(port);
-    userDir = mkdtempSync(path.join(os.tmpdir(), 'pageturn-chromium-'));
-    context = await chromium.launchPersistentContext(userDir, {
-      executablePath: chromiumPath, headless: true, viewport: { width: 900, height: 640 },
-      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-        '--disable-component-update', '--disable-sync', '--no-first-run'],
-    });
+    browser = await launchChromium({ width: 900, height: 640 });
+    context = browser.context;
     page = await context.newPage();
     page.on('pageerror', (e) => errors.push(e.message));
   });
 
   after(async () => {
-    await context?.close();
+    await browser?.close();
     await stopServer(server);
-    if (userDir) rmSync(userDir, { recursive: true, force: true });
   });
 
   test('the demo loads: a IIIF 3.0 book, the first page alone, connected live', async () => {
