@@ -11,7 +11,7 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 export PAGETURN_BIN=$bin GRID=5x5 LATTICE=4x3
 "$root/scripts/precompute-demo" "$dir/cache" 2> "$dir/first.log"
-for model in spring-basic spring-bend spring-dihedral fem-shell; do
+for model in $("$bin" models --served cache); do
   f="$dir/cache/${model}_0.15x0.22_5x5_office80_hinged-stack_4x3_band0.1-0.5.ptcache"
   if [[ ! -s "$f" ]]; then
     echo "FAIL: no cache file for $model"; cat "$dir/first.log"; exit 1

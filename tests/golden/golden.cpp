@@ -89,12 +89,6 @@ std::uint64_t fnv1a(const std::vector<std::uint8_t>& bytes) {
   return h;
 }
 
-constexpr std::array<std::string_view, 8> kModels{
-    "peel2d",       "peel3d",      "cylinder",        "cone",
-    "spring-basic", "spring-bend", "spring-dihedral", "fem-shell"};
-
-bool physical(std::string_view m) { return m.starts_with("spring-") || m == "fem-shell"; }
-
 /// A reader's drag of the bottom corner across the turn on the default page
 /// (0.15 × 0.22 m): lifted, over the spine, nearly turned.
 const std::vector<Pointer> kDrag{{0.14, 0.005, Corner::bottom},  {0.11, 0.02, Corner::bottom},
@@ -118,7 +112,8 @@ void drag(Records& out, std::string_view model, ModelOptions o, std::string_view
 
 Records compute() {
   Records out;
-  for (auto model : kModels) {
+  for (const ModelInfo& info : model_registry()) {
+    const std::string_view model = info.name;
     for (const Grid g : {Grid{10, 10}, Grid{16, 24}}) {
       ModelOptions o;
       o.grid = g;
@@ -138,7 +133,7 @@ Records compute() {
     o.support = Support::stack;
     auto h = make_model(model, o);
     out[case_name(model, o.grid, "free", 0)] = attempt([&](Pose& p) { h->pose_free(p); });
-    if (physical(model)) {
+    if (info.physical()) {
       // The survey's own integrator, a short drag from rest.
       ModelOptions s;
       s.grid = Grid{6, 6};
