@@ -13,20 +13,6 @@ using Vec3 = Eigen::Vector3d;
 
 constexpr int kFixed = -1;
 constexpr int kPrescribed = -2;
-/// Largest director rotation per Newton step (rad): keeps every chart small, so
-/// the second-order director expansion behind the tangent stays accurate.
-constexpr double kMaxRotationStep = 0.5;
-/// A Green membrane strain beyond this is not paper any more: divergence.
-constexpr double kStrainBound = 0.05;
-/// Newton iterations of the direct attempt (enough when the pose barely changes).
-constexpr int kDirectBudget = 12;
-/// Newton iterations per continuation stage before the stage is halved.
-constexpr int kStageBudget = 8;
-/// Membrane/shear stiffness factors of the stiffness continuation (solve_static),
-/// ×10 per stage from 1e-4: at 20 × 30 elements a ×100 jump to the real sheet
-/// fails most poses of a turn, and a softer start (1e-6) fails even at 10 × 10.
-constexpr std::array<double, 5> kStiffnessSchedule{1e-4, 1e-3, 1e-2, 1e-1, 1.0};
-
 }  // namespace
 
 ShellSolver::ShellSolver(const ShellProblem& problem)
@@ -484,7 +470,7 @@ bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport&
       report.message = "non-finite Newton step";
       return false;
     }
-    double scale = max_rot > kMaxRotationStep ? kMaxRotationStep / max_rot : 1.0;
+    double scale = max_rot > st.max_rotation_step ? st.max_rotation_step / max_rot : 1.0;
     // Full Newton steps (rotation-capped), not an energy line search: with a
     // membrane 10⁶ times stiffer than bending, the linear predictor's stretch
     // ½θ² makes an Armijo search accept only tiny steps, while the next full
@@ -543,7 +529,7 @@ bool ShellSolver::continuation(const SolveSettings& st, SolveReport& report) {
     homotopy_.h = 1.0 - next;
     const bool last = next >= 1.0;
     if (newton(prescribed_ >= 0 ? &goal : nullptr, last ? st : loose, report,
-               std::min(left(), last ? 40 : kStageBudget))) {
+               std::min(left(), last ? 40 : st.stage_budget))) {
       done = next;
       frac = std::min(1.0, frac * 1.5);
     } else {
@@ -585,11 +571,11 @@ SolveReport ShellSolver::solve_static(const SolveSettings& st) {
   const bool small_move =
       prescribed_ < 0 || (goal_ - state_.x[prescribed_]).norm() <= 0.5 * st.max_substep;
   SolveSettings direct = st;
-  direct.max_iterations = std::min(st.max_iterations, kDirectBudget);
+  direct.max_iterations = std::min(st.max_iterations, st.direct_budget);
   bool ok = small_move && continuation(direct, report);
   if (!ok) {
     state_ = backup;
-    for (double s : kStiffnessSchedule) {
+    for (double s : st.stiffness_schedule) {
       problem_.material.stiff_scale = real_scale * s;
       SolveSettings stage = st;
       // Intermediate stages only need to be near their equilibrium, which the
@@ -601,7 +587,7 @@ SolveReport ShellSolver::solve_static(const SolveSettings& st) {
     problem_.material.stiff_scale = real_scale;
   }
   if (!ok) return fail("continuation failed");
-  if (max_membrane_strain() > kStrainBound) return fail("membrane strain past its bound");
+  if (max_membrane_strain() > st.strain_bound) return fail("membrane strain past its bound");
   report.converged = true;
   report.message.clear();
   return report;
@@ -678,7 +664,7 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
     }
     ++steps;
     dt = std::min(st.time_step, 2 * dt);
-    if (!finite_state(state_) || max_membrane_strain() > kStrainBound)
+    if (!finite_state(state_) || max_membrane_strain() > st.strain_bound)
       return fail("Newmark diverged");
     // At rest: the static residual (no inertia) is within tolerance, the corner has
     // reached its goal and nothing moves.

@@ -67,6 +67,19 @@ struct SolveSettings {
   double damping = 0;         ///< c, 1/s (Newmark)
   /// Newmark parameters; eq. 33 is the trapezoidal rule β = ¼, γ = ½.
   double newmark_beta = 0.25, newmark_gamma = 0.5;
+  /// Largest director rotation per Newton step (rad): keeps every chart small, so
+  /// the second-order director expansion behind the tangent stays accurate.
+  double max_rotation_step = 0.5;
+  /// A Green membrane strain beyond this is not paper any more: divergence.
+  double strain_bound = 0.05;
+  /// Newton iterations of the direct attempt (enough when the pose barely changes).
+  int direct_budget = 12;
+  /// Newton iterations per continuation stage before the stage is halved.
+  int stage_budget = 8;
+  /// Membrane/shear stiffness factors of the stiffness continuation (solve_static),
+  /// ×10 per stage from 1e-4: at 20 × 30 elements a ×100 jump to the real sheet
+  /// fails most poses of a turn, and a softer start (1e-6) fails even at 10 × 10.
+  std::array<double, 5> stiffness_schedule{1e-4, 1e-3, 1e-2, 1e-1, 1.0};
 };
 
 struct SolveReport {
