@@ -16,6 +16,7 @@ pageturn_add_library(models SOURCES
   solvers/elastica.cpp
   solvers/sparse_solver.cpp
   solvers/skyline.cpp
+  solvers/steppers.cpp
   springs/kernels.cpp
   springs/dihedral_kernels.cpp
   springs/calibration.cpp

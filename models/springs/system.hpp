@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "models/solvers/sheet_energy.hpp"
 #include "models/solvers/sparse_solver.hpp"
 #include "models/springs/kernels.hpp"
 
@@ -90,7 +91,7 @@ struct SpringParts {
 /// Evaluates the sheet's total potential energy (elements + gravity + support)
 /// and its derivatives on the free vertices, and assembles the matrices the
 /// solvers need. Stateless apart from cached sparsity.
-class SpringSystem {
+class SpringSystem final : public solvers::SheetEnergy {
  public:
   using Matrix = Eigen::SparseMatrix<double>;
 
@@ -99,9 +100,10 @@ class SpringSystem {
   const SpringParts& parts() const { return parts_; }
   int vertex_count() const { return parts_.vertex_count; }
   int free_dofs() const { return 3 * static_cast<int>(free_vertices_.size()); }
-  const std::vector<int>& free_vertices() const { return free_vertices_; }
+  const std::vector<int>& free_vertices() const override { return free_vertices_; }
+  const std::vector<double>& vertex_masses() const override { return parts_.mass; }
   bool is_fixed(int v) const { return fixed_[v] != 0; }
-  const Eigen::VectorXd& mass_dofs() const { return mass_dofs_; }  ///< per dof, full
+  const Eigen::VectorXd& mass_dofs() const override { return mass_dofs_; }  ///< per dof, full
   /// Scales gravity in energy and forces (load continuation of the static
   /// solver); residuals stay measured against the full weight.
   void set_gravity_scale(double s) { gravity_scale_ = s; }
@@ -114,35 +116,28 @@ class SpringSystem {
   void set_dead_load(std::vector<double> load);
 
   /// Total potential energy at @p x (3N, vertex-major).
-  double energy(const Eigen::VectorXd& x) const;
+  double energy(const Eigen::VectorXd& x) const override;
   /// Energy and its gradient (full 3N; fixed vertices' entries are meaningful
   /// too but ignored by the solvers).
-  double gradient(const Eigen::VectorXd& x, Eigen::VectorXd& grad) const;
+  double gradient(const Eigen::VectorXd& x, Eigen::VectorXd& grad) const override;
   /// Damping force −C v (full 3N) for velocities @p v.
-  void damping_force(const Eigen::VectorXd& v, Eigen::VectorXd& force) const;
+  void damping_force(const Eigen::VectorXd& v, Eigen::VectorXd& force) const override;
 
-  /// Which element Hessians assemble() sums.
-  enum class Linearization : unsigned char {
-    /// ∇²E itself (indefinite where the sheet buckles or a spring is compressed).
-    exact,
-    /// Each element's Hessian replaced by a positive semi-definite one (the
-    /// projected Newton of ipc-toolkit): a spring's axial ψ'' and transverse
-    /// ψ'/l clamped at 0, a hinge's and a triangle's Gauss–Newton part
-    /// 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for K < 0). The static Newton's
-    /// fallback where the exact H + μM is indefinite.
-    psd,
-    /// As psd, and smooth in x where a one-sided spring switches: a
-    /// tension-only spring keeps its Hooke stiffness in compression, a bend
-    /// spring its quartic's slope in extension (see assemble()). For the
-    /// integrators' step matrices, which should not jump from step to step;
-    /// too stiff a model of the energy for Newton's steps (a slack spring
-    /// priced as a stretched one).
-    smooth_psd,
-  };
+  /// Which element Hessians assemble() sums (solvers::Linearization): psd
+  /// clamps a spring's axial ψ'' and transverse ψ'/l at 0 and keeps a hinge's
+  /// and a triangle's Gauss–Newton part 2w ∇θ∇θᵀ (resp. 2K/A0 ∇A∇Aᵀ, dropped for
+  /// K < 0); smooth_psd also keeps a tension-only spring's Hooke stiffness in
+  /// compression and a bend spring its quartic's slope in extension (see
+  /// assemble()), too stiff a model of the energy for Newton's steps (a slack
+  /// spring priced as a stretched one).
+  using Linearization = solvers::Linearization;
   /// Assembles, on the free dofs, A = m_coef·M + c_coef·C + k_coef·H(x), H
   /// the Hessian of the energy as @p lin says.
   void assemble(const Eigen::VectorXd& x, double m_coef, double c_coef, double k_coef,
-                Linearization lin = Linearization::exact);
+                Linearization lin) override;
+  void assemble(const Eigen::VectorXd& x, double m_coef, double c_coef, double k_coef) {
+    assemble(x, m_coef, c_coef, k_coef, Linearization::exact);
+  }
   /// Active contacts of the static solver: a vertex marked in @p mask has its z
   /// held at 0 (on the stack) by assemble(), which decouples its z dof (zero row
   /// and column, k_c on the diagonal), so the Newton step there is 0. Empty: off.
@@ -157,8 +152,8 @@ class SpringSystem {
   /// with a 1 µm band: 99). Forces stay exact; a vertex within the band steps
   /// as if the stack were under it. Not for Newton iterations (Newmark): there a
   /// vertex inside the band would need ~band/(weight/k_c) iterations to settle.
-  void set_contact_band(double band) { contact_band_ = band; }
-  const Matrix& matrix() const { return a_; }
+  void set_contact_band(double band) override { contact_band_ = band; }
+  const Matrix& matrix() const override { return a_; }
   /// Adds @p m_coef · M to the assembled matrix (the diagonal of the free dofs,
   /// except z dofs pinned by set_pinned_z, whose rows stay decoupled): a
   /// Levenberg–Marquardt shift raised without assembling again.
@@ -180,18 +175,19 @@ class SpringSystem {
   bool energy_is_smooth() const;
   /// Largest |∇E_i| / (m_i g) over free vertices: the residual in units of a
   /// vertex's own weight.
-  double relative_residual(const Eigen::VectorXd& grad) const;
+  double relative_residual(const Eigen::VectorXd& grad) const override;
   /// Gershgorin bound on the largest eigenvalue of M⁻¹∇²E at @p x (1/s²).
   double frequency_bound_squared(const Eigen::VectorXd& x);
 
   /// Provot's strain limit (§4.1.2): moves the ends of limited springs stretched
   /// past τc back to τc (both halfway when both are free, else the free one).
   /// Returns the number of springs corrected.
-  int limit_strain(Eigen::VectorXd& x) const;
+  int limit_strain(Eigen::VectorXd& x) const override;
 
   /// Gather/scatter between full (3N) and free (3F) vectors.
-  void gather(const Eigen::VectorXd& full, Eigen::VectorXd& reduced) const;
-  void scatter_add(const Eigen::VectorXd& reduced, Eigen::VectorXd& full, double scale = 1) const;
+  void gather(const Eigen::VectorXd& full, Eigen::VectorXd& reduced) const override;
+  void scatter_add(const Eigen::VectorXd& reduced, Eigen::VectorXd& full,
+                   double scale = 1) const override;
 
  private:
   void build_pattern();
