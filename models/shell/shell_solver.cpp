@@ -5,6 +5,8 @@
 #include <cmath>
 #include <utility>
 
+#include "models/solvers/continuation.hpp"
+
 namespace pageturn::shell {
 
 namespace {
@@ -513,37 +515,30 @@ bool ShellSolver::continuation(const SolveSettings& st, SolveReport& report) {
     }
   }
   auto left = [&] { return std::max(0, st.max_iterations - report.iterations); };
-  double done = 0;
-  double frac = total.norm() > 0 ? std::min(1.0, st.max_substep / total.norm()) : 1.0;
   SolveSettings loose = st;
   loose.force_tolerance = 100 * st.force_tolerance;
-  while (done < 1.0) {
-    const double next = std::min(1.0, done + frac);
+  const solvers::Continuation path{
+      total.norm() > 0 ? std::min(1.0, st.max_substep / total.norm()) : 1.0, 1.0, 1.5, 1e-3};
+  const solvers::ContinuationEnd end = path.run([&](double, double next) {
     const Vec3 goal = start + next * total;
     const State saved = state_;
     report.message.clear();
     if (left() == 0) {
       report.message = "iteration budget exhausted";
-      break;
+      return solvers::StepOutcome::stop;
     }
     homotopy_.h = 1.0 - next;
     const bool last = next >= 1.0;
     if (newton(prescribed_ >= 0 ? &goal : nullptr, last ? st : loose, report,
-               std::min(left(), last ? 40 : st.stage_budget))) {
-      done = next;
-      frac = std::min(1.0, frac * 1.5);
-    } else {
-      state_ = saved;
-      frac *= 0.5;
-      if (frac < 1e-3) {
-        report.message = "continuation failed";
-        break;
-      }
-    }
-  }
+               std::min(left(), last ? 40 : st.stage_budget)))
+      return solvers::StepOutcome::converged;
+    state_ = saved;
+    return solvers::StepOutcome::failed;
+  });
+  if (end == solvers::ContinuationEnd::stalled) report.message = "continuation failed";
   homotopy_.h = 0;
   for (auto& t : state_.theta) t.setZero();
-  return done >= 1.0;
+  return end == solvers::ContinuationEnd::reached;
 }
 
 /// First a direct continuation with the real sheet. If that fails (a large change

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "models/core/error.hpp"
+#include "models/solvers/continuation.hpp"
 #include "models/solvers/elastica.hpp"
 #include "models/springs/spring_model.hpp"
 
@@ -226,10 +227,10 @@ bool SpringModel::continuation(StaticPose& s, double tol_final, int per_step) {
     iterations += used;
     return ok;
   }
-  double lam = 0, step = max_step, lam_prev = -1;
+  double lam_prev = -1;
   Eigen::VectorXd saved, x_prev, x_pred;
-  while (lam < 1.0) {
-    const double next = std::min(1.0, lam + step);
+  const solvers::Continuation path{max_step, max_step, 2, 1e-2 * max_step};
+  const solvers::ContinuationEnd end = path.run([&](double lam, double next) {
     const bool last = next >= 1.0;
     saved = x_;
     sys.set_gravity_scale(gstart + (1.0 - gstart) * next);
@@ -244,35 +245,33 @@ bool SpringModel::continuation(StaticPose& s, double tol_final, int per_step) {
       if (x_pred.allFinite() && sys.energy(x_pred) < sys.energy(x_)) x_ = x_pred;
     }
     const int budget = std::min(per_step, budget_ - iterations);
-    if (budget <= 0) return false;
+    if (budget <= 0) return solvers::StepOutcome::stop;
     int used = 0;
     const bool ok = newton(sys, last ? tol_final : std::max(tol_final, 1e-3), budget, used);
     iterations += used;
     if (ok) {
       x_prev = saved;
       lam_prev = lam;
-      lam = next;
-      step = std::min(max_step, 2 * step);
-      continue;
+      return solvers::StepOutcome::converged;
     }
     x_ = saved;
-    step *= 0.5;
-    if (step < 1e-2 * max_step) {
-      // A limit point (the sheet snaps, e.g. a buckled flap flips over): no
-      // continuation step converges nearby, so take the rest of the path at
-      // once with a long budget and let the damped Newton (large μ, a
-      // pseudo-time march) fall through to the branch beyond.
-      sys.set_gravity_scale(1.0);
-      if (held) set_corner(true, to);
-      const int long_budget = std::min(10 * per_step, budget_ - iterations);
-      if (long_budget <= 0) return false;
-      int used_long = 0;
-      const bool ok_long = newton(sys, tol_final, long_budget, used_long);
-      iterations += used_long;
-      return ok_long;
-    }
+    return solvers::StepOutcome::failed;
+  });
+  if (end == solvers::ContinuationEnd::stalled) {
+    // A limit point (the sheet snaps, e.g. a buckled flap flips over): no
+    // continuation step converges nearby, so take the rest of the path at
+    // once with a long budget and let the damped Newton (large μ, a
+    // pseudo-time march) fall through to the branch beyond.
+    sys.set_gravity_scale(1.0);
+    if (held) set_corner(true, to);
+    const int long_budget = std::min(10 * per_step, budget_ - iterations);
+    if (long_budget <= 0) return false;
+    int used_long = 0;
+    const bool ok_long = newton(sys, tol_final, long_budget, used_long);
+    iterations += used_long;
+    return ok_long;
   }
-  return true;
+  return end == solvers::ContinuationEnd::reached;
 }
 
 bool SpringModel::free_start(const SpringSystem& sys) {

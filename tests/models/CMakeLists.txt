@@ -13,7 +13,7 @@ pageturn_add_test(test_elastica
   SOURCES solvers/test_elastica.cpp
   LIBS pageturn::models)
 pageturn_add_test(test_sparse_solver
-  SOURCES solvers/test_sparse_solver.cpp
+  SOURCES solvers/test_sparse_solver.cpp solvers/test_continuation.cpp
   LIBS pageturn::models)
 pageturn_add_test(test_fem_element
   SOURCES shell/test_shape.cpp shell/test_element.cpp solvers/test_skyline.cpp
