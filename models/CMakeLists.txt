@@ -17,6 +17,7 @@ pageturn_add_library(models SOURCES
   solvers/sparse_solver.cpp
   solvers/skyline.cpp
   solvers/steppers.cpp
+  solvers/newton.cpp
   springs/kernels.cpp
   springs/dihedral_kernels.cpp
   springs/calibration.cpp

@@ -60,6 +60,19 @@ class SheetEnergy {
   /// survey §4.1.2); returns the number of corrections. 0 for a sheet without.
   virtual int limit_strain(Eigen::VectorXd& x) const = 0;
 
+  /// The static Newton's view of the support (z ≥ 0 for the free vertices),
+  /// which it treats as an active set of contacts: whether the sheet has one;
+  /// holding the z dof of each vertex marked in @p mask in assemble() (a
+  /// contact; empty: none); and adding @p m_coef · M to the assembled matrix on
+  /// the free dofs not held (a Levenberg–Marquardt shift without assembling
+  /// again).
+  virtual bool has_support() const = 0;
+  virtual void set_pinned_z(std::vector<char> mask) = 0;
+  virtual void add_mass_shift(double m_coef) = 0;
+  /// Gravity, m/s²: a vertex's weight is its mass times this (residuals are
+  /// measured in weights).
+  virtual double gravity() const = 0;
+
   /// Full → reduced, and reduced × @p scale added into full.
   virtual void gather(const Eigen::VectorXd& full, Eigen::VectorXd& reduced) const = 0;
   virtual void scatter_add(const Eigen::VectorXd& reduced, Eigen::VectorXd& full,

@@ -61,6 +61,7 @@
 #include <Eigen/Core>
 
 #include "models/core/model.hpp"
+#include "models/solvers/newton.hpp"
 #include "models/springs/system.hpp"
 
 namespace pageturn::springs {
@@ -182,17 +183,6 @@ class SpringModel : public PageModel {
   /// there (state left where it stopped). Throws only on non-finite values.
   /// @p inexact: Eisenstat–Walker forcing of the linear solves (see the .cpp).
   bool newton(SpringSystem& sys, double tol, int budget, int& iterations, bool inexact = false);
-  /// newton()'s trial point x_ + @p alpha · @p p (p on the free dofs) into
-  /// @p xt, with every free vertex below the stack put on it and added to
-  /// @p contact (copied into @p contact_t).
-  void trial_point(const SpringSystem& sys, const Eigen::VectorXd& p, double alpha,
-                   const std::vector<char>& contact, Eigen::VectorXd& xt,
-                   std::vector<char>& contact_t) const;
-  /// After newton() refused step @p p (gᵀp = @p gp, pᵀ(H)p = @p php): the first
-  /// of x_ + p/2, p/4, … that lowers the energy enough, taken into x_, @p e,
-  /// @p g and @p contact; false (nothing changed) when none does.
-  bool backtrack(SpringSystem& sys, const Eigen::VectorXd& p, double gp, double php, double& e,
-                 Eigen::VectorXd& g, std::vector<char>& contact);
   /// A large move at a fine grid: the same pose solved on a coarse grid,
   /// prolonged, then Newton at this grid (see the .cpp). False: not applicable
   /// or did not converge (state restored by the caller).
@@ -262,9 +252,8 @@ class SpringModel : public PageModel {
   /// The coarse model of coarse_lift() and coarse_change_predictor() (same kind
   /// and options), created on use.
   std::unique_ptr<SpringModel> coarse_;
-  /// backtrack()'s trial state (kept to reuse its storage).
-  Eigen::VectorXd bt_x_;
-  std::vector<char> bt_contact_;
+  /// The Newton iteration of newton() (its scratch storage kept between calls).
+  solvers::LevenbergMarquardt newton_;
   /// The corner target coarse_ is at rest with; none before its first pose,
   /// after a failed one and after reset().
   std::optional<Eigen::Vector3d> coarse_target_;

@@ -141,7 +141,9 @@ class SpringSystem final : public solvers::SheetEnergy {
   /// Active contacts of the static solver: a vertex marked in @p mask has its z
   /// held at 0 (on the stack) by assemble(), which decouples its z dof (zero row
   /// and column, k_c on the diagonal), so the Newton step there is 0. Empty: off.
-  void set_pinned_z(std::vector<char> mask) { pinned_z_ = std::move(mask); }
+  void set_pinned_z(std::vector<char> mask) override { pinned_z_ = std::move(mask); }
+  bool has_support() const override { return parts_.support; }
+  double gravity() const override { return parts_.gravity; }
   bool pinned_z(int v) const { return !pinned_z_.empty() && pinned_z_[v] != 0; }
   /// assemble() adds the support's stiffness k_c for z below @p band (m), not
   /// only where the penalty acts (z < 0): for the one linear solve of a BDF2
@@ -157,7 +159,7 @@ class SpringSystem final : public solvers::SheetEnergy {
   /// Adds @p m_coef · M to the assembled matrix (the diagonal of the free dofs,
   /// except z dofs pinned by set_pinned_z, whose rows stay decoupled): a
   /// Levenberg–Marquardt shift raised without assembling again.
-  void add_mass_shift(double m_coef);
+  void add_mass_shift(double m_coef) override;
 
   /// Largest strain (l − l0)/l0 over the stretch-type springs (not bend
   /// springs) and, for area terms, |A/A0 − 1|.
