@@ -96,11 +96,7 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
                            dt,          tol_,
                            step_force,  integrator_settings_.bdf2_contact_band,
                            move_corner, [this](const std::string& why) { fail(why); }};
-  const solvers::StepperKind kind =
-      integrator_ == Integrator::explicit_euler ? solvers::StepperKind::explicit_euler
-      : integrator_ == Integrator::bdf2         ? solvers::StepperKind::bdf2
-                                                : solvers::StepperKind::newmark;
-  const std::unique_ptr<solvers::Stepper> stepper = solvers::make_stepper(kind, ctx);
+  const std::unique_ptr<solvers::Stepper> stepper = solvers::make_stepper(integrator_, ctx);
   for (int n = 1; n <= budget_; ++n) {
     const double e = sys.gradient(x_, g);
     if (!std::isfinite(e) || !g.allFinite()) fail("non-finite energy or force");

@@ -62,12 +62,13 @@
 
 #include "models/core/model.hpp"
 #include "models/solvers/newton.hpp"
+#include "models/solvers/steppers.hpp"
 #include "models/springs/system.hpp"
 
 namespace pageturn::springs {
 
-/// The survey integrator of a model.
-enum class Integrator : unsigned char { explicit_euler, bdf2, newmark };
+/// The survey integrator of a model (the steppers of models/solvers/steppers.hpp).
+using Integrator = solvers::StepperKind;
 
 /// The tuning of the fast solver (static Newton, static_solver.cpp and
 /// newton.cpp). Each value is a trade between the strategies' reach and what
