@@ -19,6 +19,7 @@ pageturn_add_library(models SOURCES
   solvers/skyline.cpp
   solvers/steppers.cpp
   solvers/newton.cpp
+  solvers/chart_newton.cpp
   springs/kernels.cpp
   springs/dihedral_kernels.cpp
   springs/calibration.cpp

@@ -162,8 +162,7 @@ void ShellSolver::build_pattern() {
   });
   diag_.resize(free_);
   for (int k = 0; k < free_; ++k) diag_[k] = index_of(k, k);
-  analyzed_ = false;
-  factor_valid_ = false;
+  newton_.pattern_changed();
 }
 
 double ShellSolver::element_energy_at(const State& s, int e) const {
@@ -181,12 +180,12 @@ double ShellSolver::element_energy_at(const State& s, int e) const {
     for (int a = 0; a < kNodes; ++a) {
       const int i = nodes[a];
       dx.row(a) = (s.x[i] - in.x0[i]).transpose();
-      y.row(a) = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).transpose();
-      p.row(a) = in.p(in.v0[i], in.a0[i]).transpose();
+      y.row(a) = in.rule.offset(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).transpose();
+      p.row(a) = in.rule.carried(in.v0[i], in.a0[i]).transpose();
     }
     const auto& M = mass_[e];
-    energy +=
-        0.5 * in.k() * (y.transpose() * M * y).trace() + in.c * (p.transpose() * M * dx).trace();
+    energy += 0.5 * in.rule.stiffness() * (y.transpose() * M * y).trace() +
+              in.rule.c * (p.transpose() * M * dx).trace();
   }
   return energy;
 }
@@ -204,16 +203,16 @@ double ShellSolver::energy_of(const State& s) const {
       // Contact dashpot c_k ẋ'_z on nodes in contact at the step's start (see
       // assemble); the active set is fixed per step so that Φ stays smooth.
       const Inertia& in = inertia_;
-      const double yz = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
-      const double pz = in.p(in.v0[i], in.a0[i]).z();
-      energy += contact_damping_ *
-                (pz * (s.x[i].z() - in.x0[i].z()) + in.gamma / (2 * in.beta * in.dt) * yz * yz);
+      const double yz = in.rule.offset(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
+      const double pz = in.rule.carried(in.v0[i], in.a0[i]).z();
+      energy += contact_damping_ * (pz * (s.x[i].z() - in.x0[i].z()) +
+                                    in.rule.gamma / (2 * in.rule.beta * in.rule.dt) * yz * yz);
     }
     if (inertia_.on) {
       const Inertia& in = inertia_;
-      const Vec3 y = in.y(s.theta[i], in.w0[i], in.wd0[i]);
-      energy += rotary_[i] *
-                (0.5 * in.k() * y.squaredNorm() + in.c * in.p(in.w0[i], in.wd0[i]).dot(s.theta[i]));
+      const Vec3 y = in.rule.offset(s.theta[i], in.w0[i], in.wd0[i]);
+      energy += rotary_[i] * (0.5 * in.rule.stiffness() * y.squaredNorm() +
+                              in.rule.c * in.rule.carried(in.w0[i], in.wd0[i]).dot(s.theta[i]));
     }
   }
   return energy;
@@ -232,7 +231,7 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
   ElementVector g;
   ElementMatrix H;
   const Inertia& in = inertia_;
-  const double mcoef = in.on ? in.k() : 0.0;
+  const double mcoef = in.on ? in.rule.stiffness() : 0.0;
   for (int e = 0; e < mesh_.element_count(); ++e) {
     const auto& nodes = mesh_.element(e);
     for (int a = 0; a < kNodes; ++a) {
@@ -253,9 +252,9 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
       Eigen::Matrix<double, kNodes, 3> f;
       for (int a = 0; a < kNodes; ++a) {
         const int i = nodes[a];
-        f.row(a) =
-            (in.k() * in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]) + in.c * in.p(in.v0[i], in.a0[i]))
-                .transpose();
+        f.row(a) = (in.rule.stiffness() * in.rule.offset(s.x[i] - in.x0[i], in.v0[i], in.a0[i]) +
+                    in.rule.c * in.rule.carried(in.v0[i], in.a0[i]))
+                       .transpose();
       }
       const Eigen::Matrix<double, kNodes, 3> Mf = M * f;
       for (int a = 0; a < kNodes; ++a) {
@@ -311,16 +310,18 @@ double ShellSolver::assemble(const State& s, Eigen::VectorXd& gradient, bool mat
       // Paper landing on paper does not bounce: a critically damped dashpot
       // c_k = 2√(k_c m) acts with the contact penalty in Newmark (without it the
       // page chatters on the stack and never comes to rest).
-      const double yz = in.y(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
-      const double pz = in.p(in.v0[i], in.a0[i]).z();
-      gradient[o + 2] += contact_damping_ * (pz + in.gamma / (in.beta * in.dt) * yz);
+      const double yz = in.rule.offset(s.x[i] - in.x0[i], in.v0[i], in.a0[i]).z();
+      const double pz = in.rule.carried(in.v0[i], in.a0[i]).z();
+      gradient[o + 2] += contact_damping_ * (pz + in.rule.gamma / (in.rule.beta * in.rule.dt) * yz);
       if (matrix && dof_[o + 2] >= 0)
-        K_.valuePtr()[diag_[dof_[o + 2]]] += contact_damping_ * in.gamma / (in.beta * in.dt);
+        K_.valuePtr()[diag_[dof_[o + 2]]] +=
+            contact_damping_ * in.rule.gamma / (in.rule.beta * in.rule.dt);
     }
     if (inertia_.on) {
       const double I = rotary_[i];
       const Vec3 torque =
-          I * (in.k() * in.y(s.theta[i], in.w0[i], in.wd0[i]) + in.c * in.p(in.w0[i], in.wd0[i]));
+          I * (in.rule.stiffness() * in.rule.offset(s.theta[i], in.w0[i], in.wd0[i]) +
+               in.rule.c * in.rule.carried(in.w0[i], in.wd0[i]));
       // Rotation dofs: θ = α x̂ + β ŷ, so ∂/∂α = x̂·τ, ∂/∂β = ŷ·τ.
       gradient[o + 3] += s.ex[i].dot(torque);
       gradient[o + 4] += s.ey[i].dot(torque);
@@ -372,10 +373,10 @@ double ShellSolver::residual_norm(const Eigen::VectorXd& gradient, bool& ok, dou
 
 /// The profile factor's ordering: the free dofs node by node, the nodes row by
 /// row of the mesh's lattice along its shorter side (a band of about two node
-/// rows), whichever of the two directions gives the smaller envelope.
-void ShellSolver::analyze() {
+/// rows): both directions are candidates, the factor takes the smaller envelope.
+std::vector<std::vector<int>> ShellSolver::orderings() const {
   const int n = mesh_.node_count();
-  solvers::SkylineLdlt best;
+  std::vector<std::vector<int>> out;
   for (int across = 0; across < 2; ++across) {
     std::vector<int> nodes(n);
     for (int i = 0; i < n; ++i) nodes[i] = i;
@@ -384,109 +385,85 @@ void ShellSolver::analyze() {
       return across ? std::pair(la[0], la[1]) < std::pair(lb[0], lb[1])
                     : std::pair(la[1], la[0]) < std::pair(lb[1], lb[0]);
     });
-    std::vector<int> order;
+    std::vector<int>& order = out.emplace_back();
     order.reserve(free_);
     for (int node : nodes)
       for (int k = 0; k < kDofsPerNode; ++k)
         if (const int d = dof_[static_cast<std::size_t>(node) * kDofsPerNode + k]; d >= 0)
           order.push_back(d);
-    solvers::SkylineLdlt candidate;
-    candidate.analyze(K_, order);
-    if (across == 0 || candidate.envelope() < best.envelope()) best = std::move(candidate);
   }
-  factor_ = std::move(best);
+  return out;
 }
 
-bool ShellSolver::factorize(SolveReport& report) {
-  if (!analyzed_) {
-    analyze();
-    analyzed_ = true;
+/// The shell as ChartNewton sees it: the state's gradient and tangent over the
+/// free dofs, the grabbed corner's remaining gap to @p goal imposed in the
+/// linear system (the free dofs follow it as the tangent says), and steps
+/// taken by rotating the directors, capped at max_rotation_step.
+class ShellSolver::Chart final : public solvers::ChartedSystem {
+ public:
+  Chart(ShellSolver& shell, const Vec3* goal, const SolveSettings& st)
+      : shell_(shell), goal_(goal), st_(st) {}
+
+  bool moving() override {
+    gap_ = Vec3::Zero();
+    if (goal_ && shell_.prescribed_ >= 0) gap_ = *goal_ - shell_.state_.x[shell_.prescribed_];
+    return gap_.norm() > 1e-12 * shell_.problem_.length;
   }
-  // Diagonal shift K + μ diag(K) until positive definite (descent direction).
-  double mu = shift_ > 0 ? shift_ / 10 : 0;
-  if (mu < 1e-10) mu = 0;
-  for (int attempt = 0; attempt < 16; ++attempt) {
-    ++report.factorizations;
-    if (factor_.factorize(K_, mu)) {
-      shift_ = mu;
-      return true;
+  double assemble(bool tangent, bool coupling, Eigen::VectorXd& rhs) override {
+    double energy =
+        shell_.assemble(shell_.state_, gradient_, tangent, gap_, coupling ? &coupling_ : nullptr);
+    if (shell_.inertia_.on) energy = shell_.energy_of(shell_.state_);  // with Φ's inertia terms
+    rhs.resize(shell_.free_);
+    for (int i = 0; i < shell_.mesh_.node_count(); ++i)
+      for (int k = 0; k < kDofsPerNode; ++k) {
+        const int d = shell_.dof_[i * kDofsPerNode + k];
+        if (d >= 0) rhs[d] = -gradient_[i * kDofsPerNode + k];
+      }
+    if (coupling) rhs -= coupling_;
+    return energy;
+  }
+  double residual(double tol, bool& converged) const override {
+    return shell_.residual_norm(gradient_, converged, tol);
+  }
+  const Eigen::SparseMatrix<double>& tangent() const override { return shell_.K_; }
+  std::vector<std::vector<int>> orderings() const override { return shell_.orderings(); }
+  bool take_step(const Eigen::VectorXd& df, std::string& why) override {
+    step_.setZero(gradient_.size());
+    double max_rot = 0;
+    for (int i = 0; i < shell_.mesh_.node_count(); ++i)
+      for (int k = 0; k < kDofsPerNode; ++k) {
+        const int d = shell_.dof_[i * kDofsPerNode + k];
+        if (d >= 0) step_[i * kDofsPerNode + k] = df[d];
+        if (d == kPrescribed && k < 3) step_[i * kDofsPerNode + k] = gap_[k];
+        if (k >= 3) max_rot = std::max(max_rot, std::abs(step_[i * kDofsPerNode + k]));
+      }
+    if (!step_.allFinite()) {
+      why = "non-finite Newton step";
+      return false;
     }
-    mu = mu == 0 ? 1e-8 : mu * 10;
+    const double scale = max_rot > st_.max_rotation_step ? st_.max_rotation_step / max_rot : 1.0;
+    State trial = shell_.state_;
+    shell_.apply(trial, step_, scale);
+    if (!shell_.finite_state(trial)) {
+      why = "non-finite state";
+      return false;
+    }
+    shell_.state_ = std::move(trial);
+    return true;
   }
-  report.message = "tangent stiffness could not be made positive definite";
-  return false;
-}
+
+ private:
+  ShellSolver& shell_;
+  const Vec3* goal_;
+  const SolveSettings& st_;
+  Vec3 gap_ = Vec3::Zero();
+  Eigen::VectorXd gradient_, coupling_, step_;
+};
 
 bool ShellSolver::newton(const Vec3* goal, const SolveSettings& st, SolveReport& report,
                          int budget) {
-  Eigen::VectorXd gradient, coupling, rhs(free_), step, df;
-  const double length = problem_.length;
-  double last_residual = -1;
-  bool fast_converging = false;
-  for (int it = 0; it < budget; ++it) {
-    Vec3 gap = Vec3::Zero();
-    if (goal && prescribed_ >= 0) gap = *goal - state_.x[prescribed_];
-    const bool moving = gap.norm() > 1e-12 * length;
-    // Lazy tangent: while the residual falls ×10 per iteration, the last factor is
-    // kept (one solve instead of an assembly and a factorisation, 2/3 of an
-    // iteration's time at 10 × 10); a slower step brings the fresh tangent back.
-    const bool reuse = factor_valid_ && fast_converging && !moving;
-    double energy0 = assemble(state_, gradient, !reuse, gap, moving ? &coupling : nullptr);
-    if (inertia_.on) energy0 = energy_of(state_);  // assemble() leaves out Φ's inertia terms
-    bool ok = false;
-    report.residual = residual_norm(gradient, ok, st.force_tolerance);
-    if (!std::isfinite(energy0)) {
-      report.message = "non-finite energy";
-      return false;
-    }
-    if (ok && !moving) return true;
-    fast_converging = last_residual > 0 && report.residual < 0.1 * last_residual;
-    if (reuse && !fast_converging) {  // the old factor stopped paying: start afresh
-      assemble(state_, gradient, true, gap, nullptr);
-    }
-    const bool refactor = !(reuse && fast_converging);
-    last_residual = report.residual;
-    for (int i = 0; i < mesh_.node_count(); ++i)
-      for (int k = 0; k < kDofsPerNode; ++k) {
-        const int d = dof_[i * kDofsPerNode + k];
-        if (d >= 0) rhs[d] = -gradient[i * kDofsPerNode + k];
-      }
-    if (moving) rhs -= coupling;
-    if (refactor) {
-      factor_valid_ = false;
-      if (!factorize(report)) return false;
-      factor_valid_ = true;
-    }
-    factor_.solve(rhs, df);
-    ++report.iterations;
-    step.setZero(gradient.size());
-    double max_rot = 0;
-    for (int i = 0; i < mesh_.node_count(); ++i)
-      for (int k = 0; k < kDofsPerNode; ++k) {
-        const int d = dof_[i * kDofsPerNode + k];
-        if (d >= 0) step[i * kDofsPerNode + k] = df[d];
-        if (d == kPrescribed && k < 3) step[i * kDofsPerNode + k] = gap[k];
-        if (k >= 3) max_rot = std::max(max_rot, std::abs(step[i * kDofsPerNode + k]));
-      }
-    if (!step.allFinite()) {
-      report.message = "non-finite Newton step";
-      return false;
-    }
-    double scale = max_rot > st.max_rotation_step ? st.max_rotation_step / max_rot : 1.0;
-    // Full Newton steps (rotation-capped), not an energy line search: with a
-    // membrane 10⁶ times stiffer than bending, the linear predictor's stretch
-    // ½θ² makes an Armijo search accept only tiny steps, while the next full
-    // step removes that stretch.
-    State trial = state_;
-    apply(trial, step, scale);
-    if (!finite_state(trial)) {
-      report.message = "non-finite state";
-      return false;
-    }
-    state_ = std::move(trial);
-  }
-  if (report.message.empty()) report.message = "Newton did not converge within its budget";
-  return false;
+  Chart chart(*this, goal, st);
+  return newton_.solve(chart, st.force_tolerance, budget, report);
 }
 
 /// Continuation in λ ∈ [0, 1]: the corner's goal moves from where it is to where it
@@ -614,10 +591,10 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
   while (steps < st.max_iterations) {
     const State step_start = state_;
     inertia_.on = true;
-    inertia_.dt = dt;
-    inertia_.c = st.damping;
-    inertia_.beta = st.newmark_beta;
-    inertia_.gamma = st.newmark_gamma;
+    inertia_.rule.dt = dt;
+    inertia_.rule.c = st.damping;
+    inertia_.rule.beta = st.newmark_beta;
+    inertia_.rule.gamma = st.newmark_gamma;
     inertia_.x0 = state_.x;
     inertia_.v0 = velocity_;
     inertia_.a0 = acceleration_;
@@ -648,13 +625,8 @@ SolveReport ShellSolver::solve_dynamic(const SolveSettings& st) {
     double speed = 0;
     for (int i = 0; i < n; ++i) {
       const Inertia& in = inertia_;
-      const double b = in.beta * dt * dt, g = in.gamma * dt;
-      const Vec3 acc = in.y(state_.x[i] - in.x0[i], in.v0[i], in.a0[i]) / b;
-      velocity_[i] = in.p(in.v0[i], in.a0[i]) + g * acc;
-      acceleration_[i] = acc;
-      const Vec3 wacc = in.y(state_.theta[i], in.w0[i], in.wd0[i]) / b;
-      omega_[i] = in.p(in.w0[i], in.wd0[i]) + g * wacc;
-      omega_dot_[i] = wacc;
+      in.rule.advance(state_.x[i] - in.x0[i], in.v0[i], in.a0[i], velocity_[i], acceleration_[i]);
+      in.rule.advance(state_.theta[i], in.w0[i], in.wd0[i], omega_[i], omega_dot_[i]);
       speed = std::max(speed, velocity_[i].norm());
     }
     ++steps;

@@ -24,7 +24,8 @@
 /// Global matrices: Eigen's SparseMatrix (lower triangle), values scattered
 /// through precomputed element→value indices; one symbolic analysis per pattern,
 /// then a numeric profile LDLᵀ factorisation (models/solvers/skyline.hpp) per Newton
-/// iteration.
+/// iteration. The Newton iteration is solvers::ChartNewton (the shell is its
+/// ChartedSystem), the time rule solvers::NewmarkRule.
 
 #include <array>
 #include <string>
@@ -35,7 +36,8 @@
 
 #include "models/shell/element.hpp"
 #include "models/shell/mesh.hpp"
-#include "models/solvers/skyline.hpp"
+#include "models/solvers/chart_newton.hpp"
+#include "models/solvers/newmark.hpp"
 
 namespace pageturn::shell {
 
@@ -82,12 +84,10 @@ struct SolveSettings {
   std::array<double, 5> stiffness_schedule{1e-4, 1e-3, 1e-2, 1e-1, 1.0};
 };
 
-struct SolveReport {
+/// iterations counts Newton iterations (static) or time steps (Newmark);
+/// residual is the largest free-node force residual at the end (N).
+struct SolveReport : solvers::IterationReport {
   bool converged = false;
-  int iterations = 0;      ///< Newton iterations or time steps
-  int factorizations = 0;  ///< numeric factorisations
-  double residual = 0;     ///< largest free-node force residual at the end (N)
-  std::string message;     ///< why it failed, when it did
 };
 
 class ShellSolver {
@@ -145,21 +145,13 @@ class ShellSolver {
   struct State {
     std::vector<Eigen::Vector3d> x, d, ex, ey, theta;  // theta: rotation since step start
   };
-  /// Newmark data of the current step: start state and its rates.
+  /// Newmark data of the current step: its rule and the start state's rates.
+  /// The inertia + damping force is M (ẍ' + c ẋ') = M (k y + c p), with
+  /// y = rule.offset(Δx, v, a), p = rule.carried(v, a), k = rule.stiffness():
+  /// the gradient of ½ k ‖y‖²_M + c pᵀ M Δx.
   struct Inertia {
     bool on = false;
-    double dt = 0, c = 0, beta = 0.25, gamma = 0.5;
-    /// Newmark's predictor-corrected offset y = Δx − Δh v − Δh²(½ − β) a and the
-    /// inertia + damping force M (ẍ' + c ẋ') = M (k y + c p), p = v + Δh (1 − γ) a,
-    /// k = (1 + c γ Δh)/(β Δh²), the gradient of ½ k ‖y‖²_M + c pᵀ M Δx.
-    Eigen::Vector3d y(const Eigen::Vector3d& dx, const Eigen::Vector3d& v,
-                      const Eigen::Vector3d& a) const {
-      return dx - dt * v - dt * dt * (0.5 - beta) * a;
-    }
-    Eigen::Vector3d p(const Eigen::Vector3d& v, const Eigen::Vector3d& a) const {
-      return v + dt * (1 - gamma) * a;
-    }
-    double k() const { return (1 + c * gamma * dt) / (beta * dt * dt); }
+    solvers::NewmarkRule rule;
     std::vector<Eigen::Vector3d> x0, v0, a0, w0, wd0;  // positions, velocity, acceleration,
                                                        // angular velocity, its rate
   };
@@ -182,8 +174,8 @@ class ShellSolver {
   bool continuation(const SolveSettings& st, SolveReport& report);
   bool newton(const Eigen::Vector3d* goal, const SolveSettings& st, SolveReport& report,
               int budget);
-  void analyze();
-  bool factorize(SolveReport& report);
+  /// The profile factor's candidate orderings (ChartedSystem::orderings).
+  std::vector<std::vector<int>> orderings() const;
   double residual_norm(const Eigen::VectorXd& gradient, bool& ok, double tol) const;
   void build_pattern();
   bool finite_state(const State& s) const;
@@ -203,12 +195,10 @@ class ShellSolver {
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
 
   Eigen::SparseMatrix<double> K_;
-  std::vector<int> scatter_;  // per element 40×40: value index in K_ or −1
-  std::vector<int> diag_;     // per free dof: value index of its diagonal
-  solvers::SkylineLdlt factor_;
-  bool analyzed_ = false;
-  bool factor_valid_ = false;  // factor_ holds a factor of the current pattern
-  double shift_ = 0;
+  std::vector<int> scatter_;     // per element 40×40: value index in K_ or −1
+  std::vector<int> diag_;        // per free dof: value index of its diagonal
+  solvers::ChartNewton newton_;  // keeps its factor and shift across solves
+  class Chart;                   // the shell as newton_'s ChartedSystem
 
   State state_;
   Inertia inertia_;

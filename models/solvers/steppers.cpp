@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "models/solvers/forcing.hpp"
+#include "models/solvers/newmark.hpp"
 
 namespace pageturn::solvers {
 
@@ -113,7 +114,8 @@ class Newmark final : public Stepper {
   }
   void step(int n, Eigen::VectorXd& g) override {
     // Average-acceleration Newmark (§4.3.2, β = ¼, γ = ½), solved by Newton:
-    //   a'(p') = 4/Δh² (p' − p − Δh v) − a,  v' = v + Δh/2 (a + a'),
+    //   a'(p') = 4/Δh² (p' − p − Δh v) − a,  v' = v + Δh/2 (a + a')
+    //   (solvers::NewmarkRule),
     //   R(p') = M a' − F(p', v') = 0,  ∂R/∂p' = 4/Δh² M + 2/Δh C + H.
     //
     // Newton's starting point: the quadratic extrapolation 3p − 3p₋₁ + p₋₂
@@ -156,12 +158,11 @@ class Newmark final : public Stepper {
     solvers::ForcingTerm forcing(1e-8, 0.02);
     for (int k = 0; k < 20; ++k) {
       for (int v : fv) {
-        anew.segment<3>(3 * v) =
-            4 / (dt * dt) *
-                (x_.segment<3>(3 * v) - xp.segment<3>(3 * v) - dt * vp.segment<3>(3 * v)) -
-            ap.segment<3>(3 * v);
-        v_.segment<3>(3 * v) =
-            vp.segment<3>(3 * v) + 0.5 * dt * (ap.segment<3>(3 * v) + anew.segment<3>(3 * v));
+        Eigen::Vector3d a1, v1;
+        rule.advance(x_.segment<3>(3 * v) - xp.segment<3>(3 * v), vp.segment<3>(3 * v),
+                     ap.segment<3>(3 * v), v1, a1);
+        anew.segment<3>(3 * v) = a1;
+        v_.segment<3>(3 * v) = v1;
       }
       sys.gradient(x_, g);
       sys.damping_force(v_, fd);
@@ -172,7 +173,8 @@ class Newmark final : public Stepper {
       solver_.tolerance = forcing.next(res);
       solver_.absolute_tolerance = 0.5 * c_.step_force;
       sys.gather(full, r);
-      sys.assemble(x_, 4 / (dt * dt), 2 / dt, 1.0, Linearization::smooth_psd);
+      sys.assemble(x_, rule.acceleration_coef(), rule.velocity_coef(), 1.0,
+                   Linearization::smooth_psd);
       dv.setZero(r.size());
       if (!solver_.solve(sys.matrix(), -r, dv)) fail("Newmark system not positive definite");
       sys.scatter_add(dv, x_);
@@ -181,6 +183,7 @@ class Newmark final : public Stepper {
   }
 
  private:
+  const solvers::NewmarkRule rule{dt};  // β = ¼, γ = ½; damping from the sheet's C
   Eigen::VectorXd acc, xp, vp, ap, dv;
   Eigen::VectorXd x_back1, x_back2;  ///< the positions one and two steps back
   int history = 0;

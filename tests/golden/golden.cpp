@@ -225,6 +225,7 @@ TEST(Golden, EveryModelPosesAsRecorded) {
   const Records got = compute();
   EXPECT_EQ(got.size(), want.size());
   int identical = 0, within = 0;
+  std::string moved;  // the cases within the bound but not bit-identical
   for (const auto& [name, w] : want) {
     SCOPED_TRACE(name);
     const auto it = got.find(name);
@@ -242,9 +243,11 @@ TEST(Golden, EveryModelPosesAsRecorded) {
     }
     EXPECT_LE(worst, 1e-12);
     (same ? identical : within) += 1;
+    if (!same) moved += "  " + name + "\n";
   }
   std::printf("golden: %zu cases, %d bit-identical, %d within 1e-12 m\n", want.size(), identical,
               within);
+  if (!moved.empty()) std::printf("not bit-identical:\n%s", moved.c_str());
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ pageturn_add_test(test_elastica
   LIBS pageturn::models)
 pageturn_add_test(test_sparse_solver
   SOURCES solvers/test_sparse_solver.cpp solvers/test_continuation.cpp
+          solvers/test_newmark.cpp solvers/test_chart_newton.cpp
   LIBS pageturn::models)
 pageturn_add_test(test_fem_element
   SOURCES shell/test_shape.cpp shell/test_element.cpp solvers/test_skyline.cpp
