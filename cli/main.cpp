@@ -30,7 +30,9 @@ commands:
           [--spine hinged|clamped] [--support stack|none]
           [--format json|obj] [--out FILE]
           [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
-          [--physics-grid NXxNY]
+          [--physics-grid NXxNY] [--progress]
+          --progress: a survey integrator's step, residual and speed on
+          stderr about once a second;
           page sides in metres, 0.01 to 2; exit status: 0 ok, 2 bad input,
           3 the model did not converge or its pose broke a bound a sheet of
           paper keeps (the message names it)

@@ -1,6 +1,7 @@
 #include "cli/solve.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -12,7 +13,7 @@
 namespace pageturn {
 
 int run_solve(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"free"},
+  const cli::Args args(argv, {"free", "progress"},
                        {"model", "page", "grid", "paper", "pointer", "corner", "spine", "support",
                         "format", "out", "solver", "dt", "tol", "max-iterations", "physics-grid"});
   const auto model_name = args.get("model");
@@ -27,6 +28,17 @@ int run_solve(const std::vector<std::string>& argv) {
     fail_input("--format: expected json or obj, got '" + format + "'");
 
   auto model = make_model(*model_name, options);
+  if (args.has("progress"))
+    model->set_progress(
+        [](const PageModel::Progress& p) {
+          char line[200];
+          std::snprintf(line, sizeof line,
+                        "pageturn solve: step %ld of %ld (%.0f%%), residual %.3g vertex weights, "
+                        "speed %.3g m/s\n",
+                        p.steps, p.budget, 100.0 * p.steps / p.budget, p.residual, p.speed);
+          std::cerr << line << std::flush;
+        },
+        1.0);
   Pose pose;
   const auto t0 = std::chrono::steady_clock::now();
   try {

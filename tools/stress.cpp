@@ -9,14 +9,15 @@
 //
 // Usage: pageturn_stress [--seed N] [--cases N] [--seconds S] [--models a,b,...]
 //                        [--survey-share F] [--case-seconds S] [--out FILE]
-//                        [--band AxB [--grid NXxNY]]
+//                        [--band AxB [--grid NXxNY] [--formats a,b] [--stocks a,b]]
 // Writes a Markdown table (per model: poses, share converged, rejected by the
 // check, not converged, worst stretch and compression of a pose handed out,
 // worst jump of a drag) and the failures' commands to --out (default stdout).
 // With --band AxB [--grid NXxNY] the cases are instead the band sweep: a cold
 // pose at each cell centre of an A × B arrangement of the band the turn cache
 // serves, for every model × page format × stock (bible40, office80, card250),
-// tallied per model, format and stock. Each case is reproducible: `--seed N
+// tallied per model, format and stock (--formats and --stocks choose among
+// them). Each case is reproducible: `--seed N
 // --case K` (with the same --band) runs case K alone. A drag is
 // cut after --case-seconds (default 60; 0: never), counted as cut.
 #include <algorithm>
@@ -121,25 +122,29 @@ Case make_case(const std::vector<std::string>& models, unsigned seed, int k, dou
   return c;
 }
 
-const char* kBandStocks[] = {"bible40", "office80", "card250"};
+/// What the band sweep runs over: models × formats × stocks.
+struct BandSweep {
+  std::vector<std::string> models;
+  std::vector<Format> formats{std::begin(kFormats), std::end(kFormats)};
+  std::vector<std::string> stocks{"bible40", "office80", "card250"};
+};
 
-/// Case @p k of the band sweep: every model × format × thin, office and card
-/// stock × the cell centres of an @p along × @p across arrangement of the band
-/// the turn cache serves (cache::kPhysicalBandBelow/Above), a cold pose each,
-/// on @p grid. False past the last case.
-bool band_case(const std::vector<std::string>& models, int k, int along, int across, Grid grid,
-               Case& c) {
+/// Case @p k of the band sweep: every model × format × stock of @p sweep × the
+/// cell centres of an @p along × @p across arrangement of the band the turn
+/// cache serves (cache::kPhysicalBandBelow/Above), a cold pose each, on
+/// @p grid. False past the last case.
+bool band_case(const BandSweep& sweep, int k, int along, int across, Grid grid, Case& c) {
   const int per_sheet = along * across;
-  const int formats = static_cast<int>(std::size(kFormats));
-  const int stocks = static_cast<int>(std::size(kBandStocks));
-  if (k >= static_cast<int>(models.size()) * formats * stocks * per_sheet) return false;
+  const int formats = static_cast<int>(sweep.formats.size());
+  const int stocks = static_cast<int>(sweep.stocks.size());
+  if (k >= static_cast<int>(sweep.models.size()) * formats * stocks * per_sheet) return false;
   const int point = k % per_sheet, sheet = k / per_sheet;
-  const Format& f = kFormats[sheet % formats];
+  const Format& f = sweep.formats[static_cast<std::size_t>(sheet % formats)];
   c = Case{};
-  c.model = models[static_cast<std::size_t>(sheet / (formats * stocks))];
+  c.model = sweep.models[static_cast<std::size_t>(sheet / (formats * stocks))];
   c.format = f.name;
   c.o.sheet = f.sheet;
-  c.o.paper = kBandStocks[(sheet / formats) % stocks];
+  c.o.paper = sweep.stocks[static_cast<std::size_t>((sheet / formats) % stocks)];
   c.o.grid = grid;
   const cache::Lattice band{along, across, cache::kPhysicalBandBelow, cache::kPhysicalBandAbove};
   const int a = point / across, b = point % across;
@@ -147,6 +152,14 @@ bool band_case(const std::vector<std::string>& models, int k, int along, int acr
       cache::lens_point(f.sheet, band, std::numbers::pi * (a + 0.5) / along, (b + 0.5) / across);
   c.pointers.push_back(Pointer{p.x, p.y, Corner::bottom});
   return true;
+}
+
+/// The comma-separated list @p v.
+std::vector<std::string> split(const std::string& v) {
+  std::vector<std::string> out;
+  std::stringstream ss(v);
+  for (std::string m; std::getline(ss, m, ',');) out.push_back(m);
+  return out;
 }
 
 struct Tally {
@@ -181,6 +194,7 @@ int main(int argc, char** argv) {
   int band_along = 0, band_across = 0;
   Grid band_grid{16, 24};
   std::string out_path;
+  BandSweep sweep;
   std::vector<std::string> models{"peel3d", "spring-basic", "spring-bend", "spring-dihedral",
                                   "fem-shell"};
   for (int i = 1; i < argc; ++i) {
@@ -221,12 +235,21 @@ int main(int argc, char** argv) {
       } else if (a == "--out") {
         out_path = next();
       } else if (a == "--models") {
-        models.clear();
-        std::stringstream ss(next());
-        for (std::string m; std::getline(ss, m, ',');) {
-          (void)model_info(m);
-          models.push_back(m);
+        models = split(next());
+        for (const auto& m : models) (void)model_info(m);
+      } else if (a == "--stocks") {
+        sweep.stocks = split(next());
+        for (const auto& m : sweep.stocks) (void)paper_stock(m);
+        if (sweep.stocks.empty()) throw std::invalid_argument("no stock");
+      } else if (a == "--formats") {
+        sweep.formats.clear();
+        for (const auto& name : split(next())) {
+          const auto* f = std::find_if(std::begin(kFormats), std::end(kFormats),
+                                       [&](const Format& x) { return name == x.name; });
+          if (f == std::end(kFormats)) throw std::invalid_argument("no format " + name);
+          sweep.formats.push_back(*f);
         }
+        if (sweep.formats.empty()) throw std::invalid_argument("no format");
       } else {
         std::fprintf(stderr, "pageturn_stress: unknown flag %s\n", a.c_str());
         return 2;
@@ -249,7 +272,8 @@ int main(int argc, char** argv) {
       break;
     Case c;
     if (band_along > 0) {
-      if (!band_case(models, k, band_along, band_across, band_grid, c)) break;
+      sweep.models = models;
+      if (!band_case(sweep, k, band_along, band_across, band_grid, c)) break;
     } else {
       c = make_case(models, seed, k, survey_share);
     }

@@ -2,6 +2,7 @@
 /// @file The page-model interface and the options every model takes. The models
 /// by name, and the factory, are in models/registry.hpp.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -95,6 +96,21 @@ class PageModel {
   /// its grid's (a resampled physics sheet); 0: its grid's. The strain bound of
   /// the pose check scales with it (strain_bound()).
   virtual double resolved_spacing() const { return 0.0; }
+
+  /// How far a long solve has got: the time steps (or iterations) taken, the
+  /// budget, and what stands between the state and rest.
+  struct Progress {
+    long steps = 0, budget = 0;
+    double residual = 0;  ///< largest residual force, in a vertex's weight
+    double speed = 0;     ///< fastest vertex, m/s
+  };
+  /// Reports a survey integrator's run (`pageturn solve --progress`): once
+  /// after its first 1,024 steps, then at most every @p seconds of wall time.
+  /// Empty: none. Models whose solves take no long time steps ignore it.
+  virtual void set_progress(std::function<void(const Progress&)> report, double seconds) {
+    (void)report;
+    (void)seconds;
+  }
 
   const ModelOptions& options() const { return options_; }
   const Sheet& sheet() const { return options_.sheet; }

@@ -162,6 +162,10 @@ void ResampledModel::pose_free(Pose& out) {
 
 void ResampledModel::reject_pose() { inner_->reject_pose(); }
 
+void ResampledModel::set_progress(std::function<void(const Progress&)> report, double seconds) {
+  inner_->set_progress(std::move(report), seconds);
+}
+
 double ResampledModel::resolved_spacing() const {
   const Grid& g = inner_->grid();
   return std::max(sheet().width / (g.nx - 1), sheet().height / (g.ny - 1));

@@ -82,6 +82,7 @@ class ResampledModel : public PageModel {
   PoseKind kind() const override { return PoseKind::grid; }
   void pose_free(Pose& out) override;
   void reject_pose() override;
+  void set_progress(std::function<void(const Progress&)> report, double seconds) override;
   /// The physics grid's spacing: the resampled sheet is no finer than it.
   double resolved_spacing() const override;
   /// The inner model's solver and the grid it runs on, e.g. "newton@34x34": a

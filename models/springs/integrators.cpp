@@ -2,6 +2,7 @@
 // rest: the loop drives the corner and watches for rest and divergence; the
 // steps themselves are models/solvers/steppers.hpp's.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -105,6 +106,7 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
                            step_force,  integrator_settings_.bdf2_contact_band,
                            move_corner, [this](const std::string& why) { fail(why); }};
   const std::unique_ptr<solvers::Stepper> stepper = solvers::make_stepper(integrator_, ctx);
+  auto last_report = std::chrono::steady_clock::now();
   for (int n = 1; n <= budget_; ++n) {
     const double e = sys.gradient(x_, g);
     if (!std::isfinite(e) || !g.allFinite()) fail("non-finite energy or force");
@@ -126,6 +128,17 @@ int SpringModel::integrate(SpringSystem& sys, bool held, const Vec3& from, const
     const double ke = 0.5 * v_.dot(m.cwiseProduct(v_));
     if (ke > ke_cap) fail("kinetic energy past its bound at step " + std::to_string(n));
     if (step_observer_) step_observer_();
+    // Progress of a long run: the first report after 1,024 steps, then at most
+    // one per progress_seconds_ (the clock is read once per 1,024 steps).
+    if (progress_ && (n & 1023) == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (n == 1024 ||
+          std::chrono::duration<double>(now - last_report).count() >= progress_seconds_) {
+        last_report = now;
+        sys.gradient(x_, g);
+        progress_(Progress{n, budget_, sys.relative_residual(g), speed_max()});
+      }
+    }
   }
   // Where it got to: a tension-only sheet (spring-bend) creeps towards rest on
   // the time scale of its bending stiffness alone, its speed long below the

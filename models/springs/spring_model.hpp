@@ -163,6 +163,10 @@ class SpringModel : public PageModel {
   /// Called after every time step of the survey integrator (benchmarks time the
   /// steps one by one with it); empty: none.
   void set_step_observer(std::function<void()> f) { step_observer_ = std::move(f); }
+  void set_progress(std::function<void(const Progress&)> report, double seconds) override {
+    progress_ = std::move(report);
+    progress_seconds_ = seconds;
+  }
 
  protected:
   SpringModel(const ModelOptions& options, Integrator survey);
@@ -257,6 +261,8 @@ class SpringModel : public PageModel {
   Eigen::VectorXd rest_, x_, v_, x_good_, v_good_;
   solvers::ReusedFactorSolver solver_;
   std::function<void()> step_observer_;
+  std::function<void(const Progress&)> progress_;  // set_progress()
+  double progress_seconds_ = 1;
   /// The coarse model of coarse_lift() and coarse_change_predictor() (same kind
   /// and options), created on use.
   std::unique_ptr<SpringModel> coarse_;

@@ -216,6 +216,24 @@ TEST(Solve, BadFlagsExitWithStatus2AndNameTheFlag) {
   }
 }
 
+TEST(Solve, ProgressReportsASurveyIntegratorsStepsAndTheEndStillSaysWhy) {
+  // A run cut by its budget: the first report comes after 1,024 steps, and the
+  // budget's failure message still ends it (exit 3).
+  const SolveRun r = solve(
+      "--model spring-basic --grid 5x7 --solver survey --max-iterations 3000 --pointer 0.1,0.05 "
+      "--progress --out /dev/null");
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_NE(r.out.find("pageturn solve: step 1024 of 3000 (34%), residual "), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("vertex weights, speed "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("not at rest to tolerance"), std::string::npos) << r.out;
+  // Without the flag, nothing but the failure.
+  const SolveRun quiet = solve(
+      "--model spring-basic --grid 5x7 --solver survey --max-iterations 3000 --pointer 0.1,0.05");
+  EXPECT_EQ(quiet.out.find("pageturn solve: step"), std::string::npos) << quiet.out;
+  EXPECT_EQ(solve("--model peel3d --pointer 0.1,0.05 --progress").status, 0);
+}
+
 TEST(Solve, HelpPrintsTheUsageAndExitsZero) {
   for (const char* args : {"--help", "--model cone -h"}) {
     const SolveRun r = solve(args);
