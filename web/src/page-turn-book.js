@@ -14,7 +14,8 @@
  *   paper     paper stock (default office80)
  *
  * API: next(), prev(), goTo(pageIndex), properties spread, spreadCount,
- * pages, book, stats, connectionState, model. Events: 'bookload',
+ * pages, book, stats (counters, and grabsPerSecond / framesPerSecond over the last
+ * second), connectionState, model. Events: 'bookload',
  * 'bookerror', 'pagechange' {spread, pages, labels}, 'turnstart'
  * {direction, source}, 'turnend' {direction, completed}, 'connection' {state}.
  * Everything lives on the element: two books on one page do not share state.
@@ -25,6 +26,7 @@ import { TextureStore } from './textures.js';
 import { Connection, serverUrl } from './connection.js';
 import { expandProfile, isNewerSeq, nextSeq } from './frame.js';
 import { peel2dFrame, constrainCorner } from './peel2d.js';
+import { MotionTrail, RateMeter, releaseTurn } from './gestures.js';
 
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 
@@ -99,7 +101,18 @@ export class PageTurnBook extends HTMLElement {
     this.seq = 0;
     this.drawnSeq = null; // seq of the newest pose drawn
     this.grid = [16, 24];
-    this.stats = { grabsSent: 0, framesReceived: 0, framesDrawn: 0, framesDropped: 0, localPoses: 0, turns: 0 };
+    // Input is coalesced: a drag poses at most once per animation frame, with the
+    // newest pointer (pendingMove), and not at all while the pointer rests.
+    this.pendingMove = null;
+    this.inputFrame = 0;
+    this.trail = new MotionTrail(); // the drag's last moments, for a flick's release
+    const rates = { grabs: new RateMeter(), renders: new RateMeter() };
+    this.rates = rates;
+    this.stats = {
+      grabsSent: 0, framesReceived: 0, framesDrawn: 0, framesDropped: 0, localPoses: 0, turns: 0, renders: 0,
+      get grabsPerSecond() { return rates.grabs.perSecond(performance.now()); },
+      get framesPerSecond() { return rates.renders.perSecond(performance.now()); },
+    };
     this.connectionState = 'closed';
     this.#listen();
   }
@@ -131,6 +144,7 @@ export class PageTurnBook extends HTMLElement {
     this.connection = null;
     cancelAnimationFrame(this.animFrame);
     cancelAnimationFrame(this.renderFrame);
+    cancelAnimationFrame(this.inputFrame);
   }
 
   attributeChangedCallback(name, before, after) {
@@ -435,7 +449,10 @@ export class PageTurnBook extends HTMLElement {
     if (this.renderFrame || !this.scene) return;
     this.renderFrame = requestAnimationFrame(() => {
       this.renderFrame = 0;
-      this.scene?.render();
+      if (!this.scene) return;
+      this.scene.render();
+      ++this.stats.renders;
+      this.rates.renders.tick(performance.now());
     });
   }
 
@@ -467,6 +484,7 @@ export class PageTurnBook extends HTMLElement {
     const seq = (this.seq = nextSeq(this.seq));
     if (this.connection?.live && this.connection.grab(seq, p.x, p.y, t.corner)) {
       ++this.stats.grabsSent;
+      this.rates.grabs.tick(performance.now());
       t.lastSeq = seq;
       return;
     }
@@ -583,13 +601,21 @@ export class PageTurnBook extends HTMLElement {
   }
 
   #pointerDown(ev) {
-    if (!this.book || this.turn || (ev.button !== undefined && ev.button > 0)) return;
+    if (!this.book || (ev.button !== undefined && ev.button > 0)) return;
     const p = this.#bookPoint(ev);
     if (!p) return;
     const W = this.sheet.width;
     const H = this.sheet.height;
     if (p.y < -0.05 * H || p.y > 1.05 * H || Math.abs(p.x) > 1.08 * W) return;
     const dir = p.x >= 0 ? +1 : -1;
+    if (this.turn) {
+      // A click during a turn queues its turn, as a key does; no drag starts.
+      if (Math.abs(p.x) >= 0.5 * W) {
+        ev.preventDefault();
+        this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, book: p, dir, moved: false, queued: true };
+      }
+      return;
+    }
     // Only the outer half of a page can be grabbed; the corner nearest the pointer is held.
     if (Math.abs(p.x) < 0.5 * W || !this.#canTurn(dir)) return;
     ev.preventDefault();
@@ -605,6 +631,7 @@ export class PageTurnBook extends HTMLElement {
     const pr = this.press;
     if (!pr || ev.pointerId !== pr.id) return;
     ev.preventDefault();
+    if (pr.queued) return;
     if (!pr.moved) {
       if (Math.hypot(ev.clientX - pr.x, ev.clientY - pr.y) < 4) return;
       pr.moved = true;
@@ -615,28 +642,55 @@ export class PageTurnBook extends HTMLElement {
       const mx = pr.dir > 0 ? pr.book.x : -pr.book.x;
       this.turn.offset = { x: W - mx, y: (pr.corner === 'top' ? H : 0) - pr.book.y };
       this.ui.canvas.classList.add('dragging');
+      this.trail.clear();
     }
     const p = this.#bookPoint(ev);
     if (!p || !this.turn) return;
     const mx = pr.dir > 0 ? p.x : -p.x;
-    this.#poseAt({ x: mx + this.turn.offset.x, y: p.y + this.turn.offset.y });
+    const q = { x: mx + this.turn.offset.x, y: p.y + this.turn.offset.y };
+    // When the move happened (the event's time, on performance.now()'s clock), not
+    // when a busy main thread got to it.
+    this.trail.add(ev.timeStamp || performance.now(), q.x, q.y);
+    this.pendingMove = q;
+    if (!this.inputFrame) this.inputFrame = requestAnimationFrame(() => this.#flushMove());
+  }
+
+  /** Poses the newest pointer of a drag, once per animation frame; nothing if it has not moved. */
+  #flushMove() {
+    cancelAnimationFrame(this.inputFrame);
+    this.inputFrame = 0;
+    const q = this.pendingMove;
+    this.pendingMove = null;
+    const t = this.turn;
+    if (!q || !t || t.animating) return;
+    const eps = 1e-7 * this.sheet.width;
+    if (Math.abs(q.x - t.pointer.x) <= eps && Math.abs(q.y - t.pointer.y) <= eps) return;
+    this.#poseAt(q);
   }
 
   #pointerUp(ev, cancelled) {
     const pr = this.press;
     if (!pr || ev.pointerId !== pr.id) return;
     this.press = null;
+    if (pr.queued) {
+      if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
+      return;
+    }
     if (!pr.moved) {
       // A click or tap near the outer edge turns the page.
       if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
       return;
     }
     if (!this.turn) return;
+    this.#flushMove(); // the release is decided where the pointer was let go
     const t = this.turn;
     const c = constrainCorner(this.sheet.width, this.sheet.height, t.pointer.x,
       t.corner === 'top' ? this.sheet.height - t.pointer.y : t.pointer.y);
-    // Past the spine: the turn completes; short of it: the page falls back.
-    this.#animate(!cancelled && c.x < 0);
+    // Past the spine the turn completes, short of it the page falls back; a
+    // flick decides by its direction, and the turn carries on at its pace.
+    const release = releaseTurn(c.x, this.trail.velocity(ev.timeStamp || performance.now()).x, this.sheet.width);
+    this.trail.clear();
+    this.#animate(!cancelled && release.complete, release.speed);
   }
 
   #key(ev) {

@@ -142,6 +142,93 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.match(s.pagesText, /^Pages 2–3 of \d+$/);
   });
 
+  /**
+   * Synthetic pointer events straight at the canvas (not aligned to frames, as
+   * other browsers' or scripted input need not be): a press at book point
+   * @p from, then @p frames animation frames each with @p perFrame moves along
+   * to @p to, then (with @p release) the release at once. Returns the
+   * animation frames counted meanwhile and the grabs sent.
+   */
+  const burstDrag = (from, to, { frames = 30, perFrame = 5, release = true, rest = 0 } = {}) => page.evaluate(
+    async ([from, to, frames, perFrame, release, rest]) => {
+      const b = document.querySelector('page-turn-book');
+      const canvas = b.shadowRoot.querySelector('canvas');
+      const send = (type, p) => canvas.dispatchEvent(new PointerEvent(type, {
+        clientX: p.x, clientY: p.y, pointerId: 41, pointerType: 'mouse', button: 0, buttons: 1, bubbles: true, composed: true,
+      }));
+      const a = b.clientPointOf(from.x, from.y);
+      const c = b.clientPointOf(to.x, to.y);
+      const grabs0 = b.stats.grabsSent;
+      let counted = 0;
+      const frame = () => new Promise((r) => requestAnimationFrame(() => { ++counted; r(); }));
+      send('pointerdown', a);
+      await frame();
+      for (let f = 1; f <= frames; ++f) {
+        for (let k = 1; k <= perFrame; ++k) {
+          const u = (f - 1 + k / perFrame) / frames;
+          send('pointermove', { x: a.x + (c.x - a.x) * u, y: a.y + (c.y - a.y) * u });
+        }
+        await frame();
+      }
+      // The pointer held still: the same position again, frame after frame.
+      for (let f = 0; f < rest; ++f) {
+        send('pointermove', c);
+        await frame();
+      }
+      const grabsBeforeRelease = b.stats.grabsSent - grabs0;
+      if (release) send('pointerup', c);
+      return { frames: counted, grabs: grabsBeforeRelease, rate: b.stats.grabsPerSecond, fps: b.stats.framesPerSecond };
+    }, [from, to, frames, perFrame, release, rest]);
+
+  test('a fast drag sends at most one grab per animation frame, and none while the pointer rests', async () => {
+    await openDemo();
+    const r = await burstDrag({ x: W - 0.002, y: 0.002 }, { x: 0.06, y: 0.04 }, { frames: 30, perFrame: 5, rest: 20, release: false });
+    console.log(`# burst drag: ${r.grabs} grabs over ${r.frames} animation frames (150 pointer moves), ` +
+      `${r.rate} grabs/s and ${r.fps} frames drawn/s in stats`);
+    assert.ok(r.grabs <= 30 + 1, `grabs ${r.grabs} for 30 frames of moves`);
+    assert.ok(r.grabs <= r.frames + 1, `grabs ${r.grabs} > frames ${r.frames} + 1`);
+    assert.ok(r.grabs >= 15, `the drag was posed: ${r.grabs} grabs`);
+    assert.ok(r.rate > 0 && r.fps > 0, 'stats report the rates');
+    // 20 frames of a resting pointer added no grab: at most the 30 of the motion.
+    await page.evaluate(() => document.querySelector('page-turn-book').shadowRoot.querySelector('canvas')
+      .dispatchEvent(new PointerEvent('pointerup', { pointerId: 41, bubbles: true })));
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 0, 'a slow release short of the spine falls back');
+  });
+
+  test('a flick released short of the spine completes the turn, and a click during a turn queues', async () => {
+    await openDemo();
+    // 0.4 W in 6 moves 8 ms apart, let go with the corner still over the page:
+    // about 8 page widths a second towards the spine. The moves are spaced by
+    // waiting on the main thread, so that no frame drawn in between delays them.
+    await page.evaluate(([from, to]) => {
+      const b = document.querySelector('page-turn-book');
+      const canvas = b.shadowRoot.querySelector('canvas');
+      const send = (type, p) => canvas.dispatchEvent(new PointerEvent(type, {
+        clientX: p.x, clientY: p.y, pointerId: 42, pointerType: 'mouse', button: 0, buttons: 1, bubbles: true, composed: true,
+      }));
+      const a = b.clientPointOf(from.x, from.y);
+      const c = b.clientPointOf(to.x, to.y);
+      send('pointerdown', a);
+      for (let k = 1; k <= 6; ++k) {
+        const until = performance.now() + 8;
+        while (performance.now() < until);
+        send('pointermove', { x: a.x + ((c.x - a.x) * k) / 6, y: a.y + ((c.y - a.y) * k) / 6 });
+      }
+      send('pointerup', c);
+    }, [{ x: W - 0.002, y: 0.002 }, { x: 0.6 * W, y: 0.01 }]);
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 1, 'the flick turned the page');
+    // A click on the right page while a turn animates: its turn follows.
+    await page.evaluate(() => document.querySelector('page-turn-book').next());
+    const p = await corner(0.9 * W, 0.05);
+    await page.mouse.click(p.x, p.y);
+    await waitTurnEnd();
+    await sleep(50);
+    await waitTurnEnd();
+    assert.equal((await state()).spread, 3, 'next() and the click during it: two turns');
+  });
+
   test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
