@@ -353,8 +353,3 @@ export function thumbnailUrl(page, pixelWidth = 96) {
   if (page.image?.service) return imageUrl(page.image, pixelWidth);
   return undefined;
 }
-
-/** A label for a spread, e.g. "2–3" or "1", from the pages' labels. */
-export function spreadLabel(book, spread) {
-  return spread.pages.map((p) => book.pages[p].label).join('–');
-}

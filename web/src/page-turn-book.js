@@ -12,6 +12,9 @@
  *   model     the model to ask the server for (default cone); the model menu offers
  *             only what the server names in its ready message (ready.models)
  *   paper     paper stock (default office80)
+ *   url-sync  (boolean) open at the URL's `#page=N` or `#page=<label>` and keep
+ *             it on the page shown (history.replaceState: no history entry per
+ *             turn); for a page with one book
  *
  * API: next(), prev(), goTo(pageIndex), properties spread, spreadCount,
  * pages, book, stats (counters, and grabsPerSecond / framesPerSecond over the last
@@ -20,13 +23,14 @@
  * {direction, source}, 'turnend' {direction, completed}, 'connection' {state}.
  * Everything lives on the element: two books on one page do not share state.
  */
-import { readBook, readImageList, spreadOfPage, spreadLabel } from './manifest.js';
+import { readBook, readImageList, spreadOfPage } from './manifest.js';
 import { BookScene } from './scene.js';
 import { TextureStore } from './textures.js';
 import { Connection, serverUrl } from './connection.js';
 import { expandProfile, isNewerSeq, nextSeq } from './frame.js';
 import { peel2dFrame, constrainCorner } from './peel2d.js';
 import { MotionTrail, RateMeter, releaseTurn } from './gestures.js';
+import { pageCountText, findPage, pageFromFragment, fragmentWithPage } from './navigation.js';
 
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 
@@ -47,6 +51,9 @@ button { font: inherit; min-width: 2.4em; min-height: 2em; border: 1px solid #b9
 button:disabled { opacity: 0.4; cursor: default; }
 button:focus-visible, select:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
 .pages { min-width: 9em; text-align: center; }
+.goto { font: inherit; width: 6em; min-height: 2em; padding: 0 6px; border: 1px solid #b9b2a4; border-radius: 4px; }
+.goto[aria-invalid="true"] { border-color: #a3400b; box-shadow: 0 0 0 2px #f3c9b6; }
+.goto:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
 .status { margin-left: auto; font-size: 12px; color: #555; }
 .status.offline { color: #a3400b; }
 .message { position: absolute; inset: 0 0 44px 0; display: none; align-items: center; justify-content: center;
@@ -65,7 +72,7 @@ export class PageTurnBook extends HTMLElement {
   #offline = false;
 
   static get observedAttributes() {
-    return ['manifest', 'images', 'server', 'model'];
+    return ['manifest', 'images', 'server', 'model', 'url-sync'];
   }
 
   constructor() {
@@ -80,6 +87,8 @@ export class PageTurnBook extends HTMLElement {
             <button class="prev" type="button" aria-label="Previous page">&#8249;</button>
             <span class="pages" aria-live="polite" aria-atomic="true"></span>
             <button class="next" type="button" aria-label="Next page">&#8250;</button>
+            <input class="goto" type="text" size="6" enterkeyhint="go" autocomplete="off"
+              aria-label="Go to page: a number or a label" placeholder="Go to…">
           </div>
           <label>Model <select class="model" aria-label="Page model"></select></label>
           <span class="status" role="status"></span>
@@ -89,6 +98,7 @@ export class PageTurnBook extends HTMLElement {
       canvas: root.querySelector('canvas'), message: root.querySelector('.message'),
       bar: root.querySelector('.bar'), prev: root.querySelector('.prev'), next: root.querySelector('.next'),
       pages: root.querySelector('.pages'), model: root.querySelector('select'), status: root.querySelector('.status'),
+      goto: root.querySelector('.goto'),
     };
     this.book = null;
     this.spread = 0;
@@ -131,6 +141,8 @@ export class PageTurnBook extends HTMLElement {
         return;
       }
     }
+    this.onHashChange = () => this.#followFragment();
+    window.addEventListener('hashchange', this.onHashChange);
     this.resizer = new ResizeObserver(() => this.#resize());
     this.resizer.observe(this);
     this.#resize();
@@ -139,6 +151,7 @@ export class PageTurnBook extends HTMLElement {
   }
 
   disconnectedCallback() {
+    window.removeEventListener('hashchange', this.onHashChange);
     this.resizer?.disconnect();
     this.connection?.dispose();
     this.connection = null;
@@ -198,6 +211,7 @@ export class PageTurnBook extends HTMLElement {
     const index = Math.max(0, Math.min(this.book.pages.length - 1, Math.trunc(Number(n) || 0)));
     this.#abortTurn();
     this.queue = [];
+    this.askedPage = index; // the URL names the page asked for, not its spread's first
     this.#setSpread(spreadOfPage(this.book.spreads, index));
   }
 
@@ -246,7 +260,8 @@ export class PageTurnBook extends HTMLElement {
     this.#resize();
     this.#helloAgain();
     this.spread = -1;
-    this.#setSpread(spreadOfPage(book.spreads, book.start));
+    const asked = this.hasAttribute('url-sync') ? pageFromFragment(book, location.hash) : null;
+    this.#setSpread(spreadOfPage(book.spreads, asked ?? book.start));
     this.dispatchEvent(new CustomEvent('bookload', { detail: { title: book.title, pages: book.pages.length, spreads: book.spreads.length } }));
   }
 
@@ -275,7 +290,10 @@ export class PageTurnBook extends HTMLElement {
     c.addEventListener('state', (ev) => {
       const { state, retryIn, reason } = ev.detail;
       if (state === 'offline') {
-        this.#status('offline', `Server ${(reason ?? 'unreachable').replace(/^server /i, '')}: pages turn with the built-in peel2d; retrying in ${(retryIn / 1000).toFixed(1)} s`);
+        // The retry's countdown goes to the tooltip: the live region announces
+        // the change to offline once, not every retry.
+        this.#status('offline', `Server ${(reason ?? 'unreachable').replace(/^server /i, '')}: pages turn with the built-in peel2d; retrying`,
+          `Next try in ${(retryIn / 1000).toFixed(1)} s`);
       } else if (state === 'connecting') {
         this.#status('connecting', 'Connecting to the page server…');
       }
@@ -311,8 +329,10 @@ export class PageTurnBook extends HTMLElement {
     c.connect();
   }
 
-  #status(state, text) {
-    this.ui.status.textContent = text;
+  #status(state, text, detail = '') {
+    // Unchanged text is not written again, so a screen reader does not repeat it.
+    if (this.ui.status.textContent !== text) this.ui.status.textContent = text;
+    this.ui.status.title = detail;
     this.ui.status.classList.toggle('offline', state === 'offline');
     this.ui.status.dataset.state = state;
   }
@@ -437,10 +457,8 @@ export class PageTurnBook extends HTMLElement {
     if (before !== this.spread) {
       const sp = this.book.spreads[this.spread];
       const labels = sp.pages.map((p) => this.book.pages[p].label);
-      const n = this.book.pages.length;
-      this.ui.pages.textContent = sp.pages.length > 1
-        ? `Pages ${spreadLabel(this.book, sp)} of ${n}`
-        : `Page ${labels[0]} of ${n}`;
+      this.ui.pages.textContent = pageCountText(this.book, sp);
+      this.#writeFragment(sp);
       this.dispatchEvent(new CustomEvent('pagechange', { detail: { spread: this.spread, pages: [...sp.pages], labels } }));
     }
   }
@@ -454,6 +472,40 @@ export class PageTurnBook extends HTMLElement {
       ++this.stats.renders;
       this.rates.renders.tick(performance.now());
     });
+  }
+
+  // Navigation -----------------------------------------------------------------
+
+  /** The page box: a label or a number; a page the book does not have is marked invalid. */
+  #goToTyped() {
+    const box = this.ui.goto;
+    if (!this.book || !box.value.trim()) return;
+    const k = findPage(this.book, box.value);
+    if (k === null) {
+      box.setAttribute('aria-invalid', 'true');
+      this.#status(this.ui.status.dataset.state, `No page “${box.value.trim()}” in this book`);
+      return;
+    }
+    box.removeAttribute('aria-invalid');
+    box.value = '';
+    this.goTo(k);
+  }
+
+  /** With url-sync: the URL names a page of the spread shown (kept if it already does). */
+  #writeFragment(spread) {
+    if (!this.hasAttribute('url-sync') || !this.book) return;
+    const named = pageFromFragment(this.book, location.hash);
+    if (named !== null && spread.pages.includes(named)) return;
+    const page = spread.pages.includes(this.askedPage) ? this.askedPage : spread.pages[0];
+    const hash = fragmentWithPage(this.book, location.hash, page);
+    history.replaceState(history.state, '', hash);
+  }
+
+  /** With url-sync: a fragment changed by the reader (typed, or a link) shows its page. */
+  #followFragment() {
+    if (!this.hasAttribute('url-sync') || !this.book) return;
+    const k = pageFromFragment(this.book, location.hash);
+    if (k !== null && !this.book.spreads[this.spread]?.pages.includes(k)) this.goTo(k);
   }
 
   // Turning --------------------------------------------------------------------
@@ -597,6 +649,11 @@ export class PageTurnBook extends HTMLElement {
     this.ui.prev.addEventListener('click', () => this.prev());
     this.ui.next.addEventListener('click', () => this.next());
     this.ui.model.addEventListener('change', () => this.setAttribute('model', this.ui.model.value));
+    this.ui.goto.addEventListener('keydown', (ev) => {
+      if (ev.key === 'Enter') this.#goToTyped();
+    });
+    this.ui.goto.addEventListener('change', () => this.#goToTyped());
+    this.ui.goto.addEventListener('input', () => this.ui.goto.removeAttribute('aria-invalid'));
     this.addEventListener('keydown', (ev) => this.#key(ev));
   }
 
@@ -695,7 +752,7 @@ export class PageTurnBook extends HTMLElement {
 
   #key(ev) {
     // The model control keeps its own arrow keys.
-    if (ev.composedPath()[0]?.tagName === 'SELECT') return;
+    if (['SELECT', 'INPUT'].includes(ev.composedPath()[0]?.tagName)) return;
     const rtl = this.book?.direction === 'right-to-left';
     const map = {
       ArrowRight: rtl ? -1 : +1, ArrowLeft: rtl ? +1 : -1, PageDown: +1, PageUp: -1,

@@ -229,6 +229,45 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal((await state()).spread, 3, 'next() and the click during it: two turns');
   });
 
+  test('#page= opens the book there and follows the turns; the page box takes labels and numbers', async () => {
+    await page.goto(`http://127.0.0.1:${port}/#page=Fold-out`);
+    await page.waitForFunction(() => document.querySelector('page-turn-book')?.book, null, { timeout: 15000 });
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connectionState === 'ready', null, { timeout: 15000 });
+    let s = await state();
+    assert.match(s.pagesText, /Fold-out/, s.pagesText);
+    assert.equal(await page.evaluate(() => location.hash), '#page=Fold-out', 'a page of the spread shown: kept');
+    const entries = await page.evaluate(() => history.length);
+    await page.evaluate(() => document.querySelector('page-turn-book').next());
+    await waitTurnEnd();
+    s = await state();
+    const hash = await page.evaluate(() => location.hash);
+    assert.equal(hash, `#page=${s.pagesText.match(/^Pages (\S+?)–/)[1]}`, `${hash} for ${s.pagesText}`);
+    assert.equal(await page.evaluate(() => history.length), entries, 'a turn adds no history entry');
+    // A fragment changed by the reader.
+    await page.evaluate(() => { location.hash = '#page=3'; });
+    await page.waitForFunction(() => document.querySelector('page-turn-book').pages.includes(2), null, { timeout: 5000 });
+    // The page box: a label, a number, and a page the book does not have.
+    const box = page.locator('page-turn-book').locator('input.goto');
+    await box.fill('20');
+    await box.press('Enter');
+    await page.waitForFunction(() => document.querySelector('page-turn-book').pages.includes(20), null, { timeout: 5000 });
+    assert.equal(await page.evaluate(() => location.hash), '#page=20');
+    await box.fill('nowhere');
+    await box.press('Enter');
+    assert.equal(await box.getAttribute('aria-invalid'), 'true');
+    assert.match((await state()).status, /No page “nowhere”/);
+    // The arrow keys in the box move its caret, not the book.
+    const spread = (await state()).spread;
+    await box.press('ArrowRight');
+    await sleep(300);
+    assert.equal((await state()).spread, spread);
+    // The count at the end of the book.
+    await page.evaluate(() => document.querySelector('page-turn-book').goTo(1e9));
+    s = await state();
+    assert.match(s.pagesText, /^Pages 35–36 \(36–37 of 37\)$/);
+    await page.screenshot({ path: path.join(artifacts, 'viewer-navigation-end.png') });
+  });
+
   test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
