@@ -33,14 +33,23 @@ import { MotionTrail, RateMeter, releaseTurn } from './gestures.js';
 import { pageCountText, findPage, pageFromFragment, fragmentWithPage } from './navigation.js';
 
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
+/** Below this width (CSS px), or in a portrait viewport below SINGLE_PORTRAIT_PX, one page at a time. */
+const SINGLE_BELOW_PX = 600;
+const SINGLE_PORTRAIT_PX = 900;
 
 const STYLE = `
-:host { display: block; position: relative; min-height: 240px; aspect-ratio: 3 / 2;
+:host { display: block; position: relative; min-height: 240px; aspect-ratio: 3 / 2; max-height: 100svh;
   font: 14px system-ui, sans-serif; color: #222; outline: none; }
+/* One page at a time on narrow screens: the page's own proportions, and the
+   book never taller than the viewport. */
+:host([data-layout="single"]) { aspect-ratio: 5 / 8; }
 :host(:focus-visible) .frame { box-shadow: 0 0 0 3px #3b6fd8; }
 .frame { position: absolute; inset: 0; display: flex; flex-direction: column; border-radius: 6px;
   overflow: hidden; background: #e9e6df; }
-canvas { flex: 1; min-height: 0; width: 100%; display: block; touch-action: none; cursor: grab; }
+/* Vertical swipes over the book scroll the document and a pinch zooms it; a
+   drag from a page corner (the .corner zones over the canvas) is the book's. */
+canvas { flex: 1; min-height: 0; width: 100%; display: block; touch-action: pan-y pinch-zoom; cursor: grab; }
+.corner { position: absolute; touch-action: none; cursor: grab; }
 canvas.dragging { cursor: grabbing; }
 .bar { display: flex; align-items: center; gap: 10px; padding: 6px 10px; background: #f6f4ef;
   border-top: 1px solid #d8d3c8; flex-wrap: wrap; }
@@ -54,7 +63,14 @@ button:focus-visible, select:focus-visible { outline: 3px solid #3b6fd8; outline
 .goto { font: inherit; width: 6em; min-height: 2em; padding: 0 6px; border: 1px solid #b9b2a4; border-radius: 4px; }
 .goto[aria-invalid="true"] { border-color: #a3400b; box-shadow: 0 0 0 2px #f3c9b6; }
 .goto:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
-.status { margin-left: auto; font-size: 12px; color: #555; }
+.status { margin-left: auto; font-size: 12px; color: #555; min-width: 0; overflow: hidden;
+  text-overflow: ellipsis; white-space: nowrap; }
+:host([data-layout="single"]) .bar { gap: 6px; padding: 4px 6px; }
+:host([data-layout="single"]) .pages { min-width: 0; flex: 1; }
+:host([data-layout="single"]) .nav { flex: 1 1 100%; }
+:host([data-layout="single"]) .model-label { font-size: 0; }
+:host([data-layout="single"]) .model-label select { font-size: 14px; }
+:host([data-layout="single"]) .status { flex: 1; }
 .status.offline { color: #a3400b; }
 .message { position: absolute; inset: 0 0 44px 0; display: none; align-items: center; justify-content: center;
   padding: 20px; text-align: center; color: #7a1f12; }
@@ -81,6 +97,8 @@ export class PageTurnBook extends HTMLElement {
     root.innerHTML = `<style>${STYLE}</style>
       <div class="frame">
         <canvas part="canvas" aria-hidden="true"></canvas>
+        <div class="corner" data-corner="0" hidden></div><div class="corner" data-corner="1" hidden></div>
+        <div class="corner" data-corner="2" hidden></div><div class="corner" data-corner="3" hidden></div>
         <div class="message" role="alert"></div>
         <div class="bar">
           <div class="nav">
@@ -90,7 +108,7 @@ export class PageTurnBook extends HTMLElement {
             <input class="goto" type="text" size="6" enterkeyhint="go" autocomplete="off"
               aria-label="Go to page: a number or a label" placeholder="Go to…">
           </div>
-          <label>Model <select class="model" aria-label="Page model"></select></label>
+          <label class="model-label">Model <select class="model" aria-label="Page model"></select></label>
           <span class="status" role="status"></span>
         </div>
       </div>`;
@@ -98,8 +116,11 @@ export class PageTurnBook extends HTMLElement {
       canvas: root.querySelector('canvas'), message: root.querySelector('.message'),
       bar: root.querySelector('.bar'), prev: root.querySelector('.prev'), next: root.querySelector('.next'),
       pages: root.querySelector('.pages'), model: root.querySelector('select'), status: root.querySelector('.status'),
-      goto: root.querySelector('.goto'),
+      goto: root.querySelector('.goto'), corners: [...root.querySelectorAll('.corner')],
     };
+    // One page at a time (narrow or portrait screens): which page of the spread is framed.
+    this.single = false;
+    this.framed = 'right';
     this.book = null;
     this.spread = 0;
     this.sheet = { ...DEFAULT_PAGE };
@@ -261,7 +282,8 @@ export class PageTurnBook extends HTMLElement {
     this.#helloAgain();
     this.spread = -1;
     const asked = this.hasAttribute('url-sync') ? pageFromFragment(book, location.hash) : null;
-    this.#setSpread(spreadOfPage(book.spreads, asked ?? book.start));
+    this.askedPage = asked ?? book.start;
+    this.#setSpread(spreadOfPage(book.spreads, this.askedPage));
     this.dispatchEvent(new CustomEvent('bookload', { detail: { title: book.title, pages: book.pages.length, spreads: book.spreads.length } }));
   }
 
@@ -391,8 +413,17 @@ export class PageTurnBook extends HTMLElement {
 
   #resize() {
     if (!this.scene) return;
+    const hostWidth = this.getBoundingClientRect().width;
+    const portrait = globalThis.matchMedia?.('(orientation: portrait)').matches ?? false;
+    const single = hostWidth < SINGLE_BELOW_PX || (portrait && hostWidth < SINGLE_PORTRAIT_PX);
+    if (single !== this.single || !this.hasAttribute('data-layout')) {
+      this.single = single;
+      this.setAttribute('data-layout', single ? 'single' : 'spread');
+      if (this.book) this.#setFocus(this.#sideOf(this.#visiblePages()[0]), false);
+    }
     const r = this.ui.canvas.getBoundingClientRect();
     this.scene.setSize(r.width, r.height, Math.min(2, window.devicePixelRatio || 1));
+    this.#applyView(false);
     // The grid resolution that fits the page's size on screen: a vertex every
     // ~12 CSS pixels of page width, the rows in the page's proportion.
     const px = this.scene.pagePixels();
@@ -444,23 +475,154 @@ export class PageTurnBook extends HTMLElement {
     }
     this.scene.setStatic(left && this.#face(left), right && this.#face(right));
     this.scene.setStacks(this.spread, spreads.length - 1 - this.spread);
-    this.ui.prev.disabled = this.spread <= 0;
-    this.ui.next.disabled = this.spread >= spreads.length - 1;
+    // One page at a time, the other page of the spread is a step too.
+    const pan = (side) => this.single && this.framed !== side && !!s[side];
+    this.ui.prev.disabled = this.spread <= 0 && !pan('left');
+    this.ui.next.disabled = this.spread >= spreads.length - 1 && !pan('right');
+    this.#placeCorners();
     this.#invalidate();
   }
 
-  #setSpread(index) {
+  /** The side ('left' or 'right') of page @p k in the spread shown; a fold-out's first half is its left. */
+  #sideOf(k) {
+    const sp = this.book?.spreads[this.spread];
+    if (!sp) return 'right';
+    if (sp.left && sp.left.page === k) return 'left';
+    if (sp.right && sp.right.page === k) return 'right';
+    return sp.right ? 'right' : 'left';
+  }
+
+  /** The pages on screen: the spread's, or the framed one. */
+  #visiblePages() {
+    const sp = this.book?.spreads[this.spread];
+    if (!sp) return [];
+    if (!this.single) return [...sp.pages];
+    const slot = sp[this.framed] ?? sp.right ?? sp.left;
+    return [slot.page];
+  }
+
+  /** One page at a time: frames the @p side page of the spread (the other if it has none). */
+  #setFocus(side, animate) {
+    const sp = this.book?.spreads[this.spread];
+    if (!sp) return;
+    if (!sp[side]) side = side === 'left' ? 'right' : 'left';
+    const changed = side !== this.framed;
+    this.framed = side;
+    this.#applyView(animate);
+    this.#showWhere();
+    this.#layout();
+    if (changed && this.single) {
+      this.lastShown = this.#visiblePages().join();
+      this.dispatchEvent(new CustomEvent('pagechange', { detail: this.#pageDetail() }));
+    }
+  }
+
+  /** Points the camera at the open book, or at the framed page (panned when @p animate). */
+  #applyView(animate) {
+    if (!this.scene) return;
+    const W = this.sheet.width;
+    const to = this.single ? { x: this.framed === 'left' ? -W / 2 : W / 2, pages: 1 } : { x: 0, pages: 2 };
+    cancelAnimationFrame(this.viewFrame);
+    this.viewFrame = 0;
+    const from = { ...this.scene.view };
+    const reduced = globalThis.matchMedia?.('(prefers-reduced-motion: reduce)').matches;
+    if (!animate || reduced || (from.x === to.x && from.pages === to.pages)) {
+      this.scene.setView(to.x, to.pages);
+      this.#placeCorners();
+      this.#invalidate();
+      return;
+    }
+    for (const z of this.ui.corners) z.hidden = true;
+    const start = performance.now();
+    const step = () => {
+      const k = Math.min(1, (performance.now() - start) / 260);
+      const e = k < 0.5 ? 2 * k * k : 1 - 2 * (1 - k) * (1 - k);
+      this.scene.setView(from.x + (to.x - from.x) * e, from.pages + (to.pages - from.pages) * e);
+      this.#invalidate();
+      if (k < 1) {
+        this.viewFrame = requestAnimationFrame(step);
+      } else {
+        this.viewFrame = 0;
+        this.#placeCorners();
+      }
+    };
+    this.viewFrame = requestAnimationFrame(step);
+  }
+
+  /**
+   * The corner zones: where a touch starts a drag of the page instead of
+   * scrolling the document (touch-action: none over them only). The outer
+   * corners of each page that can turn, on screen.
+   */
+  #placeCorners() {
+    const zones = this.ui.corners;
+    if (!this.scene || !this.book || this.viewFrame) {
+      for (const z of zones) z.hidden = true;
+      return;
+    }
+    const W = this.sheet.width;
+    const H = this.sheet.height;
+    const sides = [];
+    if (this.#canTurn(+1) && (!this.single || this.framed === 'right')) sides.push(+1);
+    if (this.#canTurn(-1) && (!this.single || this.framed === 'left')) sides.push(-1);
+    const c = this.ui.canvas;
+    const s = 0.3 * W;
+    let k = 0;
+    for (const side of sides) {
+      for (const top of [false, true]) {
+        const x0 = side * (W - s);
+        const x1 = side * (W + 0.04 * W);
+        const y0 = top ? H - s : -0.04 * H;
+        const y1 = top ? H + 0.04 * H : s;
+        const pts = [[x0, y0], [x1, y0], [x0, y1], [x1, y1]].map(([x, y]) => this.scene.project(x, y));
+        const left = Math.max(0, Math.min(...pts.map((p) => p.x)));
+        const topPx = Math.max(0, Math.min(...pts.map((p) => p.y)));
+        const right = Math.min(c.clientWidth, Math.max(...pts.map((p) => p.x)));
+        const bottom = Math.min(c.clientHeight, Math.max(...pts.map((p) => p.y)));
+        const z = zones[k++];
+        z.hidden = !(right > left && bottom > topPx);
+        Object.assign(z.style, { left: `${c.offsetLeft + left}px`, top: `${c.offsetTop + topPx}px`,
+          width: `${right - left}px`, height: `${bottom - topPx}px` });
+      }
+    }
+    for (; k < zones.length; ++k) zones[k].hidden = true;
+  }
+
+  #pageDetail() {
+    const sp = this.book.spreads[this.spread];
+    const labels = sp.pages.map((p) => this.book.pages[p].label);
+    return { spread: this.spread, pages: [...sp.pages], labels, visible: this.#visiblePages() };
+  }
+
+  /** The toolbar's count and the URL for the pages on screen. */
+  #showWhere() {
+    if (!this.book) return;
+    const visible = { pages: this.#visiblePages() };
+    this.ui.pages.textContent = pageCountText(this.book, visible);
+    this.#writeFragment(visible);
+  }
+
+  /**
+   * Shows spread @p index. One page at a time, @p focus says which of its
+   * pages is framed (default: the page asked for by goTo, else the right),
+   * panned to with @p animate.
+   */
+  #setSpread(index, { focus, animate = false } = {}) {
     const before = this.spread;
     this.spread = Math.max(0, Math.min(this.book.spreads.length - 1, index));
+    const sp = this.book.spreads[this.spread];
+    let side = focus;
+    if (!side) side = this.#sideOf(sp.pages.includes(this.askedPage) ? this.askedPage : -1);
+    this.framed = sp[side] ? side : side === 'left' ? 'right' : 'left';
+    this.#applyView(animate);
     this.#layout();
     this.#requestTextures();
-    if (before !== this.spread) {
-      const sp = this.book.spreads[this.spread];
-      const labels = sp.pages.map((p) => this.book.pages[p].label);
-      this.ui.pages.textContent = pageCountText(this.book, sp);
-      this.#writeFragment(sp);
-      this.dispatchEvent(new CustomEvent('pagechange', { detail: { spread: this.spread, pages: [...sp.pages], labels } }));
+    const shown = this.#visiblePages().join();
+    this.#showWhere();
+    if (before !== this.spread || shown !== this.lastShown) {
+      this.dispatchEvent(new CustomEvent('pagechange', { detail: this.#pageDetail() }));
     }
+    this.lastShown = shown;
   }
 
   #invalidate() {
@@ -491,7 +653,7 @@ export class PageTurnBook extends HTMLElement {
     this.goTo(k);
   }
 
-  /** With url-sync: the URL names a page of the spread shown (kept if it already does). */
+  /** With url-sync: the URL names a page on screen (kept if it already does). */
   #writeFragment(spread) {
     if (!this.hasAttribute('url-sync') || !this.book) return;
     const named = pageFromFragment(this.book, location.hash);
@@ -505,7 +667,7 @@ export class PageTurnBook extends HTMLElement {
   #followFragment() {
     if (!this.hasAttribute('url-sync') || !this.book) return;
     const k = pageFromFragment(this.book, location.hash);
-    if (k !== null && !this.book.spreads[this.spread]?.pages.includes(k)) this.goTo(k);
+    if (k !== null && !this.#visiblePages().includes(k)) this.goTo(k);
   }
 
   // Turning --------------------------------------------------------------------
@@ -606,7 +768,8 @@ export class PageTurnBook extends HTMLElement {
     this.turn = null;
     this.scene.clearTurn();
     this.ui.canvas.classList.remove('dragging');
-    if (complete) this.#setSpread(this.spread + t.dir);
+    // One page at a time, a completed turn frames the back of the leaf just turned.
+    if (complete) this.#setSpread(this.spread + t.dir, { focus: t.dir > 0 ? 'left' : 'right', animate: true });
     else this.#layout();
     this.dispatchEvent(new CustomEvent('turnend', { detail: { direction: t.dir > 0 ? 'forward' : 'backward', completed: complete } }));
     const nextDir = this.queue.shift();
@@ -625,6 +788,13 @@ export class PageTurnBook extends HTMLElement {
     if (!this.book) return;
     if (this.turn) {
       if (this.queue.length < 4) this.queue.push(dir);
+      return;
+    }
+    // One page at a time: the spread's other page comes first, by a pan.
+    const sp = this.book.spreads[this.spread];
+    const other = dir > 0 ? 'right' : 'left';
+    if (this.single && this.framed !== other && sp[other]) {
+      this.#setFocus(other, true);
       return;
     }
     if (!this.#canTurn(dir)) return;
@@ -646,6 +816,12 @@ export class PageTurnBook extends HTMLElement {
     canvas.addEventListener('pointermove', (ev) => this.#pointerMove(ev));
     canvas.addEventListener('pointerup', (ev) => this.#pointerUp(ev, false));
     canvas.addEventListener('pointercancel', (ev) => this.#pointerUp(ev, true));
+    for (const z of this.ui.corners) {
+      z.addEventListener('pointerdown', (ev) => this.#pointerDown(ev));
+      z.addEventListener('pointermove', (ev) => this.#pointerMove(ev));
+      z.addEventListener('pointerup', (ev) => this.#pointerUp(ev, false));
+      z.addEventListener('pointercancel', (ev) => this.#pointerUp(ev, true));
+    }
     this.ui.prev.addEventListener('click', () => this.prev());
     this.ui.next.addEventListener('click', () => this.next());
     this.ui.model.addEventListener('change', () => this.setAttribute('model', this.ui.model.value));
@@ -659,6 +835,11 @@ export class PageTurnBook extends HTMLElement {
 
   #pointerDown(ev) {
     if (!this.book || (ev.button !== undefined && ev.button > 0)) return;
+    if (this.press && this.press.id !== ev.pointerId) {
+      // A second finger: a pinch, not a turn (a drag under way keeps going).
+      if (!this.press.moved) this.press = null;
+      return;
+    }
     const p = this.#bookPoint(ev);
     if (!p) return;
     const W = this.sheet.width;
@@ -673,8 +854,14 @@ export class PageTurnBook extends HTMLElement {
       }
       return;
     }
-    // Only the outer half of a page can be grabbed; the corner nearest the pointer is held.
-    if (Math.abs(p.x) < 0.5 * W || !this.#canTurn(dir)) return;
+    // Only the outer half of a page can be grabbed (one page at a time: of the
+    // page framed); the corner nearest the pointer is held. Elsewhere a tap
+    // steps (one page at a time) and a swipe is the browser's (it scrolls).
+    const onFramed = !this.single || (this.framed === 'right') === (dir > 0);
+    if (Math.abs(p.x) < 0.5 * W || !onFramed || !this.#canTurn(dir)) {
+      if (this.single) this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, book: p, dir, moved: false, tapOnly: true };
+      return;
+    }
     ev.preventDefault();
     this.focus({ preventScroll: true });
     try {
@@ -689,6 +876,10 @@ export class PageTurnBook extends HTMLElement {
     if (!pr || ev.pointerId !== pr.id) return;
     ev.preventDefault();
     if (pr.queued) return;
+    if (pr.tapOnly) {
+      if (Math.hypot(ev.clientX - pr.x, ev.clientY - pr.y) > 10) pr.moved = true;
+      return;
+    }
     if (!pr.moved) {
       if (Math.hypot(ev.clientX - pr.x, ev.clientY - pr.y) < 4) return;
       pr.moved = true;
@@ -731,6 +922,16 @@ export class PageTurnBook extends HTMLElement {
     this.press = null;
     if (pr.queued) {
       if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
+      return;
+    }
+    if (pr.tapOnly || (this.single && !pr.moved)) {
+      // One page at a time: a tap on the right 40% of the framed page steps
+      // forward, on its left 40% back (u: across it, 0 at its left edge).
+      if (cancelled || pr.moved) return;
+      const W = this.sheet.width;
+      const u = this.framed === 'right' ? pr.book.x / W : (pr.book.x + W) / W;
+      if (u > 0.6) this.#requestTurn(+1, 'click');
+      else if (u < 0.4) this.#requestTurn(-1, 'click');
       return;
     }
     if (!pr.moved) {

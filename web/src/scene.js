@@ -119,6 +119,9 @@ export class BookScene {
     this.gridMeshes = null;
     this.polyMeshes = null;
     this.size = { width: 1, height: 1 };
+    // What the camera frames: the centre's x in the book's own frame, m, and
+    // how many page widths wide (2: the open book; 1: one page, on a phone).
+    this.view = { x: 0, pages: 2 };
   }
 
   #solidTexture(color) {
@@ -200,6 +203,17 @@ export class BookScene {
   setMirrored(mirrored) {
     this.mirrored = mirrored;
     this.book.scale.x = mirrored ? -1 : 1;
+    this.fit();
+  }
+
+  /**
+   * Frames the open book (@p pages 2, @p x 0) or one page (@p pages 1, @p x
+   * ±W/2 for the right or left page, in the book's own frame); values in
+   * between pan and zoom the camera smoothly.
+   */
+  setView(x, pages) {
+    this.view = { x, pages };
+    this.fit();
   }
 
   /**
@@ -242,12 +256,13 @@ export class BookScene {
     this.camera.aspect = aspect;
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
     const needH = H * 1.12;
-    const needW = 2 * W * 1.08;
+    const needW = this.view.pages * W * 1.08;
     const dist = Math.max(needH, needW / aspect) / (2 * Math.tan(fov / 2));
     const tilt = THREE.MathUtils.degToRad(16);
-    this.camera.position.set(0, H / 2 - dist * Math.sin(tilt), dist * Math.cos(tilt));
+    const cx = (this.mirrored ? -1 : 1) * this.view.x;
+    this.camera.position.set(cx, H / 2 - dist * Math.sin(tilt), dist * Math.cos(tilt));
     this.camera.up.set(0, 1, 0);
-    this.camera.lookAt(0, H / 2, 0);
+    this.camera.lookAt(cx, H / 2, 0);
     this.camera.updateProjectionMatrix();
   }
 

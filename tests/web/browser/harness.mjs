@@ -62,13 +62,14 @@ export async function stopServer(server) {
 
 /**
  * Debian's Chromium (/usr/bin/chromium, never a downloaded browser), headless, in
- * a fresh profile, driven by playwright-core. Returns { context, close() }.
+ * a fresh profile, driven by playwright-core; @p options go to the context
+ * (hasTouch, isMobile, deviceScaleFactor for a phone). Returns { context, close() }.
  */
-export async function launchChromium(viewport) {
+export async function launchChromium(viewport, options = {}) {
   const { chromium } = await import(path.join(repo, 'web/node_modules/playwright-core/index.mjs'));
   const userDir = mkdtempSync(path.join(os.tmpdir(), 'pageturn-chromium-'));
   const context = await chromium.launchPersistentContext(userDir, {
-    executablePath: '/usr/bin/chromium', headless: true, viewport,
+    executablePath: '/usr/bin/chromium', headless: true, viewport, ...options,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
       '--disable-component-update', '--disable-sync', '--no-first-run'],
   });

@@ -170,6 +170,9 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
         }
         await frame();
       }
+      // The rates while the drag moves (a rest longer than a second empties them).
+      const rate = b.stats.grabsPerSecond;
+      const fps = b.stats.framesPerSecond;
       // The pointer held still: the same position again, frame after frame.
       for (let f = 0; f < rest; ++f) {
         send('pointermove', c);
@@ -177,7 +180,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
       }
       const grabsBeforeRelease = b.stats.grabsSent - grabs0;
       if (release) send('pointerup', c);
-      return { frames: counted, grabs: grabsBeforeRelease, rate: b.stats.grabsPerSecond, fps: b.stats.framesPerSecond };
+      return { frames: counted, grabs: grabsBeforeRelease, rate, fps };
     }, [from, to, frames, perFrame, release, rest]);
 
   test('a fast drag sends at most one grab per animation frame, and none while the pointer rests', async () => {
@@ -397,10 +400,15 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal(books[0].spread, 1);
   });
 
-  test('touch and pen pointers drag pages; the canvas does not scroll (touch-action: none)', async () => {
+  test('touch and pen pointers drag pages; only the corners are the book\'s, the rest scrolls and zooms', async () => {
     await openDemo();
-    const touchAction = await page.evaluate(() => getComputedStyle(document.querySelector('page-turn-book').shadowRoot.querySelector('canvas')).touchAction);
-    assert.equal(touchAction, 'none');
+    const touchAction = await page.evaluate(() => {
+      const r = document.querySelector('page-turn-book').shadowRoot;
+      return { canvas: getComputedStyle(r.querySelector('canvas')).touchAction,
+        corners: [...r.querySelectorAll('.corner')].filter((z) => !z.hidden).map((z) => getComputedStyle(z).touchAction) };
+    });
+    assert.equal(touchAction.canvas, 'pan-y pinch-zoom');
+    assert.deepEqual(touchAction.corners, ['none', 'none'], 'the right page\'s two corners (page 1 has no left page)');
     for (const [pointerType, want] of [['touch', 1], ['pen', 2]]) {
       const a = await corner(W - 0.002, 0.002);
       const b = await corner(-0.1, 0.02);
