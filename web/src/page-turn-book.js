@@ -29,6 +29,7 @@ import { TextureStore } from './textures.js';
 import { Connection, serverUrl } from './connection.js';
 import { expandProfile, isNewerSeq, nextSeq } from './frame.js';
 import { peel2dFrame, constrainCorner } from './peel2d.js';
+import { cornerTarget } from './pointer.js';
 import { MotionTrail, RateMeter, releaseTurn } from './gestures.js';
 import { pageCountText, findPage, pageFromFragment, fragmentWithPage } from './navigation.js';
 
@@ -686,7 +687,10 @@ export class PageTurnBook extends HTMLElement {
     const W = this.sheet.width;
     const H = this.sheet.height;
     this.turn = { dir, corner, source, faces: { ...faces, backward: dir < 0 }, drawn: false,
-      pointer: { x: W, y: corner === 'top' ? H : 0 }, offset: { x: 0, y: 0 } };
+      pointer: { x: W, y: corner === 'top' ? H : 0 }, offset: { x: 0, y: 0 },
+      // What the model's drawn corner misses the cursor by, learned from the
+      // frames (aim): added to every pointer of the drag.
+      bias: { x: 0, y: 0 }, corrections: 0 };
     ++this.stats.turns;
     this.dispatchEvent(new CustomEvent('turnstart', { detail: { direction: dir > 0 ? 'forward' : 'backward', source } }));
   }
@@ -734,6 +738,37 @@ export class PageTurnBook extends HTMLElement {
       this.#layout();
     }
     this.#invalidate();
+    if (pose.kind === 'grid' && pose.seq === t.lastSeq) this.#correctAim(pose);
+  }
+
+  /**
+   * The geometric models do not all put the corner on its target (the
+   * cylinder keeps the corner on its edge line, the cone on its own cone), so
+   * the aim is closed over the frames: where the drawn corner misses the
+   * cursor's ray at the corner's own height, the drag's bias moves the next
+   * pointer by the miss, a few frames while the cursor rests, until the corner
+   * is within 0.2 % of W or the model cannot get nearer.
+   */
+  #correctAim(pose) {
+    const t = this.turn;
+    if (!t || t.animating || t.source !== 'drag' || !t.aimed || !this.cursor || t.corrections >= 6) return;
+    const { nx, ny } = pose;
+    const k = 3 * ((t.corner === 'top' ? ny - 1 : 0) * nx + nx - 1);
+    const v = pose.positions;
+    if (!v || k + 2 >= v.length) return;
+    const hit = this.scene.pickAt(this.cursor.x, this.cursor.y, v[k + 2]);
+    if (!hit) return;
+    const W = this.sheet.width;
+    const ex = (t.dir > 0 ? hit.x : -hit.x) + t.offset.x - v[k];
+    const ey = hit.y + t.offset.y - v[k + 1];
+    if (Math.hypot(ex, ey) < 0.002 * W) return;
+    ++t.corrections;
+    const b = { x: t.bias.x + 0.8 * ex, y: t.bias.y + 0.8 * ey };
+    const m = Math.hypot(b.x, b.y);
+    const cap = 0.5 * W; // the bias never takes the pointer far from the cursor
+    t.bias = m > cap ? { x: (b.x * cap) / m, y: (b.y * cap) / m } : b;
+    this.pendingMove = { x: t.aimed.x + t.bias.x, y: t.aimed.y + t.bias.y };
+    if (!this.inputFrame) this.inputFrame = requestAnimationFrame(() => this.#flushMove());
   }
 
   /** Animates the corner from where it is to the end (complete) or back (fall back). */
@@ -895,12 +930,75 @@ export class PageTurnBook extends HTMLElement {
     const p = this.#bookPoint(ev);
     if (!p || !this.turn) return;
     const mx = pr.dir > 0 ? p.x : -p.x;
-    const q = { x: mx + this.turn.offset.x, y: p.y + this.turn.offset.y };
+    this.cursor = { x: ev.clientX, y: ev.clientY };
+    const a = this.#aim(ev.clientX, ev.clientY, { x: mx + this.turn.offset.x, y: p.y + this.turn.offset.y });
+    this.turn.aimed = a;
+    this.turn.corrections = 0;
+    const q = { x: a.x + this.turn.bias.x, y: a.y + this.turn.bias.y };
     // When the move happened (the event's time, on performance.now()'s clock), not
     // when a busy main thread got to it.
     this.trail.add(ev.timeStamp || performance.now(), q.x, q.y);
     this.pendingMove = q;
     if (!this.inputFrame) this.inputFrame = requestAnimationFrame(() => this.#flushMove());
+  }
+
+  /**
+   * The target rule of the model in force (models/core/pointer.hpp): the
+   * survey's lens and height for cylinder and cone, the reachable target for
+   * peel3d and the physical models; null for peel2d, which stays flat.
+   */
+  #targetRule() {
+    const model = this.connection?.live ? this.serverModel : 'peel2d';
+    if (!model || model === 'peel2d') return null;
+    return model === 'cylinder' || model === 'cone' ? 'survey' : 'reach';
+  }
+
+  /**
+   * The pointer to send so that the held corner is drawn under the cursor: the
+   * model lifts the corner to its target's height, so the cursor's ray is cut
+   * at that height, not at the book's plane (a few fixed-point steps: the
+   * height depends on where the corner is). @p q: the plane's answer.
+   */
+  #aim(clientX, clientY, q) {
+    const rule = this.#targetRule();
+    const t = this.turn;
+    if (!rule || !t) return q;
+    const W = this.sheet.width;
+    const H = this.sheet.height;
+    let p = { ...q };
+    for (let it = 0; it < 8; ++it) {
+      const target = cornerTarget(W, H, p.x, p.y, t.corner, rule);
+      const hit = this.scene.pickAt(clientX, clientY, target.z);
+      if (!hit) return q;
+      const want = { x: (t.dir > 0 ? hit.x : -hit.x) + t.offset.x, y: hit.y + t.offset.y };
+      const dx = want.x - target.x;
+      const dy = want.y - target.y;
+      p = { x: p.x + dx, y: p.y + dy };
+      if (Math.hypot(dx, dy) < 1e-5 * W) break;
+    }
+    return Number.isFinite(p.x) && Number.isFinite(p.y) ? p : q;
+  }
+
+  /**
+   * Client (viewport) position of the turning page's held corner as drawn, or
+   * null when no turn is drawn: the corner vertex of a grid pose, the target
+   * of a flat one.
+   */
+  heldCornerClient() {
+    const t = this.turn;
+    if (!t || !t.drawn || !this.scene) return null;
+    const r = this.ui.canvas.getBoundingClientRect();
+    let s = null;
+    if (this.lastPoseKind === 'grid') {
+      const g = this.scene.gridMeshes;
+      s = g && this.scene.leafVertex(g.nx - 1, t.corner === 'top' ? g.ny - 1 : 0);
+    } else {
+      const W = this.sheet.width;
+      const H = this.sheet.height;
+      const c = cornerTarget(W, H, t.pointer.x, t.pointer.y, t.corner, 'survey');
+      s = this.scene.project(t.dir > 0 ? c.x : -c.x, c.y);
+    }
+    return s && { x: r.left + s.x, y: r.top + s.y };
   }
 
   /** Poses the newest pointer of a drag, once per animation frame; nothing if it has not moved. */

@@ -294,6 +294,34 @@ export class BookScene {
     return { x: this.mirrored ? -hit.x : hit.x, y: hit.y };
   }
 
+  /**
+   * The point at height @p z (the leaf's model frame: above the pages) under
+   * a pointer, in the book's own frame; null when the ray misses that plane.
+   */
+  pickAt(clientX, clientY, z) {
+    const r = this.canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const hit = new THREE.Vector3();
+    if (!ray.ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 0, 1), -(z + Z_LEAF)), hit)) return null;
+    return { x: this.mirrored ? -hit.x : hit.x, y: hit.y };
+  }
+
+  /**
+   * Screen position (CSS pixels, relative to the canvas) of the turning leaf's
+   * grid vertex (i, j) as last shown; null when no grid pose is shown.
+   */
+  leafVertex(i, j) {
+    const g = this.gridMeshes;
+    if (!g || !g.meshes[0].visible || i < 0 || j < 0 || i >= g.nx || j >= g.ny) return null;
+    const k = 3 * (j * g.nx + i);
+    const a = g.positions.array;
+    this.scene.updateMatrixWorld();
+    const v = new THREE.Vector3(a[k], a[k + 1], a[k + 2]).applyMatrix4(this.leaf.matrixWorld).project(this.camera);
+    return { x: ((v.x + 1) / 2) * this.size.width, y: ((1 - v.y) / 2) * this.size.height };
+  }
+
   /** Screen position (CSS pixels, relative to the canvas) of a book point. */
   project(x, y) {
     const v = new THREE.Vector3(this.mirrored ? -x : x, y, 0).project(this.camera);

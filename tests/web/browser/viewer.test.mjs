@@ -271,6 +271,48 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await page.screenshot({ path: path.join(artifacts, 'viewer-navigation-end.png') });
   });
 
+  test('the held corner is drawn under the pointer: every live model, both corners, both directions', async () => {
+    await openDemo();
+    await page.evaluate(() => document.querySelector('page-turn-book').goTo(3));
+    await sleep(300);
+    const models = await page.evaluate(() => document.querySelector('page-turn-book').connection.ready.models);
+    const far = [];
+    for (const model of models) {
+      await page.evaluate((m) => document.querySelector('page-turn-book').setAttribute('model', m), model);
+      await page.waitForFunction((m) => document.querySelector('page-turn-book').serverModel === m, model, { timeout: 10000 });
+      for (const dir of [1, -1]) {
+        for (const top of [false, true]) {
+          const a = await corner(dir * W, top ? H : 0);
+          const b = await corner(dir * 0.25 * W, top ? 0.8 * H : 0.2 * H);
+          await page.mouse.move(a.x, a.y);
+          await page.mouse.down();
+          for (let k = 1; k <= 12; ++k) {
+            await page.mouse.move(a.x + ((b.x - a.x) * k) / 12, a.y + ((b.y - a.y) * k) / 12);
+            await sleep(16);
+          }
+          // The newest grab drawn, and the aim's corrections settled.
+          await page.waitForFunction(() => {
+            const e = document.querySelector('page-turn-book');
+            return e.turn?.drawn && e.drawnSeq === e.turn.lastSeq && !e.pendingMove;
+          }, null, { timeout: 5000 });
+          await sleep(250);
+          const c = await page.evaluate(() => document.querySelector('page-turn-book').heldCornerClient());
+          const d = Math.hypot(c.x - b.x, c.y - b.y);
+          console.log(`# held corner: ${model} ${dir > 0 ? 'forward' : 'backward'} ${top ? 'top' : 'bottom'}: ${d.toFixed(1)} px from the pointer`);
+          if (model === 'peel2d' || model === 'peel3d' || (model === 'cone' && !top)) {
+            if (!(d <= 4)) far.push(`${model} ${dir} ${top ? 'top' : 'bottom'}: ${d.toFixed(1)} px`);
+          }
+          if (model === 'peel3d' && dir > 0 && top) await page.screenshot({ path: path.join(artifacts, 'viewer-corner-under-pointer.png') });
+          await page.mouse.move(a.x, a.y, { steps: 4 });
+          await page.mouse.up();
+          await waitTurnEnd();
+          await page.evaluate(() => document.querySelector('page-turn-book').goTo(3));
+        }
+      }
+    }
+    assert.deepEqual(far, []);
+  });
+
   test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
