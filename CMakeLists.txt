@@ -30,6 +30,7 @@ include(eigen)
 include(nlohmann_json)
 include(boost)
 include(spdlog)
+include(zlib)
 
 add_subdirectory(models)
 add_subdirectory(protocol)

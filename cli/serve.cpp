@@ -21,7 +21,7 @@ namespace server {
 ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {},
                        {"port", "address", "web-root", "cache-dir", "threads", "workers",
-                        "max-sessions", "max-grid", "idle-timeout", "log-level"});
+                        "max-sessions", "max-grid", "idle-timeout", "log-level", "allow-origin"});
   ServerConfig c;
   if (auto v = args.get("port"))
     c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
@@ -46,6 +46,7 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
     c.max_grid = cli::parse_int("--max-grid", *v, kMinGridSide, kMaxGridSide);
   if (auto v = args.get("idle-timeout"))
     c.idle_timeout_seconds = cli::parse_int("--idle-timeout", *v, 1, 86400);
+  if (auto v = args.get("allow-origin")) c.allow_origins = OriginPolicy::parse(*v);
   const std::string level = args.get("log-level").value_or("info");
   const auto parsed = spdlog::level::from_str(level);
   if (level != "trace" && level != "debug" && level != "info" && level != "warn" &&
@@ -83,6 +84,7 @@ int run_serve(const std::vector<std::string>& args) {
   std::cout << "pageturn serve: listening on http://" << config.address << ':' << srv.port()
             << "/ (web root " << config.web_root.string() << ", " << config.threads
             << " I/O thread(s), " << config.workers << " pose worker(s))" << std::endl;
+  spdlog::info("allowed origins: {}", config.allow_origins.describe());
   srv.run_until_signal();
   spdlog::info("stopped");
   return 0;

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "server/origins.hpp"
+
 namespace pageturn::server {
 
 struct ServerConfig {
@@ -23,6 +25,9 @@ struct ServerConfig {
   /// Poses of grids with more vertices than this go to the worker pool; smaller
   /// ones are computed on the session's strand (cheaper than two thread hops).
   std::size_t inline_max_vertices = 1024;
+  /// Browser origins allowed CORS on static files and the /ws upgrade
+  /// (--allow-origin; the default: the server's own origin and loopback).
+  OriginPolicy allow_origins;
 };
 
 }  // namespace pageturn::server

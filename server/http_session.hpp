@@ -1,8 +1,11 @@
 #pragma once
 /// @file One HTTP connection (Beast's chat-multi `http_session`): static files of
-/// the web root (GET and HEAD), /healthz, /metrics, and the upgrade of /ws to a
-/// websocket_session. One request at a time, keep-alive.
+/// the web root (GET and HEAD, ETag and If-None-Match, gzip for text, CORS and
+/// preflights for the origins of --allow-origin), /healthz, /metrics, and the
+/// upgrade of /ws to a websocket_session, refused with 403 for an Origin not
+/// allowed. One request at a time, keep-alive.
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -20,15 +23,25 @@ class http_session : public std::enable_shared_from_this<http_session> {
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
+  /// Writes @p response; @p hold is kept alive until the write ends (the bytes a
+  /// span_body points to).
   template <class Body>
-  void send(http::response<Body>&& response);
+  void send(http::response<Body>&& response, std::shared_ptr<const void> hold = {});
   void handle(http::request<http::string_body>&& request);
+  void refuse(const http::request<http::string_body>& request, const Resolved& resolved);
+  void preflight(const http::request<http::string_body>& request);
+  void serve_file(const http::request<http::string_body>& request,
+                  const std::filesystem::path& file);
+  /// Access-Control-Allow-Origin for an allowed Origin ("*" for --allow-origin *).
+  template <class Message>
+  void allow_origin(Message& response, const http::request<http::string_body>& request) const;
 
   http_stream stream_;
   beast::flat_buffer buffer_;
   std::shared_ptr<SharedState> state_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  ///< keeps the response alive during the write
+  std::shared_ptr<const void> hold_;
 };
 
 }  // namespace pageturn::server

@@ -101,6 +101,12 @@ std::string Metrics::prometheus() const {
   sample(out, "pageturn_frames_unchanged_total", unchanged_.load());
   header(out, "pageturn_http_requests_total", "counter", "HTTP requests answered.");
   sample(out, "pageturn_http_requests_total", http_.load());
+  header(out, "pageturn_origin_refused_total", "counter",
+         "Browser requests refused with 403 because --allow-origin does not allow their Origin.");
+  out += "pageturn_origin_refused_total{kind=\"websocket\"} " +
+         std::to_string(ws_origin_refused_.load()) + '\n';
+  out += "pageturn_origin_refused_total{kind=\"preflight\"} " +
+         std::to_string(preflight_refused_.load()) + '\n';
   header(out, "pageturn_errors_total", "counter", "Error replies sent, by code.");
   {
     const std::lock_guard lock(errors_mutex_);

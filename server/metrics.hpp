@@ -42,6 +42,10 @@ class Metrics {
   /// A grab whose pose equals the last one sent: no frame.
   void frame_unchanged() { unchanged_.fetch_add(1, std::memory_order_relaxed); }
   void http_request() { http_.fetch_add(1, std::memory_order_relaxed); }
+  /// A /ws upgrade refused with 403: its Origin is not allowed (--allow-origin).
+  void websocket_origin_refused() { ws_origin_refused_.fetch_add(1, std::memory_order_relaxed); }
+  /// A CORS preflight refused with 403 for the same reason.
+  void preflight_refused() { preflight_refused_.fetch_add(1, std::memory_order_relaxed); }
   /// An error reply with this code (protocol::to_string of the code).
   void error(std::string_view code);
   /// The histogram slot of a model name, -1 for a name not among them.
@@ -68,7 +72,7 @@ class Metrics {
 
   std::atomic<std::int64_t> sessions_{0};
   std::atomic<std::uint64_t> opened_{0}, refused_{0}, frames_{0}, frame_bytes_{0}, text_bytes_{0},
-      grabs_{0}, stale_{0}, unchanged_{0}, http_{0};
+      grabs_{0}, stale_{0}, unchanged_{0}, http_{0}, ws_origin_refused_{0}, preflight_refused_{0};
   std::array<Histogram, kModels> pose_{};
   mutable std::mutex errors_mutex_;
   std::map<std::string, std::uint64_t, std::less<>> errors_;

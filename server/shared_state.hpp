@@ -1,7 +1,8 @@
 #pragma once
 /// @file What every session of one server shares (Beast's chat-multi
-/// `shared_state`): the configuration, the web root, the metrics, the pose worker
-/// pool and the registry of live WebSocket sessions with its cap.
+/// `shared_state`): the configuration, the web root and its gzip cache, the
+/// metrics, the pose worker pool and the registry of live WebSocket sessions with
+/// its cap.
 
 #include <cstddef>
 #include <memory>
@@ -29,6 +30,8 @@ class SharedState {
 
   const ServerConfig& config() const { return config_; }
   const WebRoot& web_root() const { return web_root_; }
+  const OriginPolicy& origins() const { return config_.allow_origins; }
+  GzipCache& gzip() { return gzip_; }
   Metrics& metrics() { return metrics_; }
   boost::asio::thread_pool& workers() { return workers_; }
   /// The "models" list of ready.
@@ -47,6 +50,7 @@ class SharedState {
  private:
   ServerConfig config_;
   WebRoot web_root_;
+  GzipCache gzip_;
   Metrics metrics_;
   boost::asio::thread_pool& workers_;
   std::vector<std::string> models_;

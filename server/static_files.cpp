@@ -1,8 +1,14 @@
 #include "server/static_files.hpp"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -136,6 +142,185 @@ std::string_view mime_type(std::string_view path) {
   for (const auto& [e, type] : kTypes)
     if (e == ext) return type;
   return "application/octet-stream";
+}
+
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+/// The extension of the last segment of @p path, lower case, with its dot.
+std::string extension(std::string_view path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) return {};
+  return lower(path.substr(dot));
+}
+
+/// A charge per cache entry besides its bytes (the key, the node, the map slot).
+constexpr std::size_t kEntryOverhead = 128;
+
+}  // namespace
+
+std::optional<FileVersion> file_version(const fs::path& file) {
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (ec) return std::nullopt;
+  const auto mtime = fs::last_write_time(file, ec);
+  if (ec) return std::nullopt;
+  return FileVersion{size, static_cast<std::int64_t>(mtime.time_since_epoch().count())};
+}
+
+std::string make_etag(const FileVersion& version, bool gzip) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "\"%jx-%jx%s\"", static_cast<std::uintmax_t>(version.size),
+                static_cast<std::uintmax_t>(version.mtime), gzip ? "-gz" : "");
+  return buf;
+}
+
+bool etag_matches(std::string_view if_none_match, std::string_view etag) {
+  std::string_view rest = trim(if_none_match);
+  if (rest == "*") return true;
+  while (!rest.empty()) {
+    rest = trim(rest);
+    if (rest.substr(0, 2) == "W/") rest.remove_prefix(2);
+    if (rest.empty() || rest.front() != '"') return false;
+    const auto close = rest.find('"', 1);
+    if (close == std::string_view::npos) return false;
+    if (rest.substr(0, close + 1) == etag) return true;
+    rest = trim(rest.substr(close + 1));
+    if (!rest.empty() && rest.front() != ',') return false;
+    if (!rest.empty()) rest.remove_prefix(1);
+  }
+  return false;
+}
+
+bool accepts_gzip(std::string_view accept_encoding) {
+  double gzip_q = -1, any_q = -1;  // -1: not mentioned
+  std::size_t start = 0;
+  while (start <= accept_encoding.size()) {
+    const auto comma = std::min(accept_encoding.find(',', start), accept_encoding.size());
+    const std::string_view item = accept_encoding.substr(start, comma - start);
+    start = comma + 1;
+    const auto semi = std::min(item.find(';'), item.size());
+    const std::string coding = lower(trim(item.substr(0, semi)));
+    if (coding.empty()) continue;
+    double q = 1;
+    std::string_view params = item.substr(semi);
+    while (!params.empty()) {
+      params.remove_prefix(1);  // the ';'
+      const auto next = std::min(params.find(';'), params.size());
+      const std::string_view param = trim(params.substr(0, next));
+      if (param.size() > 2 && (param[0] == 'q' || param[0] == 'Q') && param[1] == '=')
+        q = std::strtod(std::string(param.substr(2)).c_str(), nullptr);
+      params = params.substr(next);
+    }
+    if (coding == "gzip" || coding == "x-gzip")
+      gzip_q = std::max(gzip_q, q);
+    else if (coding == "*")
+      any_q = q;
+  }
+  return gzip_q >= 0 ? gzip_q > 0 : any_q > 0;
+}
+
+bool compressible(std::string_view path) {
+  static constexpr std::array<std::string_view, 11> kText{".html", ".htm",  ".js",  ".mjs",
+                                                          ".css",  ".json", ".map", ".webmanifest",
+                                                          ".svg",  ".txt",  ".md"};
+  const std::string ext = extension(path);
+  return std::find(kText.begin(), kText.end(), ext) != kText.end();
+}
+
+std::string gzip_compress(std::string_view data) {
+  if (data.size() > (std::size_t{1} << 30)) return {};  // one deflate call; files are far smaller
+  z_stream zs{};
+  // windowBits 15 + 16: a gzip header and trailer instead of zlib's.
+  if (deflateInit2(&zs, Z_BEST_COMPRESSION, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY) != Z_OK)
+    return {};
+  std::string out(deflateBound(&zs, static_cast<uLong>(data.size())), '\0');
+  // zlib reads through a non-const pointer but does not write through it.
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  zs.avail_in = static_cast<uInt>(data.size());
+  zs.next_out = reinterpret_cast<Bytef*>(out.data());
+  zs.avail_out = static_cast<uInt>(out.size());
+  const int status = deflate(&zs, Z_FINISH);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  if (status != Z_STREAM_END) return {};
+  return out;
+}
+
+GzipCache::GzipCache(std::size_t max_bytes) : max_bytes_(max_bytes) {}
+
+std::shared_ptr<const std::string> GzipCache::get(const fs::path& file,
+                                                  const FileVersion& version) {
+  const std::string key = file.string();
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = entries_.find(key);
+    if (it != entries_.end() && it->second.version == version) {
+      lru_.splice(lru_.begin(), lru_, it->second.age);
+      return it->second.gzip;
+    }
+  }
+  if (version.size > kMaxFileBytes) return nullptr;
+  std::string data;
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return nullptr;
+    data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) return nullptr;
+  }
+  // A file rewritten while it was read is not cached under either version.
+  if (data.size() != version.size || file_version(file) != version) return nullptr;
+  std::string packed = gzip_compress(data);
+  std::shared_ptr<const std::string> gzip;
+  if (!packed.empty() && packed.size() < data.size())
+    gzip = std::make_shared<const std::string>(std::move(packed));
+  insert(key, version, gzip);
+  return gzip;
+}
+
+void GzipCache::insert(const std::string& key, const FileVersion& version,
+                       std::shared_ptr<const std::string> gzip) {
+  const std::size_t charge = (gzip ? gzip->size() : 0) + key.size() + kEntryOverhead;
+  const std::lock_guard lock(mutex_);
+  ++compressions_;
+  if (const auto it = entries_.find(key); it != entries_.end()) {
+    bytes_ -= it->second.charge;
+    lru_.erase(it->second.age);
+    entries_.erase(it);
+  }
+  if (charge > max_bytes_) return;
+  while (bytes_ + charge > max_bytes_ && !lru_.empty()) {
+    const auto old = entries_.find(lru_.back());
+    bytes_ -= old->second.charge;
+    entries_.erase(old);
+    lru_.pop_back();
+  }
+  lru_.push_front(key);
+  entries_.emplace(key, Entry{version, std::move(gzip), charge, lru_.begin()});
+  bytes_ += charge;
+}
+
+std::size_t GzipCache::bytes() const {
+  const std::lock_guard lock(mutex_);
+  return bytes_;
+}
+
+std::uint64_t GzipCache::compressions() const {
+  const std::lock_guard lock(mutex_);
+  return compressions_;
 }
 
 }  // namespace pageturn::server

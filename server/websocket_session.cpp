@@ -46,8 +46,10 @@ void websocket_session::run(http::request<http::string_body> request) {
   no_deflate.server_enable = false;
   no_deflate.client_enable = false;
   ws_.set_option(no_deflate);
-  ws_.set_option(websocket::stream_base::decorator(
-      [](websocket::response_type& res) { res.set(http::field::server, "pageturn"); }));
+  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+    res.set(http::field::server, "pageturn");
+    res.set("X-Content-Type-Options", "nosniff");
+  }));
   ws_.read_message_max(kReadMessageMax);
   ws_.auto_fragment(false);  // one geometry frame = one WebSocket frame
   ws_.async_accept(request,

@@ -36,6 +36,7 @@ TEST(ServeArgs, Defaults) {
   EXPECT_EQ(c.max_sessions, 10000u);
   EXPECT_EQ(c.max_grid, 128);
   EXPECT_EQ(c.idle_timeout_seconds, 300.0);
+  EXPECT_EQ(c.allow_origins.describe(), "own origin and loopback");
 }
 
 TEST(ServeArgs, Values) {
@@ -50,6 +51,12 @@ TEST(ServeArgs, Values) {
   EXPECT_EQ(c.max_grid, 32);
   EXPECT_EQ(c.web_root, "/tmp");
   (void)parse_serve_args({"--log-level", "info"});
+  const ServerConfig listed =
+      parse_serve_args({"--allow-origin", "https://Embed.example:443,http://localhost:5173,null"});
+  EXPECT_EQ(listed.allow_origins.describe(), "https://embed.example,http://localhost:5173,null");
+  EXPECT_TRUE(listed.allow_origins.allowed("https://embed.example", "127.0.0.1:8080"));
+  EXPECT_FALSE(listed.allow_origins.allowed("http://127.0.0.1:8080", "127.0.0.1:8080"));
+  EXPECT_TRUE(parse_serve_args({"--allow-origin=*"}).allow_origins.any());
 }
 
 TEST(ServeArgs, BadValuesNameTheFlag) {
@@ -67,6 +74,15 @@ TEST(ServeArgs, BadValuesNameTheFlag) {
       {{"--cache-dir", "/no/such/dir"}, "--cache-dir"},
       {{"--frobnicate", "1"}, "frobnicate"},
       {{"--port"}, "--port"},
+      {{"--allow-origin", "https://embed.example/"}, "--allow-origin"},
+      {{"--allow-origin", "https://embed.example/app"}, "--allow-origin"},
+      {{"--allow-origin", "embed.example"}, "--allow-origin"},
+      {{"--allow-origin", "ftp://embed.example"}, "--allow-origin"},
+      {{"--allow-origin", "https://embed.example:70000"}, "--allow-origin"},
+      {{"--allow-origin", "https://a.example,,https://b.example"}, "--allow-origin"},
+      {{"--allow-origin", "*,https://a.example"}, "--allow-origin"},
+      {{"--allow-origin", ""}, "--allow-origin"},
+      {{"--allow-origin"}, "--allow-origin"},
   };
   for (const auto& [args, flag] : cases) {
     const std::string why = refusal(args);

@@ -1,17 +1,20 @@
 # Server tests: unit tests of the Beast-free parts, and integration tests over
 # loopback with a Beast WebSocket client (tests/server/client.*) against the
 # server in-process and the real `pageturn serve`.
+add_library(pageturn_test_client STATIC client.cpp)
+target_link_libraries(pageturn_test_client PUBLIC pageturn::server PRIVATE pageturn::warnings ZLIB::ZLIB)
+target_compile_definitions(pageturn_test_client PRIVATE
+  PAGETURN_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PAGETURN_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
 pageturn_add_test(test_server_static_files
   SOURCES test_static_files.cpp
+  LIBS pageturn_test_client pageturn::server)
+pageturn_add_test(test_server_origins
+  SOURCES test_origins.cpp
   LIBS pageturn::server)
 pageturn_add_test(test_server_metrics
   SOURCES test_metrics.cpp
   LIBS pageturn::server)
-
-add_library(pageturn_test_client STATIC client.cpp)
-target_link_libraries(pageturn_test_client PUBLIC pageturn::server PRIVATE pageturn::warnings)
-target_compile_definitions(pageturn_test_client PRIVATE
-  PAGETURN_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PAGETURN_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 pageturn_add_test(test_server_serve
   SOURCES test_serve.cpp
@@ -28,6 +31,13 @@ if(NODE_EXECUTABLE)
     ENVIRONMENT "PAGETURN_SOURCE_DIR=${PROJECT_SOURCE_DIR};PAGETURN_BINARY_DIR=${PROJECT_BINARY_DIR}"
     TIMEOUT 60)
 endif()
+
+# The HTTP side over loopback: origins (CORS, preflight, the /ws upgrade), ETag,
+# gzip; and serve --allow-origin as the real binary.
+pageturn_add_test(test_server_http_session
+  SOURCES test_http_session.cpp
+  LIBS pageturn_test_client pageturn::server)
+add_dependencies(test_server_http_session pageturn)
 
 # The turn cache served end to end by the in-process server.
 pageturn_add_test(test_serve_cache

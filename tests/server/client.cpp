@@ -4,8 +4,11 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -46,7 +49,8 @@ struct WsClient::Impl {
 WsClient::WsClient() : impl_(std::make_unique<Impl>()) {}
 WsClient::~WsClient() = default;
 
-void WsClient::connect(unsigned short port, const std::string& target, int receive_buffer) {
+void WsClient::connect(unsigned short port, const std::string& target, int receive_buffer,
+                       const std::string& origin) {
   auto& s = beast::get_lowest_layer(impl_->ws);
   s.socket().open(tcp::v4());
   if (receive_buffer > 0)
@@ -55,6 +59,9 @@ void WsClient::connect(unsigned short port, const std::string& target, int recei
   s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
   s.expires_never();
   impl_->ws.read_message_max(64 * 1024 * 1024);
+  if (!origin.empty())
+    impl_->ws.set_option(websocket::stream_base::decorator(
+        [origin](websocket::request_type& req) { req.set(http::field::origin, origin); }));
   impl_->ws.handshake("127.0.0.1:" + std::to_string(port), target);
   impl_->open = true;
 }
@@ -108,6 +115,10 @@ HttpReply http_raw(unsigned short port, const std::string& raw) {
   net::io_context ioc;
   tcp::socket sock(ioc);
   sock.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  // A server that keeps the connection open (an upgrade it should have refused)
+  // ends the read after 10 s instead of hanging the test.
+  const timeval limit{10, 0};
+  setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
   net::write(sock, net::buffer(raw));
   std::string all;
   beast::error_code ec;
@@ -226,6 +237,26 @@ int ServeProcess::signal_and_wait(int signal, std::chrono::milliseconds limit,
     if (now - t0 > limit) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+}
+
+std::string gunzip(std::string_view gzip) {
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 16) != Z_OK) throw std::runtime_error("inflateInit2");
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(gzip.data()));
+  zs.avail_in = static_cast<uInt>(gzip.size());
+  std::string out;
+  char buf[65536];
+  int status = Z_OK;
+  while (status == Z_OK) {
+    zs.next_out = reinterpret_cast<Bytef*>(buf);
+    zs.avail_out = sizeof buf;
+    status = inflate(&zs, Z_NO_FLUSH);
+    out.append(buf, sizeof buf - zs.avail_out);
+  }
+  const bool whole = status == Z_STREAM_END && zs.avail_in == 0;
+  inflateEnd(&zs);
+  if (!whole) throw std::runtime_error("not one whole gzip stream");
+  return out;
 }
 
 std::string grab(std::uint32_t seq, double x, double y, const char* corner) {

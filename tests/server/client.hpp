@@ -34,8 +34,11 @@ class WsClient {
   WsClient& operator=(const WsClient&) = delete;
 
   /// Connects to 127.0.0.1:port and upgrades @p target. @p receive_buffer > 0
-  /// shrinks the socket's receive buffer (for the reader that never reads).
-  void connect(unsigned short port, const std::string& target = "/ws", int receive_buffer = 0);
+  /// shrinks the socket's receive buffer (for the reader that never reads); a
+  /// non-empty @p origin is sent as the Origin header, as a browser does. Throws
+  /// when the upgrade is refused.
+  void connect(unsigned short port, const std::string& target = "/ws", int receive_buffer = 0,
+               const std::string& origin = "");
   void send_text(std::string_view text);
   void send_binary(std::span<const std::uint8_t> bytes);
   /// The next message, or nullopt when the server closed the connection (then
@@ -57,7 +60,8 @@ struct HttpReply {
   std::string body;
 };
 /// Sends @p raw (a complete HTTP/1.1 request) to 127.0.0.1:port and reads the
-/// reply until the server closes (send "Connection: close").
+/// reply until the server closes (send "Connection: close"), at most 10 s
+/// without a byte.
 HttpReply http_raw(unsigned short port, const std::string& raw);
 /// GET (or another method) of @p target with Connection: close.
 HttpReply http_get(unsigned short port, const std::string& target,
@@ -90,6 +94,9 @@ std::string source_dir();
 std::string binary_dir();
 /// Runs a command and returns its standard output (throws when it fails).
 std::string run_command(const std::string& command);
+
+/// The bytes of a gzip stream, decompressed with zlib (throws when it is not one).
+std::string gunzip(std::string_view gzip);
 
 /// The text of a grab message, as a client sends it; corner "bottom" or "top".
 std::string grab(std::uint32_t seq, double x, double y, const char* corner = "bottom");
