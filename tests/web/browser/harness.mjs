@@ -29,9 +29,12 @@ export function freePort() {
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
-/** Starts `pageturn serve --port <port> --web-root web` and waits until it serves `/`. */
-export async function startServer(port) {
-  const child = spawn(binary, ['serve', '--port', String(port), '--web-root', path.join(repo, 'web')],
+/**
+ * Starts `pageturn serve --port <port> --web-root web` (and @p args) and waits
+ * until it serves `/`.
+ */
+export async function startServer(port, args = []) {
+  const child = spawn(binary, ['serve', '--port', String(port), '--web-root', path.join(repo, 'web'), ...args],
     { stdio: ['ignore', 'pipe', 'pipe'] });
   let log = '';
   child.stdout.on('data', (d) => { log += d; });
