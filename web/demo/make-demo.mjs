@@ -133,6 +133,7 @@ function targetSvg() {
 }
 
 // Pages ------------------------------------------------------------------------
+
 rmSync(pagesDir, { recursive: true, force: true });
 mkdirSync(pagesDir, { recursive: true });
 const canvases = [];
@@ -147,6 +148,22 @@ for (let n = 1; n <= PAGE_COUNT; ++n) {
 }
 writeFileSync(join(pagesDir, 'target.svg'), targetSvg());
 canvases.push({ file: 'target.svg', label: 'Colour target', width: PAGE_W, height: PAGE_H, behavior: 'non-paged' });
+
+// The table of contents (IIIF structures): the title page, each chapter (it
+// begins on every page n with n % 6 === 2), the fold-out inside its chapter.
+const canvasNo = (file) => canvases.findIndex((c) => c.file === file) + 1;
+const chapters = [];
+for (let n = 2; n <= PAGE_COUNT; n += 6) {
+  const last = Math.min(PAGE_COUNT, n + 5);
+  const files = [];
+  for (let k = n; k <= last; ++k) {
+    files.push(`p${pad(k)}.svg`);
+    if (k === FOLDOUT_AFTER) files.push('foldout.svg');
+  }
+  chapters.push({ label: `Chapter ${Math.floor(n / 6) + 1}`, files,
+    sub: files.includes('foldout.svg') ? [{ label: 'Fold-out: a map', files: ['foldout.svg'] }] : [] });
+}
+const contents = [{ label: 'Title page', files: ['p001.svg'], sub: [] }, ...chapters];
 
 // IIIF Presentation 3.0 (ids are relative to the manifest: the demo is served
 // from whatever host runs it; the reader resolves them against the manifest URL).
@@ -166,6 +183,8 @@ const manifest3 = {
     width: c.width,
     height: c.height,
     ...(c.behavior ? { behavior: [c.behavior] } : {}),
+    // The page's own SVG scales to any size: it is its thumbnail too.
+    thumbnail: [{ id: `pages/${c.file}`, type: 'Image', format: 'image/svg+xml', width: 150, height: 220 }],
     items: [{
       id: `${base}/canvas/${k + 1}/page`,
       type: 'AnnotationPage',
@@ -177,6 +196,18 @@ const manifest3 = {
         target: `${base}/canvas/${k + 1}`,
       }],
     }],
+  })),
+  structures: contents.map((r, k) => ({
+    id: `${base}/range/${k + 1}`,
+    type: 'Range',
+    label: { en: [r.label] },
+    // In reading order: a canvas of a sub-range is given as that range.
+    items: r.files.map((f) => {
+      const j = r.sub.findIndex((sub) => sub.files.includes(f));
+      if (j < 0) return { id: `${base}/canvas/${canvasNo(f)}`, type: 'Canvas' };
+      return { id: `${base}/range/${k + 1}.${j + 1}`, type: 'Range', label: { en: [r.sub[j].label] },
+        items: r.sub[j].files.map((g) => ({ id: `${base}/canvas/${canvasNo(g)}`, type: 'Canvas' })) };
+    }),
   })),
 };
 writeFileSync(join(here, 'manifest.json'), JSON.stringify(manifest3, null, 1) + '\n');
@@ -198,6 +229,7 @@ const manifest2 = {
       width: c.width,
       height: c.height,
       ...(c.behavior ? { viewingHint: c.behavior } : {}),
+      thumbnail: { '@id': `pages/${c.file}`, format: 'image/svg+xml', width: 150, height: 220 },
       images: [{
         '@type': 'oa:Annotation',
         motivation: 'sc:painting',
@@ -206,6 +238,17 @@ const manifest2 = {
       }],
     })),
   }],
+  structures: [
+    { '@id': `${base}/range/0`, '@type': 'sc:Range', label: 'Contents', viewingHint: 'top',
+      ranges: contents.map((r, k) => `${base}/range/${k + 1}`) },
+    ...contents.flatMap((r, k) => [
+      { '@id': `${base}/range/${k + 1}`, '@type': 'sc:Range', label: r.label,
+        canvases: r.files.map((f) => `${base}/canvas/${canvasNo(f)}`),
+        ranges: r.sub.map((sub, j) => `${base}/range/${k + 1}.${j + 1}`) },
+      ...r.sub.map((sub, j) => ({ '@id': `${base}/range/${k + 1}.${j + 1}`, '@type': 'sc:Range', label: sub.label,
+        canvases: sub.files.map((f) => `${base}/canvas/${canvasNo(f)}`) })),
+    ]),
+  ],
 };
 writeFileSync(join(here, 'manifest-rtl.json'), JSON.stringify(manifest2, null, 1) + '\n');
 console.log(`wrote ${readdirSync(pagesDir).length} pages, manifest.json, manifest-rtl.json in ${here}`);

@@ -13,6 +13,8 @@
  * - `viewingDirection` `right-to-left` (the book is mirrored: the first page is
  *   on the left and pages turn from left to right);
  * - `start` (2.x `startCanvas`);
+ * - `structures`, the ranges of a table of contents (3.0 nested Ranges with
+ *   Canvas items; 2.x ranges with `canvases` and `ranges`), as book.contents;
  * - images through the IIIF Image API (2 and 3) when the body has a service,
  *   at the size the screen needs; a plain image body is used as it is.
  */
@@ -238,7 +240,82 @@ export function readBook(input, options = {}) {
     pages, skipped, start,
   };
   book.spreads = layoutSpreads(book);
+  book.contents = readContents(m, version, pages);
   return book;
+}
+
+/** At most this many entries and this depth of a table of contents are read. */
+const MAX_CONTENTS = 2000;
+const MAX_DEPTH = 8;
+
+/**
+ * The table of contents of a manifest: [{label, page, depth}] in reading order,
+ * page the index (into @p pages) of the range's first canvas that is a page,
+ * depth its nesting (0 at the top). Ranges without a label or without any such
+ * canvas are left out (their children are kept), as are 3.0 ranges marked
+ * `no-nav`; a 2.x range with viewingHint `top` is the root, not an entry. A
+ * malformed `structures` gives no contents, never an error: the book still reads.
+ */
+export function readContents(m, version, pages) {
+  const structures = asArray(m.structures).filter(isObject);
+  if (!structures.length) return [];
+  const pageOf = new Map(pages.map((p, k) => [p.id, k]));
+  const out = [];
+  const seen = new Set();
+  if (version === 3) {
+    const canvasIds = (range, depth, acc) => {
+      if (depth > MAX_DEPTH) return acc;
+      for (const item of asArray(range.items)) {
+        if (!isObject(item) && typeof item !== 'string') continue;
+        const type = typeOf(item);
+        if (type === 'Range') canvasIds(item, depth + 1, acc);
+        else acc.push(idOf(type === 'SpecificResource' ? item.source : item));
+      }
+      return acc;
+    };
+    const walk = (range, depth) => {
+      if (out.length >= MAX_CONTENTS || depth > MAX_DEPTH || seen.has(range)) return;
+      seen.add(range);
+      const nav = !hints(range.behavior).includes('no-nav');
+      const label = labelText(range.label);
+      const first = canvasIds(range, 0, []).map((id) => pageOf.get(id)).find((k) => k !== undefined);
+      const entry = nav && label !== undefined && first !== undefined;
+      if (entry) out.push({ label, page: first, depth });
+      for (const item of asArray(range.items)) if (isObject(item) && typeOf(item) === 'Range') walk(item, entry ? depth + 1 : depth);
+    };
+    for (const r of structures) walk(r, 0);
+  } else {
+    const byId = new Map(structures.map((r) => [idOf(r), r]));
+    const children = new Set(structures.flatMap((r) => asArray(r.ranges).map(idOf)));
+    const firstPage = (range, depth) => {
+      if (depth > MAX_DEPTH) return undefined;
+      const own = asArray(range.canvases).map((c) => pageOf.get(idOf(c))).find((k) => k !== undefined);
+      if (own !== undefined) return own;
+      for (const id of asArray(range.ranges).map(idOf)) {
+        const r = byId.get(id);
+        const k = r && firstPage(r, depth + 1);
+        if (k !== undefined) return k;
+      }
+      return undefined;
+    };
+    const walk = (range, depth) => {
+      if (out.length >= MAX_CONTENTS || depth > MAX_DEPTH || seen.has(range)) return;
+      seen.add(range);
+      const root = hints(range.viewingHint).includes('top');
+      const label = labelText(range.label);
+      const first = firstPage(range, 0);
+      const entry = !root && label !== undefined && first !== undefined;
+      if (entry) out.push({ label, page: first, depth });
+      for (const id of asArray(range.ranges).map(idOf)) {
+        const r = byId.get(id);
+        if (r) walk(r, entry ? depth + 1 : depth);
+      }
+    };
+    // The roots: a range marked top, else every range no other range lists.
+    const tops = structures.filter((r) => hints(r.viewingHint).includes('top'));
+    for (const r of tops.length ? tops : structures.filter((r) => !children.has(idOf(r)))) walk(r, 0);
+  }
+  return out;
 }
 
 function finishPage(c, index) {

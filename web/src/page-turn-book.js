@@ -64,14 +64,19 @@ button:focus-visible, select:focus-visible { outline: 3px solid #3b6fd8; outline
 .goto { font: inherit; width: 6em; min-height: 2em; padding: 0 6px; border: 1px solid #b9b2a4; border-radius: 4px; }
 .goto[aria-invalid="true"] { border-color: #a3400b; box-shadow: 0 0 0 2px #f3c9b6; }
 .goto:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
+.contents { font: inherit; min-height: 2em; max-width: 12em; }
+/* The status shrinks (its whole text in its tooltip) rather than wrap the bar:
+   a longer message must not resize the book under a drag. */
 .status { margin-left: auto; font-size: 12px; color: #555; min-width: 0; overflow: hidden;
-  text-overflow: ellipsis; white-space: nowrap; }
+  text-overflow: ellipsis; white-space: nowrap; flex: 1 1 8em; text-align: right; }
 :host([data-layout="single"]) .bar { gap: 6px; padding: 4px 6px; }
 :host([data-layout="single"]) .pages { min-width: 0; flex: 1; }
 :host([data-layout="single"]) .nav { flex: 1 1 100%; }
 :host([data-layout="single"]) .model-label { font-size: 0; }
 :host([data-layout="single"]) .model-label select { font-size: 14px; }
 :host([data-layout="single"]) .status { flex: 1; }
+:host([data-layout="single"]) .goto { width: 4.5em; }
+:host([data-layout="single"]) .contents { max-width: 8em; }
 .status.offline { color: #a3400b; }
 .message { position: absolute; inset: 0 0 44px 0; display: none; align-items: center; justify-content: center;
   padding: 20px; text-align: center; color: #7a1f12; }
@@ -109,6 +114,7 @@ export class PageTurnBook extends HTMLElement {
             <input class="goto" type="text" size="6" enterkeyhint="go" autocomplete="off"
               aria-label="Go to page: a number or a label" placeholder="Go to…">
           </div>
+          <select class="contents" aria-label="Contents" hidden></select>
           <label class="model-label">Model <select class="model" aria-label="Page model"></select></label>
           <span class="status" role="status"></span>
         </div>
@@ -116,8 +122,9 @@ export class PageTurnBook extends HTMLElement {
     this.ui = {
       canvas: root.querySelector('canvas'), message: root.querySelector('.message'),
       bar: root.querySelector('.bar'), prev: root.querySelector('.prev'), next: root.querySelector('.next'),
-      pages: root.querySelector('.pages'), model: root.querySelector('select'), status: root.querySelector('.status'),
+      pages: root.querySelector('.pages'), model: root.querySelector('select.model'), status: root.querySelector('.status'),
       goto: root.querySelector('.goto'), corners: [...root.querySelectorAll('.corner')],
+      contents: root.querySelector('.contents'),
     };
     // One page at a time (narrow or portrait screens): which page of the spread is framed.
     this.single = false;
@@ -279,6 +286,7 @@ export class PageTurnBook extends HTMLElement {
     this.scene.setMirrored(book.direction === 'right-to-left');
     this.ui.bar.classList.toggle('rtl', book.direction === 'right-to-left');
     this.setAttribute('aria-label', `Book: ${book.title}`);
+    this.#fillContents();
     this.#resize();
     this.#helloAgain();
     this.spread = -1;
@@ -355,7 +363,7 @@ export class PageTurnBook extends HTMLElement {
   #status(state, text, detail = '') {
     // Unchanged text is not written again, so a screen reader does not repeat it.
     if (this.ui.status.textContent !== text) this.ui.status.textContent = text;
-    this.ui.status.title = detail;
+    this.ui.status.title = detail ? `${text} (${detail})` : text;
     this.ui.status.classList.toggle('offline', state === 'offline');
     this.ui.status.dataset.state = state;
   }
@@ -639,6 +647,17 @@ export class PageTurnBook extends HTMLElement {
 
   // Navigation -----------------------------------------------------------------
 
+  /** The table of contents (IIIF ranges) as a menu; hidden for a book without one. */
+  #fillContents() {
+    const sel = this.ui.contents;
+    const entries = this.book?.contents ?? [];
+    const options = [new Option('Contents…', '', true, true)];
+    options[0].disabled = true;
+    for (const e of entries) options.push(new Option(`${'\u2003'.repeat(Math.min(4, e.depth))}${e.label}`, String(e.page)));
+    sel.replaceChildren(...options);
+    sel.hidden = entries.length === 0;
+  }
+
   /** The page box: a label or a number; a page the book does not have is marked invalid. */
   #goToTyped() {
     const box = this.ui.goto;
@@ -864,6 +883,11 @@ export class PageTurnBook extends HTMLElement {
       if (ev.key === 'Enter') this.#goToTyped();
     });
     this.ui.goto.addEventListener('change', () => this.#goToTyped());
+    this.ui.contents.addEventListener('change', () => {
+      const k = Number(this.ui.contents.value);
+      this.ui.contents.selectedIndex = 0;
+      if (Number.isInteger(k) && k >= 0) this.goTo(k);
+    });
     this.ui.goto.addEventListener('input', () => this.ui.goto.removeAttribute('aria-invalid'));
     this.addEventListener('keydown', (ev) => this.#key(ev));
   }

@@ -91,7 +91,7 @@ describe('the model menu holds only what the server names in ready.models', { sk
       window.menus = [];
       const b = document.createElement('page-turn-book');
       for (const [k, v] of Object.entries(attrs)) b.setAttribute(k, v);
-      const sel = b.shadowRoot.querySelector('select');
+      const sel = b.shadowRoot.querySelector('select.model');
       const record = () => window.menus.push({ state: b.connectionState,
         options: [...sel.options].map((o) => ({ value: o.value, text: o.textContent })), value: sel.value, disabled: sel.disabled });
       new MutationObserver(record).observe(sel, { childList: true, attributes: true });
@@ -103,7 +103,7 @@ describe('the model menu holds only what the server names in ready.models', { sk
 
   const menu = () => page.evaluate(() => {
     const b = document.querySelector('page-turn-book');
-    const sel = b.shadowRoot.querySelector('select');
+    const sel = b.shadowRoot.querySelector('select.model');
     return { state: b.connectionState, options: [...sel.options].map((o) => ({ value: o.value, text: o.textContent })),
       value: sel.value, disabled: sel.disabled, ready: b.connection?.ready ?? null };
   });
@@ -178,7 +178,7 @@ describe('the model menu holds only what the server names in ready.models', { sk
       // Choosing another model from the menu: the server's ready keeps the same list.
       const other = served.find((x) => x !== 'peel3d');
       await page.evaluate((x) => {
-        const sel = document.querySelector('page-turn-book').shadowRoot.querySelector('select');
+        const sel = document.querySelector('page-turn-book').shadowRoot.querySelector('select.model');
         sel.value = x;
         sel.dispatchEvent(new Event('change'));
       }, other);

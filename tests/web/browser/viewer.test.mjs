@@ -30,7 +30,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     const r = b.shadowRoot;
     return { spread: b.spread, spreads: b.spreadCount, stats: { ...b.stats }, connection: b.connectionState,
       pagesText: r.querySelector('.pages').textContent, status: r.querySelector('.status').textContent,
-      direction: b.book?.direction, model: r.querySelector('select').value };
+      direction: b.book?.direction, model: r.querySelector('select.model').value };
   });
 
   const corner = (x, y) => page.evaluate(([x, y]) => document.querySelector('page-turn-book').clientPointOf(x, y), [x, y]);
@@ -173,14 +173,19 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
       // The rates while the drag moves (a rest longer than a second empties them).
       const rate = b.stats.grabsPerSecond;
       const fps = b.stats.framesPerSecond;
-      // The pointer held still: the same position again, frame after frame.
+      // The pointer held still: the same position again, frame after frame. The
+      // aim may correct the corner over a few of these frames (at most 6 grabs);
+      // the second half of the rest must send none.
+      let settled = 0;
       for (let f = 0; f < rest; ++f) {
+        if (f === rest >> 1) settled = b.stats.grabsSent;
         send('pointermove', c);
         await frame();
       }
+      const restGrabs = rest ? b.stats.grabsSent - settled : 0;
       const grabsBeforeRelease = b.stats.grabsSent - grabs0;
       if (release) send('pointerup', c);
-      return { frames: counted, grabs: grabsBeforeRelease, rate, fps };
+      return { frames: counted, grabs: grabsBeforeRelease, rate, fps, restGrabs };
     }, [from, to, frames, perFrame, release, rest]);
 
   test('a fast drag sends at most one grab per animation frame, and none while the pointer rests', async () => {
@@ -188,11 +193,11 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     const r = await burstDrag({ x: W - 0.002, y: 0.002 }, { x: 0.06, y: 0.04 }, { frames: 30, perFrame: 5, rest: 20, release: false });
     console.log(`# burst drag: ${r.grabs} grabs over ${r.frames} animation frames (150 pointer moves), ` +
       `${r.rate} grabs/s and ${r.fps} frames drawn/s in stats`);
-    assert.ok(r.grabs <= 30 + 1, `grabs ${r.grabs} for 30 frames of moves`);
+    assert.ok(r.grabs <= 30 + 6 + 1, `grabs ${r.grabs} for 30 frames of moves and the aim's corrections`);
+    assert.equal(r.restGrabs, 0, 'no grab while the pointer rests');
     assert.ok(r.grabs <= r.frames + 1, `grabs ${r.grabs} > frames ${r.frames} + 1`);
     assert.ok(r.grabs >= 15, `the drag was posed: ${r.grabs} grabs`);
     assert.ok(r.rate > 0 && r.fps > 0, 'stats report the rates');
-    // 20 frames of a resting pointer added no grab: at most the 30 of the motion.
     await page.evaluate(() => document.querySelector('page-turn-book').shadowRoot.querySelector('canvas')
       .dispatchEvent(new PointerEvent('pointerup', { pointerId: 41, bubbles: true })));
     await waitTurnEnd();
@@ -264,6 +269,16 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await box.press('ArrowRight');
     await sleep(300);
     assert.equal((await state()).spread, spread);
+    // The table of contents: the demo's ranges, a chapter chosen.
+    const contents = page.locator('page-turn-book').locator('select.contents');
+    assert.equal(await contents.isVisible(), true);
+    const labels = await contents.locator('option').allTextContents();
+    assert.deepEqual(labels.map((l) => l.trim()), ['Contents…', 'Title page', 'Chapter 1', 'Chapter 2', 'Chapter 3',
+      'Fold-out: a map', 'Chapter 4', 'Chapter 5', 'Chapter 6']);
+    await contents.selectOption({ label: 'Chapter 4' });
+    await page.waitForFunction(() => document.querySelector('page-turn-book').pages.includes(20), null, { timeout: 5000 });
+    assert.equal(await page.evaluate(() => location.hash), '#page=20', 'Chapter 4 begins on page 20');
+    await page.screenshot({ path: path.join(artifacts, 'viewer-contents.png') });
     // The count at the end of the book.
     await page.evaluate(() => document.querySelector('page-turn-book').goTo(1e9));
     s = await state();
@@ -417,7 +432,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await page.goto(`http://127.0.0.1:${port}/two-books.html`);
     await page.waitForFunction(() => [...document.querySelectorAll('page-turn-book')].every((b) => b.book && b.connectionState === 'ready'), null, { timeout: 20000 });
     const read = () => page.evaluate(() => [...document.querySelectorAll('page-turn-book')].map((b) => ({
-      spread: b.spread, direction: b.book.direction, model: b.shadowRoot.querySelector('select').value, turns: b.stats.turns })));
+      spread: b.spread, direction: b.book.direction, model: b.shadowRoot.querySelector('select.model').value, turns: b.stats.turns })));
     let books = await read();
     assert.deepEqual(books.map((b) => [b.direction, b.model]), [['left-to-right', 'peel2d'], ['right-to-left', 'cylinder']]);
     const events = page.evaluate(() => new Promise((resolve) => {
