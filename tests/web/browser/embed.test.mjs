@@ -12,8 +12,8 @@ import path from 'node:path';
 import { repo, skipReason, freePort, sleep, startServer, stopServer, launchChromium } from './harness.mjs';
 
 const artifacts = path.join(repo, 'artifacts');
-const bundle = path.join(repo, 'web/dist/page-turn-book.js');
-const skip = skipReason || (!existsSync(bundle) && 'web/dist/page-turn-book.js is missing (scripts/bundle)');
+const bundle = path.join(repo, 'web/dist/page-turn-book.js');  // lint-refs: allow (built by scripts/bundle)
+const skip = skipReason || (!existsSync(bundle) && 'web/dist/page-turn-book.js is missing (scripts/bundle)');  // lint-refs: allow
 
 /** A plain HTTP server for web/embed.html alone: the embedding site. */
 function embeddingSite(port) {
