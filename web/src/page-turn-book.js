@@ -12,6 +12,9 @@
  *   model     the model to ask the server for (default cone); the model menu offers
  *             only what the server names in its ready message (ready.models)
  *   paper     paper stock (default office80)
+ *   theme     light or dark (default: the reader's prefers-color-scheme); the
+ *             colours are CSS custom properties (--ptb-background, --ptb-bar,
+ *             --ptb-text, --ptb-accent, …) an embedder may set
  *   url-sync  (boolean) open at the URL's `#page=N` or `#page=<label>` and keep
  *             it on the page shown (history.replaceState: no history entry per
  *             turn); for a page with one book
@@ -39,35 +42,55 @@ const SINGLE_BELOW_PX = 600;
 const SINGLE_PORTRAIT_PX = 900;
 
 const STYLE = `
-:host { display: block; position: relative; min-height: 240px; aspect-ratio: 3 / 2; max-height: 100svh;
-  font: 14px system-ui, sans-serif; color: #222; outline: none; }
+/* The colours an embedder may change (the pages keep their paper). */
+:host {
+  --ptb-background: #e9e6df; --ptb-bar: #f6f4ef; --ptb-text: #222; --ptb-muted: #555;
+  --ptb-border: #b9b2a4; --ptb-rule: #d8d3c8; --ptb-control: #fff; --ptb-accent: #3b6fd8;
+  --ptb-warning: #a3400b; --ptb-error: #7a1f12;
+  display: block; position: relative; min-height: 240px; aspect-ratio: 3 / 2; max-height: 100svh;
+  font: 14px system-ui, sans-serif; color: var(--ptb-text); outline: none; color-scheme: light; }
+/* Dark: the reader's preference, or theme="dark"; theme="light" keeps it light. */
+@media (prefers-color-scheme: dark) {
+  :host(:not([theme="light"])) {
+    --ptb-background: #1d1f22; --ptb-bar: #2a2c30; --ptb-text: #e8e6e1; --ptb-muted: #b4b0a8;
+    --ptb-border: #5b5f66; --ptb-rule: #3a3d42; --ptb-control: #34373c; --ptb-accent: #7fa6ff;
+    --ptb-warning: #f0a070; --ptb-error: #ff9a8a; color-scheme: dark; }
+}
+:host([theme="dark"]) {
+  --ptb-background: #1d1f22; --ptb-bar: #2a2c30; --ptb-text: #e8e6e1; --ptb-muted: #b4b0a8;
+  --ptb-border: #5b5f66; --ptb-rule: #3a3d42; --ptb-control: #34373c; --ptb-accent: #7fa6ff;
+  --ptb-warning: #f0a070; --ptb-error: #ff9a8a; color-scheme: dark; }
+:host(:fullscreen) { aspect-ratio: auto; max-height: none; width: 100vw; height: 100vh; }
+:host(:fullscreen) .frame { border-radius: 0; }
 /* One page at a time on narrow screens: the page's own proportions, and the
    book never taller than the viewport. */
 :host([data-layout="single"]) { aspect-ratio: 5 / 8; }
-:host(:focus-visible) .frame { box-shadow: 0 0 0 3px #3b6fd8; }
+:host(:focus-visible) .frame { box-shadow: 0 0 0 3px var(--ptb-accent); }
 .frame { position: absolute; inset: 0; display: flex; flex-direction: column; border-radius: 6px;
-  overflow: hidden; background: #e9e6df; }
+  overflow: hidden; background: var(--ptb-background); }
 /* Vertical swipes over the book scroll the document and a pinch zooms it; a
    drag from a page corner (the .corner zones over the canvas) is the book's. */
 canvas { flex: 1; min-height: 0; width: 100%; display: block; touch-action: pan-y pinch-zoom; cursor: grab; }
 .corner { position: absolute; touch-action: none; cursor: grab; }
 canvas.dragging { cursor: grabbing; }
-.bar { display: flex; align-items: center; gap: 10px; padding: 6px 10px; background: #f6f4ef;
-  border-top: 1px solid #d8d3c8; flex-wrap: wrap; }
+.bar { display: flex; align-items: center; gap: 10px; padding: 6px 10px; background: var(--ptb-bar);
+  border-top: 1px solid var(--ptb-rule); flex-wrap: wrap; }
 .bar.rtl .nav { flex-direction: row-reverse; }
 .nav { display: flex; align-items: center; gap: 8px; }
-button { font: inherit; min-width: 2.4em; min-height: 2em; border: 1px solid #b9b2a4; border-radius: 4px;
-  background: #fff; cursor: pointer; }
+button, select, .goto { color: inherit; background: var(--ptb-control); border: 1px solid var(--ptb-border);
+  border-radius: 4px; }
+button { font: inherit; min-width: 2.4em; min-height: 2em; cursor: pointer; }
 button:disabled { opacity: 0.4; cursor: default; }
-button:focus-visible, select:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
+button:focus-visible, select:focus-visible { outline: 3px solid var(--ptb-accent); outline-offset: 1px; }
+button[aria-pressed="true"] { border-color: var(--ptb-accent); }
 .pages { min-width: 9em; text-align: center; }
-.goto { font: inherit; width: 6em; min-height: 2em; padding: 0 6px; border: 1px solid #b9b2a4; border-radius: 4px; }
-.goto[aria-invalid="true"] { border-color: #a3400b; box-shadow: 0 0 0 2px #f3c9b6; }
-.goto:focus-visible { outline: 3px solid #3b6fd8; outline-offset: 1px; }
+.goto { font: inherit; width: 6em; min-height: 2em; padding: 0 6px; }
+.goto[aria-invalid="true"] { border-color: var(--ptb-warning); box-shadow: 0 0 0 1px var(--ptb-warning); }
+.goto:focus-visible { outline: 3px solid var(--ptb-accent); outline-offset: 1px; }
 .contents { font: inherit; min-height: 2em; max-width: 12em; }
 /* The status shrinks (its whole text in its tooltip) rather than wrap the bar:
    a longer message must not resize the book under a drag. */
-.status { margin-left: auto; font-size: 12px; color: #555; min-width: 0; overflow: hidden;
+.status { margin-left: auto; font-size: 12px; color: var(--ptb-muted); min-width: 0; overflow: hidden;
   text-overflow: ellipsis; white-space: nowrap; flex: 1 1 8em; text-align: right; }
 :host([data-layout="single"]) .bar { gap: 6px; padding: 4px 6px; }
 :host([data-layout="single"]) .pages { min-width: 0; flex: 1; }
@@ -77,9 +100,9 @@ button:focus-visible, select:focus-visible { outline: 3px solid #3b6fd8; outline
 :host([data-layout="single"]) .status { flex: 1; }
 :host([data-layout="single"]) .goto { width: 4.5em; }
 :host([data-layout="single"]) .contents { max-width: 8em; }
-.status.offline { color: #a3400b; }
+.status.offline { color: var(--ptb-warning); }
 .message { position: absolute; inset: 0 0 44px 0; display: none; align-items: center; justify-content: center;
-  padding: 20px; text-align: center; color: #7a1f12; }
+  padding: 20px; text-align: center; color: var(--ptb-error); }
 .message.shown { display: flex; }
 `;
 
@@ -94,7 +117,7 @@ export class PageTurnBook extends HTMLElement {
   #offline = false;
 
   static get observedAttributes() {
-    return ['manifest', 'images', 'server', 'model', 'url-sync'];
+    return ['manifest', 'images', 'server', 'model', 'url-sync', 'theme'];
   }
 
   constructor() {
@@ -116,6 +139,8 @@ export class PageTurnBook extends HTMLElement {
           </div>
           <select class="contents" aria-label="Contents" hidden></select>
           <label class="model-label">Model <select class="model" aria-label="Page model"></select></label>
+          <button class="fullscreen" type="button" aria-label="Full screen" aria-pressed="false" title="Full screen (f)"><svg width="14" height="14" viewBox="0 0 14 14" aria-hidden="true"
+            fill="none" stroke="currentColor" stroke-width="1.8"><path d="M1 5V1h4M9 1h4v4M13 9v4H9M5 13H1V9"/></svg></button>
           <span class="status" role="status"></span>
         </div>
       </div>`;
@@ -124,7 +149,7 @@ export class PageTurnBook extends HTMLElement {
       bar: root.querySelector('.bar'), prev: root.querySelector('.prev'), next: root.querySelector('.next'),
       pages: root.querySelector('.pages'), model: root.querySelector('select.model'), status: root.querySelector('.status'),
       goto: root.querySelector('.goto'), corners: [...root.querySelectorAll('.corner')],
-      contents: root.querySelector('.contents'),
+      contents: root.querySelector('.contents'), fullscreen: root.querySelector('.fullscreen'),
     };
     // One page at a time (narrow or portrait screens): which page of the spread is framed.
     this.single = false;
@@ -170,6 +195,10 @@ export class PageTurnBook extends HTMLElement {
         return;
       }
     }
+    this.darkQuery = globalThis.matchMedia?.('(prefers-color-scheme: dark)');
+    this.onScheme = () => this.#applyTheme();
+    this.darkQuery?.addEventListener?.('change', this.onScheme);
+    this.#applyTheme();
     this.onHashChange = () => this.#followFragment();
     window.addEventListener('hashchange', this.onHashChange);
     this.resizer = new ResizeObserver(() => this.#resize());
@@ -181,6 +210,7 @@ export class PageTurnBook extends HTMLElement {
 
   disconnectedCallback() {
     window.removeEventListener('hashchange', this.onHashChange);
+    this.darkQuery?.removeEventListener?.('change', this.onScheme);
     this.resizer?.disconnect();
     this.connection?.dispose();
     this.connection = null;
@@ -194,6 +224,7 @@ export class PageTurnBook extends HTMLElement {
     if (name === 'manifest' || name === 'images') this.#load();
     else if (name === 'server') this.#connect();
     else if (name === 'model') this.#switchModel(after);
+    else if (name === 'theme') this.#applyTheme();
   }
 
   /** Frees the GPU resources and the connection. */
@@ -242,6 +273,16 @@ export class PageTurnBook extends HTMLElement {
     this.queue = [];
     this.askedPage = index; // the URL names the page asked for, not its spread's first
     this.#setSpread(spreadOfPage(this.book.spreads, index));
+  }
+
+  /** The book alone on the screen (the Fullscreen API), or back; a no-op where it is not offered. */
+  async toggleFullscreen() {
+    try {
+      if (document.fullscreenElement === this) await document.exitFullscreen();
+      else if (this.requestFullscreen && document.fullscreenEnabled !== false) await this.requestFullscreen();
+    } catch (e) {
+      this.#status(this.ui.status.dataset.state, `Full screen refused: ${e.message}`);
+    }
   }
 
   /** Client (viewport) coordinates of a point of the book in book coordinates (metres). */
@@ -645,6 +686,14 @@ export class PageTurnBook extends HTMLElement {
     });
   }
 
+  /** The 3D scene's background follows the theme's --ptb-background. */
+  #applyTheme() {
+    if (!this.scene) return;
+    const css = getComputedStyle(this).getPropertyValue('--ptb-background').trim();
+    if (css) this.scene.setBackground(css);
+    this.#invalidate();
+  }
+
   // Navigation -----------------------------------------------------------------
 
   /** The table of contents (IIIF ranges) as a menu; hidden for a book without one. */
@@ -877,6 +926,10 @@ export class PageTurnBook extends HTMLElement {
       z.addEventListener('pointercancel', (ev) => this.#pointerUp(ev, true));
     }
     this.ui.prev.addEventListener('click', () => this.prev());
+    this.ui.fullscreen.addEventListener('click', () => this.toggleFullscreen());
+    this.addEventListener('fullscreenchange', () => {
+      this.ui.fullscreen.setAttribute('aria-pressed', String(document.fullscreenElement === this));
+    });
     this.ui.next.addEventListener('click', () => this.next());
     this.ui.model.addEventListener('change', () => this.setAttribute('model', this.ui.model.value));
     this.ui.goto.addEventListener('keydown', (ev) => {
@@ -1083,6 +1136,9 @@ export class PageTurnBook extends HTMLElement {
     if (ev.key in map) {
       ev.preventDefault();
       this.#requestTurn(map[ev.key], 'keyboard');
+    } else if ((ev.key === 'f' || ev.key === 'F') && !ev.ctrlKey && !ev.metaKey && !ev.altKey) {
+      ev.preventDefault();
+      this.toggleFullscreen();
     } else if (ev.key === 'Home' || ev.key === 'End') {
       ev.preventDefault();
       if (!this.book) return;

@@ -200,6 +200,15 @@ export class BookScene {
   }
 
   /** Sets whether the book is drawn mirrored (right to left). */
+  /** The colour around the book (a CSS colour; the viewer's --ptb-background). */
+  setBackground(css) {
+    try {
+      this.renderer.setClearColor(new THREE.Color(css), 1);
+    } catch {
+      /* not a colour three.js reads: keep the last one */
+    }
+  }
+
   setMirrored(mirrored) {
     this.mirrored = mirrored;
     this.book.scale.x = mirrored ? -1 : 1;

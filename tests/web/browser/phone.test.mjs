@@ -83,6 +83,9 @@ describe('the viewer on a phone', { skip }, () => {
     assert.deepEqual(seen, ['Page 2 of 37 [1 left]', 'Page 3 of 37 [1 right]', 'Page 4 of 37 [2 left]',
       'Page 3 of 37 [1 right]', 'Page 2 of 37 [1 left]']);
     await page.screenshot({ path: path.join(artifacts, 'phone-portrait-page2.png') });
+    await page.addScriptTag({ path: path.join(repo, 'web/node_modules/axe-core/axe.min.js') });
+    const violations = await page.evaluate(async () => (await axe.run(document)).violations.map((v) => v.id));
+    assert.deepEqual(violations, [], 'axe-core on the phone layout');
     // Taps: on the right part of the framed page forward, on its left part back.
     const spine = await client(-0.15 * W, 0.5 * H); // the left page framed: the spine is its right edge
     await page.touchscreen.tap(spine.x, spine.y);

@@ -328,6 +328,62 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.deepEqual(far, []);
   });
 
+  test('full screen by the button and by f; a dark theme by attribute, its colours custom properties', async () => {
+    await openDemo();
+    await page.locator('page-turn-book').focus();
+    await page.keyboard.press('f');
+    await page.waitForFunction(() => document.fullscreenElement === document.querySelector('page-turn-book'), null, { timeout: 5000 });
+    const full = await page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      const r = b.getBoundingClientRect();
+      return { w: r.width, h: r.height, vw: innerWidth, vh: innerHeight,
+        pressed: b.shadowRoot.querySelector('.fullscreen').getAttribute('aria-pressed') };
+    });
+    assert.equal(full.pressed, 'true');
+    assert.ok(Math.abs(full.w - full.vw) < 2 && Math.abs(full.h - full.vh) < 2, JSON.stringify(full));
+    await sleep(300);
+    await page.screenshot({ path: path.join(artifacts, 'viewer-fullscreen.png') });
+    await page.locator('page-turn-book').locator('button.fullscreen').click();
+    await page.waitForFunction(() => !document.fullscreenElement, null, { timeout: 5000 });
+    // Dark, by attribute: the toolbar's and the scene's colours change.
+    const colours = () => page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      const bar = getComputedStyle(b.shadowRoot.querySelector('.bar'));
+      const c = new Uint8Array(4);
+      const gl = b.shadowRoot.querySelector('canvas').getContext('webgl2') ?? b.shadowRoot.querySelector('canvas').getContext('webgl');
+      b.scene.render();
+      gl.readPixels(2, 2, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, c);
+      return { bar: bar.backgroundColor, text: bar.color, corner: [...c.slice(0, 3)] };
+    });
+    const light = await colours();
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('theme', 'dark'));
+    await sleep(200);
+    const dark = await colours();
+    console.log(`# theme: light ${JSON.stringify(light)}, dark ${JSON.stringify(dark)}`);
+    assert.notEqual(dark.bar, light.bar);
+    assert.ok(dark.corner.every((v) => v < 60), `the scene's background is dark: ${dark.corner}`);
+    assert.ok(light.corner.every((v) => v > 200), `and was light: ${light.corner}`);
+    await page.screenshot({ path: path.join(artifacts, 'viewer-dark.png') });
+    // An embedder's own colour.
+    await page.evaluate(() => document.querySelector('page-turn-book').style.setProperty('--ptb-bar', 'rgb(10, 80, 20)'));
+    assert.equal((await colours()).bar, 'rgb(10, 80, 20)');
+    await page.evaluate(() => { const b = document.querySelector('page-turn-book'); b.removeAttribute('theme'); b.style.removeProperty('--ptb-bar'); });
+  });
+
+  test('axe-core finds no accessibility violation, light and dark, before and after a turn', async () => {
+    await openDemo();
+    await page.addScriptTag({ path: path.join(repo, 'web/node_modules/axe-core/axe.min.js') });
+    const violations = () => page.evaluate(async () => (await axe.run(document)).violations
+      .map((v) => `${v.id} (${v.impact}): ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`));
+    assert.deepEqual(await violations(), []);
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('theme', 'dark'));
+    assert.deepEqual(await violations(), [], 'dark');
+    await page.evaluate(() => document.querySelector('page-turn-book').removeAttribute('theme'));
+    await page.evaluate(() => document.querySelector('page-turn-book').next());
+    await waitTurnEnd();
+    assert.deepEqual(await violations(), [], 'after a turn');
+  });
+
   test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
