@@ -154,6 +154,7 @@ export class PageTurnBook extends HTMLElement {
     // One page at a time (narrow or portrait screens): which page of the spread is framed.
     this.single = false;
     this.framed = 'right';
+    this.zoomK = 1; // the view's zoom (1: the whole book or page); zoomAt: its centre
     this.book = null;
     this.spread = 0;
     this.sheet = { ...DEFAULT_PAGE };
@@ -273,6 +274,43 @@ export class PageTurnBook extends HTMLElement {
     this.queue = [];
     this.askedPage = index; // the URL names the page asked for, not its spread's first
     this.#setSpread(spreadOfPage(this.book.spreads, index));
+  }
+
+  /** The view's zoom: 1 is the whole book (or page); up to 8. */
+  get zoom() {
+    return this.zoomK;
+  }
+
+  /**
+   * Zooms the view @p k times (1 to 8) towards @p at (a book point, metres;
+   * default: where it looks now). Page images are asked for at the resolution
+   * the zoomed view needs (IIIF Image API sizes where the manifest has them).
+   */
+  setZoom(k, at) {
+    if (!this.scene || !this.book) return;
+    const W = this.sheet.width;
+    const H = this.sheet.height;
+    const kk = Math.max(1, Math.min(8, Number(k) || 1));
+    const base = { x: this.single ? (this.framed === 'left' ? -W / 2 : W / 2) : 0, y: H / 2 };
+    const c = at ?? this.zoomAt ?? base;
+    this.zoomK = kk;
+    this.zoomAt = kk > 1 ? { x: Math.max(-W, Math.min(W, c.x)), y: Math.max(0, Math.min(H, c.y)) } : base;
+    this.scene.setZoom(kk, this.zoomAt.x, this.zoomAt.y);
+    this.setAttribute('data-zoomed', String(kk > 1));
+    this.#placeCorners();
+    this.#requestTextures();
+    this.#invalidate();
+  }
+
+  /** Zooms by @p factor about the client point (@p cx, @p cy): that book point stays under it. */
+  #zoomBy(factor, cx, cy) {
+    const from = this.zoomK;
+    const to = Math.max(1, Math.min(8, from * factor));
+    if (to === from) return;
+    const p = cx !== undefined ? this.scene.pick(cx, cy) : null;
+    const c = this.zoomK > 1 ? this.zoomAt : { x: this.single ? (this.framed === 'left' ? -0.5 : 0.5) * this.sheet.width : 0, y: this.sheet.height / 2 };
+    const at = p ? { x: p.x + ((c.x - p.x) * from) / to, y: p.y + ((c.y - p.y) * from) / to } : c;
+    this.setZoom(to, at);
   }
 
   /** The book alone on the screen (the Fullscreen API), or back; a no-op where it is not offered. */
@@ -570,6 +608,11 @@ export class PageTurnBook extends HTMLElement {
   /** Points the camera at the open book, or at the framed page (panned when @p animate). */
   #applyView(animate) {
     if (!this.scene) return;
+    if (this.zoomK > 1) {
+      this.zoomK = 1;
+      this.scene.setZoom(1, 0, 0);
+      this.setAttribute('data-zoomed', 'false');
+    }
     const W = this.sheet.width;
     const to = this.single ? { x: this.framed === 'left' ? -W / 2 : W / 2, pages: 1 } : { x: 0, pages: 2 };
     cancelAnimationFrame(this.viewFrame);
@@ -606,7 +649,7 @@ export class PageTurnBook extends HTMLElement {
    */
   #placeCorners() {
     const zones = this.ui.corners;
-    if (!this.scene || !this.book || this.viewFrame) {
+    if (!this.scene || !this.book || this.viewFrame || this.zoomK > 1) {
       for (const z of zones) z.hidden = true;
       return;
     }
@@ -889,6 +932,7 @@ export class PageTurnBook extends HTMLElement {
 
   #requestTurn(dir, source) {
     if (!this.book) return;
+    if (this.zoomK > 1) this.setZoom(1); // a turn shows the whole page again
     if (this.turn) {
       if (this.queue.length < 4) this.queue.push(dir);
       return;
@@ -919,6 +963,13 @@ export class PageTurnBook extends HTMLElement {
     canvas.addEventListener('pointermove', (ev) => this.#pointerMove(ev));
     canvas.addEventListener('pointerup', (ev) => this.#pointerUp(ev, false));
     canvas.addEventListener('pointercancel', (ev) => this.#pointerUp(ev, true));
+    // Ctrl + wheel (and a trackpad's pinch, which browsers send as one) zooms
+    // about the pointer; a plain wheel scrolls the document as ever.
+    canvas.addEventListener('wheel', (ev) => {
+      if (!ev.ctrlKey || !this.book) return;
+      ev.preventDefault();
+      this.#zoomBy(Math.exp(-ev.deltaY * 0.01), ev.clientX, ev.clientY);
+    }, { passive: false });
     for (const z of this.ui.corners) {
       z.addEventListener('pointerdown', (ev) => this.#pointerDown(ev));
       z.addEventListener('pointermove', (ev) => this.#pointerMove(ev));
@@ -950,6 +1001,15 @@ export class PageTurnBook extends HTMLElement {
     if (this.press && this.press.id !== ev.pointerId) {
       // A second finger: a pinch, not a turn (a drag under way keeps going).
       if (!this.press.moved) this.press = null;
+      return;
+    }
+    if (this.zoomK > 1 && !this.turn) {
+      // Zoomed in, a drag moves the view: a gesture is a pan or a turn, never both.
+      ev.preventDefault();
+      try {
+        this.ui.canvas.setPointerCapture(ev.pointerId);
+      } catch { /* synthetic events have no capture */ }
+      this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, pan: true, moved: false };
       return;
     }
     const p = this.#bookPoint(ev);
@@ -988,6 +1048,15 @@ export class PageTurnBook extends HTMLElement {
     if (!pr || ev.pointerId !== pr.id) return;
     ev.preventDefault();
     if (pr.queued) return;
+    if (pr.pan) {
+      const a = this.scene.pick(pr.x, pr.y);
+      const b = this.scene.pick(ev.clientX, ev.clientY);
+      pr.x = ev.clientX;
+      pr.y = ev.clientY;
+      pr.moved = true;
+      if (a && b) this.setZoom(this.zoomK, { x: this.zoomAt.x + a.x - b.x, y: this.zoomAt.y + a.y - b.y });
+      return;
+    }
     if (pr.tapOnly) {
       if (Math.hypot(ev.clientX - pr.x, ev.clientY - pr.y) > 10) pr.moved = true;
       return;
@@ -1095,6 +1164,7 @@ export class PageTurnBook extends HTMLElement {
     const pr = this.press;
     if (!pr || ev.pointerId !== pr.id) return;
     this.press = null;
+    if (pr.pan) return;
     if (pr.queued) {
       if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
       return;
@@ -1136,6 +1206,10 @@ export class PageTurnBook extends HTMLElement {
     if (ev.key in map) {
       ev.preventDefault();
       this.#requestTurn(map[ev.key], 'keyboard');
+    } else if ((ev.key === '+' || ev.key === '=' || ev.key === '-' || ev.key === '0') && !ev.ctrlKey && !ev.metaKey) {
+      ev.preventDefault();
+      if (ev.key === '0') this.setZoom(1);
+      else this.#zoomBy(ev.key === '-' ? 1 / 1.5 : 1.5);
     } else if ((ev.key === 'f' || ev.key === 'F') && !ev.ctrlKey && !ev.metaKey && !ev.altKey) {
       ev.preventDefault();
       this.toggleFullscreen();

@@ -122,6 +122,9 @@ export class BookScene {
     // What the camera frames: the centre's x in the book's own frame, m, and
     // how many page widths wide (2: the open book; 1: one page, on a phone).
     this.view = { x: 0, pages: 2 };
+    // Zoom: the camera k times nearer, looking at (x, y) of the book's plane
+    // (book frame); k = 1 is the whole view.
+    this.zoom = { k: 1, x: 0, y: 0 };
   }
 
   #solidTexture(color) {
@@ -209,6 +212,12 @@ export class BookScene {
     }
   }
 
+  /** Zooms @p k times (≥ 1) towards the book point (@p x, @p y) (book frame). */
+  setZoom(k, x, y) {
+    this.zoom = { k: Math.max(1, k), x, y };
+    this.fit();
+  }
+
   setMirrored(mirrored) {
     this.mirrored = mirrored;
     this.book.scale.x = mirrored ? -1 : 1;
@@ -266,12 +275,15 @@ export class BookScene {
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
     const needH = H * 1.12;
     const needW = this.view.pages * W * 1.08;
-    const dist = Math.max(needH, needW / aspect) / (2 * Math.tan(fov / 2));
+    const z = this.zoom;
+    const dist = Math.max(needH, needW / aspect) / (2 * Math.tan(fov / 2)) / z.k;
     const tilt = THREE.MathUtils.degToRad(16);
-    const cx = (this.mirrored ? -1 : 1) * this.view.x;
-    this.camera.position.set(cx, H / 2 - dist * Math.sin(tilt), dist * Math.cos(tilt));
+    const sx = this.mirrored ? -1 : 1;
+    const cx = z.k > 1 ? sx * z.x : sx * this.view.x;
+    const cy = z.k > 1 ? z.y : H / 2;
+    this.camera.position.set(cx, cy - dist * Math.sin(tilt), dist * Math.cos(tilt));
     this.camera.up.set(0, 1, 0);
-    this.camera.lookAt(cx, H / 2, 0);
+    this.camera.lookAt(cx, cy, 0);
     this.camera.updateProjectionMatrix();
   }
 

@@ -384,6 +384,48 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.deepEqual(await violations(), [], 'after a turn');
   });
 
+  test('ctrl + wheel zooms about the pointer and a drag then pans, never turns; keys zoom and 0 resets', async () => {
+    await openDemo();
+    const view = () => page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      return { k: b.zoom, at: b.zoomAt, px: b.scene.pagePixels().width, turning: !!b.turn, spread: b.spread };
+    });
+    const before = await view();
+    const target = await corner(0.5 * W, 0.7 * H); // a line of the title page
+    await page.mouse.move(target.x, target.y);
+    await page.keyboard.down('Control');
+    for (let k = 0; k < 4; ++k) await page.mouse.wheel(0, -60);
+    await page.keyboard.up('Control');
+    await sleep(200);
+    const zoomed = await view();
+    assert.ok(zoomed.k > 2, `zoom ${zoomed.k}`);
+    assert.ok(zoomed.px > 2 * before.px, `the page drawn ${zoomed.px} px wide, ${before.px} before`);
+    // The book point under the pointer stayed under it.
+    const under = await page.evaluate(([x, y]) => document.querySelector('page-turn-book').scene.pick(x, y), [target.x, target.y]);
+    assert.ok(Math.hypot(under.x - 0.5 * W, under.y - 0.7 * H) < 0.01 * W, JSON.stringify(under));
+    await page.screenshot({ path: path.join(artifacts, 'viewer-zoomed.png') });
+    // A drag pans (from the outer half of the page, where it would turn it unzoomed).
+    const c = target;
+    await page.mouse.move(c.x, c.y);
+    await page.mouse.down();
+    await page.mouse.move(c.x - 200, c.y + 40, { steps: 8 });
+    await page.mouse.up();
+    const panned = await view();
+    assert.equal(panned.turning, false, 'no turn while zoomed');
+    assert.ok(panned.at.x > zoomed.at.x + 0.005, `panned: ${JSON.stringify(zoomed.at)} → ${JSON.stringify(panned.at)}`);
+    await page.locator('page-turn-book').focus();
+    await page.keyboard.press('0');
+    assert.equal((await view()).k, 1);
+    await page.keyboard.press('+');
+    assert.equal((await view()).k, 1.5);
+    // A turn shows the whole page again.
+    await page.keyboard.press('ArrowRight');
+    await waitTurnEnd();
+    const after = await view();
+    assert.equal(after.k, 1);
+    assert.equal(after.spread, 1);
+  });
+
   test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
@@ -415,7 +457,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal((await state()).spread, 0);
     // The buttons are focusable and labelled.
     const labels = await page.evaluate(() => [...document.querySelector('page-turn-book').shadowRoot.querySelectorAll('button')].map((b) => b.getAttribute('aria-label')));
-    assert.deepEqual(labels, ['Previous page', 'Next page']);
+    assert.deepEqual(labels, ['Previous page', 'Next page', 'Full screen']);
   });
 
   test('a right-to-left manifest is mirrored and turns the other way', async () => {
