@@ -291,8 +291,8 @@ export class PageTurnBook extends HTMLElement {
     const W = this.sheet.width;
     const H = this.sheet.height;
     const kk = Math.max(1, Math.min(8, Number(k) || 1));
-    const base = { x: this.single ? (this.framed === 'left' ? -W / 2 : W / 2) : 0, y: H / 2 };
-    const c = at ?? this.zoomAt ?? base;
+    const base = this.zoomK > 1 ? this.zoomAt : this.scene.center;
+    const c = at ?? base;
     this.zoomK = kk;
     this.zoomAt = kk > 1 ? { x: Math.max(-W, Math.min(W, c.x)), y: Math.max(0, Math.min(H, c.y)) } : base;
     this.scene.setZoom(kk, this.zoomAt.x, this.zoomAt.y);
@@ -308,9 +308,17 @@ export class PageTurnBook extends HTMLElement {
     const to = Math.max(1, Math.min(8, from * factor));
     if (to === from) return;
     const p = cx !== undefined ? this.scene.pick(cx, cy) : null;
-    const c = this.zoomK > 1 ? this.zoomAt : { x: this.single ? (this.framed === 'left' ? -0.5 : 0.5) * this.sheet.width : 0, y: this.sheet.height / 2 };
-    const at = p ? { x: p.x + ((c.x - p.x) * from) / to, y: p.y + ((c.y - p.y) * from) / to } : c;
+    const c = this.zoomK > 1 ? this.zoomAt : this.scene.center;
+    let at = p ? { x: p.x + ((c.x - p.x) * from) / to, y: p.y + ((c.y - p.y) * from) / to } : c;
     this.setZoom(to, at);
+    // The book is tilted to the view, so a zoom is not a uniform scaling of the
+    // screen: a few corrections put the point back under the pointer.
+    for (let k = 0; p && k < 3; ++k) {
+      const q = this.scene.pick(cx, cy);
+      if (!q) break;
+      at = { x: this.zoomAt.x + p.x - q.x, y: this.zoomAt.y + p.y - q.y };
+      this.setZoom(to, at);
+    }
   }
 
   /** The book alone on the screen (the Fullscreen API), or back; a no-op where it is not offered. */

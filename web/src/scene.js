@@ -276,15 +276,51 @@ export class BookScene {
     const needH = H * 1.12;
     const needW = this.view.pages * W * 1.08;
     const z = this.zoom;
-    const dist = Math.max(needH, needW / aspect) / (2 * Math.tan(fov / 2)) / z.k;
+    let dist = Math.max(needH, needW / aspect) / (2 * Math.tan(fov / 2)) / z.k;
     const tilt = THREE.MathUtils.degToRad(16);
     const sx = this.mirrored ? -1 : 1;
     const cx = z.k > 1 ? sx * z.x : sx * this.view.x;
-    const cy = z.k > 1 ? z.y : H / 2;
-    this.camera.position.set(cx, cy - dist * Math.sin(tilt), dist * Math.cos(tilt));
-    this.camera.up.set(0, 1, 0);
-    this.camera.lookAt(cx, cy, 0);
-    this.camera.updateProjectionMatrix();
+    let cy = z.k > 1 ? z.y : H / 2;
+    const place = () => {
+      this.center = { x: sx * cx, y: cy }; // what the camera looks at, book frame
+      this.camera.position.set(cx, cy - dist * Math.sin(tilt), dist * Math.cos(tilt));
+      this.camera.up.set(0, 1, 0);
+      this.camera.lookAt(cx, cy, 0);
+      this.camera.updateProjectionMatrix();
+      this.camera.updateMatrixWorld();
+    };
+    place();
+    if (z.k > 1) return;
+    // The whole view also frames a page lifted mid-turn: standing near the
+    // spine (its top edge up to about 0.7 W above the book) and curling over
+    // the page framed. The camera looks a little higher and draws back until
+    // those points are in view too, so the framing does not change when a
+    // turn starts.
+    const x0 = this.view.x - (this.view.pages * W) / 2;
+    const x1 = this.view.x + (this.view.pages * W) / 2;
+    const clampX = (x) => Math.max(x0, Math.min(x1, x));
+    // One page at a time, the turning page leaves the view across the spine:
+    // only the page itself is framed, as large as it fits.
+    const lifted = this.view.pages > 1.5
+      ? [[clampX(0), H, 0.7 * W], [clampX(0.5 * W), H, 0.5 * W], [clampX(-0.5 * W), H, 0.5 * W]] : [];
+    const points = [[x0, 0, 0], [x1, 0, 0], [x0, H, 0], [x1, H, 0], ...lifted];
+    const v = new THREE.Vector3();
+    for (let round = 0; round < 3; ++round) {
+      let lo = Infinity;
+      let hi = -Infinity;
+      let m = 0;
+      for (const [x, y, h] of points) {
+        v.set(sx * x, y, h).project(this.camera);
+        lo = Math.min(lo, v.y);
+        hi = Math.max(hi, v.y);
+        m = Math.max(m, Math.abs(v.x));
+      }
+      // Centre the points vertically, then draw back (or nearer) until the
+      // wider of their two half-spans is 0.94 of the view's.
+      cy += ((hi + lo) / 2) * dist * Math.tan(fov / 2);
+      dist *= Math.max((hi - lo) / 2, m) / (lifted.length ? 0.94 : 0.97);
+      place();
+    }
   }
 
   /** Pixels (CSS) that one page's width covers on screen. */

@@ -585,10 +585,10 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await openDemo();
     const gridOf = async () => page.evaluate(() => document.querySelector('page-turn-book').connection.ready.grid);
     const [nx0] = await gridOf();
-    await page.setViewportSize({ width: 480, height: 400 });
+    await page.setViewportSize({ width: 640, height: 360 });
     await page.waitForFunction((n) => document.querySelector('page-turn-book').connection.ready.grid[0] < 0.75 * n, nx0, { timeout: 10000 });
     const [nx1, ny1] = await gridOf();
-    console.log(`# grid ${nx0} columns at 900 px wide, ${nx1}x${ny1} at 480 px`);
+    console.log(`# grid ${nx0} columns at 900 × 640 px, ${nx1}x${ny1} at 640 × 360 px`);
     assert.ok(ny1 > nx1, 'rows in the page\'s proportion');
     await page.setViewportSize({ width: 900, height: 640 });
     await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('manifest', 'demo/no-such-manifest.json'));
