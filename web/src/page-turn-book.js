@@ -569,7 +569,14 @@ export class PageTurnBook extends HTMLElement {
       if (t.dir > 0) right = spreads[this.spread + 1].right;
       else left = spreads[this.spread - 1].left;
     }
-    this.scene.setStatic(left && this.#face(left), right && this.#face(right));
+    // A side with no page is the inside of a cover only at the book's ends;
+    // within the book (a page alone before a fold-out) it is blank paper.
+    const leftFrom = t && t.drawn && t.dir < 0 ? this.spread - 1 : this.spread;
+    const rightFrom = t && t.drawn && t.dir > 0 ? this.spread + 1 : this.spread;
+    const blank = { texture: null, slot: { u0: 0, u1: 1 } };
+    const leftFace = left ? this.#face(left) : leftFrom > 0 ? blank : null;
+    const rightFace = right ? this.#face(right) : rightFrom < spreads.length - 1 ? blank : null;
+    this.scene.setStatic(leftFace, rightFace);
     this.scene.setStacks(this.spread, spreads.length - 1 - this.spread);
     // One page at a time, the other page of the spread is a step too.
     const pan = (side) => this.single && this.framed !== side && !!s[side];

@@ -426,6 +426,25 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal(after.spread, 1);
   });
 
+  test('a page alone within the book faces blank paper; only the covers\' insides are endpaper', async () => {
+    await openDemo();
+    const sides = () => page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      const name = (m) => (m.material.map === b.scene.blank ? 'blank' : m.material.map === b.scene.endpaper ? 'endpaper' : 'page');
+      return { left: name(b.scene.left), right: name(b.scene.right), pages: b.pages };
+    });
+    assert.deepEqual((await sides()).left, 'endpaper', 'inside the front cover');
+    const alone = await page.evaluate(() => document.querySelector('page-turn-book').book.spreads
+      .findIndex((sp, k, all) => k > 0 && k < all.length - 1 && (!sp.left || !sp.right)));
+    assert.ok(alone > 0, 'the demo has a page alone mid-book (before its fold-out)');
+    await page.evaluate((k) => { const b = document.querySelector('page-turn-book'); b.goTo(b.book.spreads[k].pages[0]); }, alone);
+    await sleep(200);
+    const mid = await sides();
+    assert.ok(mid.left === 'blank' || mid.right === 'blank', JSON.stringify(mid));
+    assert.ok(mid.left !== 'endpaper' && mid.right !== 'endpaper', JSON.stringify(mid));
+    await page.screenshot({ path: path.join(artifacts, 'viewer-blank-before-foldout.png') });
+  });
+
   test('the keyboard turns pages: arrows, Page Up/Down, Home, End', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
