@@ -326,6 +326,7 @@ export class PageTurnBook extends HTMLElement {
     try {
       if (document.fullscreenElement === this) await document.exitFullscreen();
       else if (this.requestFullscreen && document.fullscreenEnabled !== false) await this.requestFullscreen();
+      this.ui.fullscreen.setAttribute('aria-pressed', String(document.fullscreenElement === this));
     } catch (e) {
       this.#status(this.ui.status.dataset.state, `Full screen refused: ${e.message}`);
     }

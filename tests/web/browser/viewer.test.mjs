@@ -332,7 +332,11 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await openDemo();
     await page.locator('page-turn-book').focus();
     await page.keyboard.press('f');
-    await page.waitForFunction(() => document.fullscreenElement === document.querySelector('page-turn-book'), null, { timeout: 5000 });
+    await page.waitForFunction(() => {
+      const b = document.querySelector('page-turn-book');
+      return document.fullscreenElement === b && b.shadowRoot.querySelector('.fullscreen').getAttribute('aria-pressed') === 'true';
+    }, null, { timeout: 5000 });
+    await sleep(200); // the resize that follows
     const full = await page.evaluate(() => {
       const b = document.querySelector('page-turn-book');
       const r = b.getBoundingClientRect();
