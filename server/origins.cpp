@@ -4,17 +4,11 @@
 #include <cctype>
 
 #include "models/core/error.hpp"
+#include "server/text.hpp"
 
 namespace pageturn::server {
 
 namespace {
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
 
 bool reject(std::string* why, const char* reason) {
   if (why) *why = reason;
@@ -43,7 +37,7 @@ bool parse_authority(std::string_view text, std::string& host, int& port, std::s
         }))
       return reject(why, "a host of other characters than letters, digits, '-', '_' and '.'");
   }
-  host = lower(text.substr(0, end));
+  host = ascii_lower(text.substr(0, end));
   port = 0;
   if (end == text.size()) return true;
   if (text[end] == '/')
@@ -92,7 +86,7 @@ std::optional<Origin> parse_origin(std::string_view text, std::string* why) {
     return std::nullopt;
   }
   Origin o;
-  o.scheme = lower(text.substr(0, sep));
+  o.scheme = ascii_lower(text.substr(0, sep));
   if (o.scheme != "http" && o.scheme != "https") {
     reject(why, "a scheme other than http or https");
     return std::nullopt;

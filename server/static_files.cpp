@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "models/core/error.hpp"
+#include "server/text.hpp"
 
 namespace pageturn::server {
 
@@ -105,6 +106,18 @@ Resolved WebRoot::resolve(std::string_view target) const {
   return Resolved{S::ok, real, {}};
 }
 
+namespace {
+
+/// The extension of the last segment of @p path, lower case, with its dot.
+std::string extension(std::string_view path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) return {};
+  return ascii_lower(path.substr(dot));
+}
+
+}  // namespace
+
 std::string_view mime_type(std::string_view path) {
   static constexpr std::array<std::pair<std::string_view, std::string_view>, 24> kTypes{{
       {".html", "text/html; charset=utf-8"},
@@ -132,13 +145,8 @@ std::string_view mime_type(std::string_view path) {
       {".gltf", "model/gltf+json"},
       {".ktx2", "image/ktx2"},
   }};
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash))
-    return "application/octet-stream";
-  std::string ext(path.substr(dot));
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = extension(path);
+  if (ext.empty()) return "application/octet-stream";
   for (const auto& [e, type] : kTypes)
     if (e == ext) return type;
   return "application/octet-stream";
@@ -146,25 +154,10 @@ std::string_view mime_type(std::string_view path) {
 
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
   return s;
-}
-
-/// The extension of the last segment of @p path, lower case, with its dot.
-std::string extension(std::string_view path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) return {};
-  return lower(path.substr(dot));
 }
 
 /// A charge per cache entry besides its bytes (the key, the node, the map slot).
@@ -213,7 +206,7 @@ bool accepts_gzip(std::string_view accept_encoding) {
     const std::string_view item = accept_encoding.substr(start, comma - start);
     start = comma + 1;
     const auto semi = std::min(item.find(';'), item.size());
-    const std::string coding = lower(trim(item.substr(0, semi)));
+    const std::string coding = ascii_lower(trim(item.substr(0, semi)));
     if (coding.empty()) continue;
     double q = 1;
     std::string_view params = item.substr(semi);

@@ -106,6 +106,9 @@ button[aria-pressed="true"] { border-color: var(--ptb-accent); }
 .message.shown { display: flex; }
 `;
 
+/** @p side of spread @p sp if it has a page there, else its other side. */
+const framedSide = (sp, side) => (sp[side] ? side : side === 'left' ? 'right' : 'left');
+
 /** The turn animation: the corner moves along this path, streamed as grabs. */
 function pathPoint(a, b, t, lift) {
   const e = t < 0.5 ? 2 * t * t : 1 - 2 * (1 - t) * (1 - t); // ease in-out
@@ -609,7 +612,7 @@ export class PageTurnBook extends HTMLElement {
   #setFocus(side, animate) {
     const sp = this.book?.spreads[this.spread];
     if (!sp) return;
-    if (!sp[side]) side = side === 'left' ? 'right' : 'left';
+    side = framedSide(sp, side);
     const changed = side !== this.framed;
     this.framed = side;
     this.#applyView(animate);
@@ -722,7 +725,7 @@ export class PageTurnBook extends HTMLElement {
     const sp = this.book.spreads[this.spread];
     let side = focus;
     if (!side) side = this.#sideOf(sp.pages.includes(this.askedPage) ? this.askedPage : -1);
-    this.framed = sp[side] ? side : side === 'left' ? 'right' : 'left';
+    this.framed = framedSide(sp, side);
     this.#applyView(animate);
     this.#layout();
     this.#requestTextures();

@@ -342,13 +342,7 @@ export class BookScene {
    * @returns {{x:number, y:number}|null}
    */
   pick(clientX, clientY) {
-    const r = this.canvas.getBoundingClientRect();
-    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
-    const ray = new THREE.Raycaster();
-    ray.setFromCamera(ndc, this.camera);
-    const hit = new THREE.Vector3();
-    if (!ray.ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 0, 1), 0), hit)) return null;
-    return { x: this.mirrored ? -hit.x : hit.x, y: hit.y };
+    return this.#rayHit(clientX, clientY, 0);
   }
 
   /**
@@ -356,13 +350,18 @@ export class BookScene {
    * a pointer, in the book's own frame; null when the ray misses that plane.
    */
   pickAt(clientX, clientY, z) {
+    return this.#rayHit(clientX, clientY, z + Z_LEAF);
+  }
+
+  /** The pointer's ray cut by the plane z = @p z of the scene (no allocation but the answer). */
+  #rayHit(clientX, clientY, z) {
     const r = this.canvas.getBoundingClientRect();
-    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
-    const ray = new THREE.Raycaster();
-    ray.setFromCamera(ndc, this.camera);
-    const hit = new THREE.Vector3();
-    if (!ray.ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 0, 1), -(z + Z_LEAF)), hit)) return null;
-    return { x: this.mirrored ? -hit.x : hit.x, y: hit.y };
+    const h = (this.hit ??= { ray: new THREE.Raycaster(), ndc: new THREE.Vector2(), plane: new THREE.Plane(new THREE.Vector3(0, 0, 1), 0), at: new THREE.Vector3() });
+    h.ndc.set(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    h.ray.setFromCamera(h.ndc, this.camera);
+    h.plane.constant = -z;
+    if (!h.ray.ray.intersectPlane(h.plane, h.at)) return null;
+    return { x: this.mirrored ? -h.at.x : h.at.x, y: h.at.y };
   }
 
   /**

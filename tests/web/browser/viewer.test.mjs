@@ -149,8 +149,8 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
    * to @p to, then (with @p release) the release at once. Returns the
    * animation frames counted meanwhile and the grabs sent.
    */
-  const burstDrag = (from, to, { frames = 30, perFrame = 5, release = true, rest = 0 } = {}) => page.evaluate(
-    async ([from, to, frames, perFrame, release, rest]) => {
+  const burstDrag = (from, to, { frames = 30, perFrame = 5, release = true, rest = 0, busyMs = 0 } = {}) => page.evaluate(
+    async ([from, to, frames, perFrame, release, rest, busyMs]) => {
       const b = document.querySelector('page-turn-book');
       const canvas = b.shadowRoot.querySelector('canvas');
       const send = (type, p) => canvas.dispatchEvent(new PointerEvent(type, {
@@ -160,7 +160,11 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
       const c = b.clientPointOf(to.x, to.y);
       const grabs0 = b.stats.grabsSent;
       let counted = 0;
-      const frame = () => new Promise((r) => requestAnimationFrame(() => { ++counted; r(); }));
+      // busyMs: the steps are spaced by waiting on the main thread, so that no
+      // frame drawn in between delays them (a flick's timing); else one per frame.
+      const frame = busyMs
+        ? () => { const until = performance.now() + busyMs; while (performance.now() < until); return Promise.resolve(); }
+        : () => new Promise((r) => requestAnimationFrame(() => { ++counted; r(); }));
       send('pointerdown', a);
       await frame();
       for (let f = 1; f <= frames; ++f) {
@@ -186,7 +190,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
       const grabsBeforeRelease = b.stats.grabsSent - grabs0;
       if (release) send('pointerup', c);
       return { frames: counted, grabs: grabsBeforeRelease, rate, fps, restGrabs };
-    }, [from, to, frames, perFrame, release, rest]);
+    }, [from, to, frames, perFrame, release, rest, busyMs]);
 
   test('a fast drag sends at most one grab per animation frame, and none while the pointer rests', async () => {
     await openDemo();
@@ -207,24 +211,8 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
   test('a flick released short of the spine completes the turn, and a click during a turn queues', async () => {
     await openDemo();
     // 0.4 W in 6 moves 8 ms apart, let go with the corner still over the page:
-    // about 8 page widths a second towards the spine. The moves are spaced by
-    // waiting on the main thread, so that no frame drawn in between delays them.
-    await page.evaluate(([from, to]) => {
-      const b = document.querySelector('page-turn-book');
-      const canvas = b.shadowRoot.querySelector('canvas');
-      const send = (type, p) => canvas.dispatchEvent(new PointerEvent(type, {
-        clientX: p.x, clientY: p.y, pointerId: 42, pointerType: 'mouse', button: 0, buttons: 1, bubbles: true, composed: true,
-      }));
-      const a = b.clientPointOf(from.x, from.y);
-      const c = b.clientPointOf(to.x, to.y);
-      send('pointerdown', a);
-      for (let k = 1; k <= 6; ++k) {
-        const until = performance.now() + 8;
-        while (performance.now() < until);
-        send('pointermove', { x: a.x + ((c.x - a.x) * k) / 6, y: a.y + ((c.y - a.y) * k) / 6 });
-      }
-      send('pointerup', c);
-    }, [{ x: W - 0.002, y: 0.002 }, { x: 0.6 * W, y: 0.01 }]);
+    // about 8 page widths a second towards the spine.
+    await burstDrag({ x: W - 0.002, y: 0.002 }, { x: 0.6 * W, y: 0.01 }, { frames: 6, perFrame: 1, busyMs: 8 });
     await waitTurnEnd();
     assert.equal((await state()).spread, 1, 'the flick turned the page');
     // A click on the right page while a turn animates: its turn follows.
