@@ -12,8 +12,15 @@
 // resampled model is), and how many frames the server served as the nearest
 // lattice pose or resampled linearly because the blend or the cubic broke the
 // strain bound (server::CachedModel), and the median time a frame takes to serve.
+// Then a reader's drags: 8 sweeps across the band (one per lens height, 400
+// grabs each, the corner's target moving about 0.1% of the page's width a
+// grab), the largest move of a vertex between two frames in a row and how many
+// frames move one more than 10 mm (a frame that snaps to a lattice pose does),
+// beside the largest move between two neighbouring lattice poses of the table.
 //
-// usage: served_strain [--cache-dir DIR] [--grids 37x54,...]
+// usage: served_strain [--cache-dir DIR] [--grids 37x54,...] [--mend lengths|none]
+//   --mend none: a blend that breaks the bound is not given back its lengths
+//   (server::CachedModel::Mend), the nearest lattice pose stands in at once.
 //   scripts/precompute-demo fills build/cache with the demo's tables first.
 #include <algorithm>
 #include <chrono>
@@ -62,6 +69,7 @@ double raw_strain(const std::vector<Vec3>& v, const Grid& g, const Sheet& sheet)
 int main(int argc, char** argv) {
   std::string dir = "build/cache";
   std::vector<Grid> grids{{37, 54}};
+  auto mend = server::CachedModel::Mend::lengths;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) {
@@ -71,6 +79,10 @@ int main(int argc, char** argv) {
     try {
       if (a == "--cache-dir") {
         dir = argv[++i];
+      } else if (a == "--mend") {
+        const std::string m = argv[++i];
+        if (m != "lengths" && m != "none") fail_input("--mend: lengths or none, got " + m);
+        mend = m == "none" ? server::CachedModel::Mend::none : server::CachedModel::Mend::lengths;
       } else if (a == "--grids") {
         grids.clear();
         std::stringstream ss(argv[++i]);
@@ -94,9 +106,11 @@ int main(int argc, char** argv) {
   std::printf(
       "| model | table grid | served grid | frames | worst stretch | worst compression beyond "
       "curvature | worst raw edge strain | frames over 6%% raw | frames the check refuses | served "
-      "nearest / linear | µs a frame, median | µs of its checks, median | the strain bound "
-      "(target) "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "mended / nearest / linear | µs a frame, median | µs a frame, slowest | µs of its checks, "
+      "median | the strain "
+      "bound (target) | worst vertex move between two frames of a drag, mm; frames over 10 mm "
+      "(frames mended / nearest) | worst move between neighbouring lattice poses, mm "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& table : store.tables()) {
     const cache::CacheKey& key = table->key();
     const PoseBounds bounds = server::served_bounds(key);
@@ -104,6 +118,7 @@ int main(int argc, char** argv) {
     served.insert(served.end(), grids.begin(), grids.end());
     for (const Grid& g : served) {
       server::CachedModel model(table, g);
+      model.set_mend(mend);
       double stretch = 0, compression = 0, raw = 0;
       int frames = 0, over6 = 0, refused = 0;
       std::vector<double> micros, check_micros;
@@ -147,13 +162,49 @@ int main(int argc, char** argv) {
         std::nth_element(m.begin(), m.begin() + m.size() / 2, m.end());
         return m[m.size() / 2];
       };
+      const long mended = model.mended_frames(), nearest = model.nearest_frames(),
+                 linear = model.linear_frames();
+      const double slowest = *std::max_element(micros.begin(), micros.end());
+      const double mid_micros = median(micros), mid_check = median(check_micros);
+      // The drags: one model of its own, so the counts above are the band's.
+      server::CachedModel dragged(table, g);
+      dragged.set_mend(mend);
+      double jump = 0;
+      int jumps = 0;  // frames that move a vertex more than kJump
+      constexpr int kDragGrabs = 400;
+      constexpr double kJump = 0.01;
+      for (int b = 0; b < 8; ++b) {
+        Pose last, pose;
+        for (int a = 0; a <= kDragGrabs; ++a) {
+          const double phi = std::numbers::pi * a / kDragGrabs, v = (b + 0.5) / 8;
+          const Vec2 p = cache::lens_point(key.sheet, key.lattice, phi, v);
+          dragged.pose(Pointer{p.x, p.y, Corner::bottom}, pose);
+          double move = 0;
+          if (a > 0)
+            for (std::size_t k = 0; k < pose.vertices.size(); ++k)
+              move = std::max(move, norm(pose.vertices[k] - last.vertices[k]));
+          jump = std::max(jump, move);
+          jumps += move > kJump ? 1 : 0;
+          std::swap(last, pose);
+        }
+      }
+      // The table's own largest move between two lattice poses next to each
+      // other along a lattice line (a flop's two sides): no blend is smoother.
+      double lattice_jump = 0;
+      for (int b = 0; b < key.lattice.across; ++b)
+        for (int a = 0; a + 1 < key.lattice.along; ++a) {
+          const auto p = table->file().vertices(a, b), q = table->file().vertices(a + 1, b);
+          for (std::size_t k = 0; k < p.size(); ++k)
+            lattice_jump = std::max(lattice_jump, norm(p[k] - q[k]));
+        }
       std::printf(
-          "| %s | %s | %s | %d | %.2f%% | %.2f%% | %.2f%% | %d | %d | %ld / %ld | %.1f | %.1f | "
-          "%.1f%% |\n",
+          "| %s | %s | %s | %d | %.2f%% | %.2f%% | %.2f%% | %d | %d | %ld / %ld / %ld | %.1f | "
+          "%.1f | %.1f | %.1f%% | %.1f, %d over %.0f mm (%ld / %ld) | %.1f |\n",
           key.model.c_str(), to_string(key.grid).c_str(), to_string(g).c_str(), frames,
-          100 * stretch, 100 * compression, 100 * raw, over6, refused, model.nearest_frames(),
-          model.linear_frames(), median(micros), median(check_micros),
-          100 * strain_bound(bounds, g, key.sheet));
+          100 * stretch, 100 * compression, 100 * raw, over6, refused, mended, nearest, linear,
+          mid_micros, slowest, mid_check, 100 * strain_bound(bounds, g, key.sheet), 1000 * jump,
+          jumps, 1000 * kJump, dragged.mended_frames(), dragged.nearest_frames(),
+          1000 * lattice_jump);
     }
   }
   return 0;

@@ -52,23 +52,29 @@ CacheTable::~CacheTable() {
   if (data_) ::munmap(const_cast<std::uint8_t*>(data_), size_);
 }
 
-void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target,
-                             bool nearest) const {
+CacheTable::Cell CacheTable::cell(Vec2 planar) const {
   const cache::CacheKey& k = key();
   const Vec2 c = cache::lattice_coords(k.sheet, k.lattice, planar);
   // Cell (a0, b0) with weights: bilinear in the lattice coordinates.
   const int a0 = std::clamp(static_cast<int>(std::floor(c.x)), 0, k.lattice.along - 2);
   const int b0 = std::clamp(static_cast<int>(std::floor(c.y)), 0, k.lattice.across - 2);
   const double s = std::clamp(c.x - a0, 0.0, 1.0), t = std::clamp(c.y - b0, 0.0, 1.0);
-  const cache::CacheFile::PoseView p00 = file_->pose(a0, b0), p10 = file_->pose(a0 + 1, b0),
-                                   p01 = file_->pose(a0, b0 + 1), p11 = file_->pose(a0 + 1, b0 + 1);
-  const double w00 = (1 - s) * (1 - t), w10 = s * (1 - t), w01 = (1 - s) * t, w11 = s * t;
-  const int n = k.grid.vertex_count();
+  return {{file_->pose(a0, b0), file_->pose(a0 + 1, b0), file_->pose(a0, b0 + 1),
+           file_->pose(a0 + 1, b0 + 1)},
+          {(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t}};
+}
+
+void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target,
+                             bool nearest) const {
+  const Cell cell = this->cell(planar);
+  const auto& [p00, p10, p01, p11] = cell.pose;
+  const auto& [w00, w10, w01, w11] = cell.weight;
+  const int n = key().grid.vertex_count();
   out.resize(static_cast<std::size_t>(n));
   if (nearest) {
     // The lattice pose of the largest weight, exact.
-    const double w = std::max({w00, w10, w01, w11});
-    const cache::CacheFile::PoseView& p = w == w00 ? p00 : w == w10 ? p10 : w == w01 ? p01 : p11;
+    const auto& p = cell.pose[static_cast<std::size_t>(
+        std::max_element(cell.weight.begin(), cell.weight.end()) - cell.weight.begin())];
     if (target) *target = p.target;
     for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = p.vertex(i);
     return;
@@ -81,7 +87,25 @@ void CacheTable::interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target,
   }
 }
 
+void CacheTable::interpolate_lengths(Vec2 planar, const GridLengths& constraints,
+                                     std::vector<Vec3>& scratch, std::vector<double>& out) const {
+  const Cell cell = this->cell(planar);
+  const int n = key().grid.vertex_count();
+  scratch.resize(static_cast<std::size_t>(n));
+  out.assign(constraints.size(), 0.0);
+  for (std::size_t c = 0; c < 4; ++c) {
+    if (cell.weight[c] == 0) continue;
+    for (int i = 0; i < n; ++i) scratch[static_cast<std::size_t>(i)] = cell.pose[c].vertex(i);
+    constraints.accumulate(scratch, cell.weight[c], out);
+  }
+}
+
 namespace {
+
+/// Sweeps a blend's lengths are given back in at most, checked every few: a
+/// sweep of a 9 × 13 table's 400 constraints takes about 12 µs here, and
+/// bench/served_strain measures what more sweeps would mend and cost.
+constexpr int kMendSweeps = 40, kMendCheckEvery = 4;
 
 ModelOptions with_grid(ModelOptions o, Grid grid) {
   if (grid.nx >= 2 && grid.ny >= 2) o.grid = grid;
@@ -105,7 +129,14 @@ CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
       stretch_limit_(strain_bound(bounds_, this->grid(), table_->key().sheet)),
       resampler_(table_->key().grid, this->grid(), options().support == Support::stack),
       linear_(table_->key().grid, this->grid(), options().support == Support::stack,
-              GridResampler::Interpolation::linear) {}
+              GridResampler::Interpolation::linear),
+      constraints_(table_->key().grid) {
+  // Held where every lattice pose holds the sheet: the spine's column, and the
+  // corner the pointer holds (bottom frame: its blend is the blended target).
+  const Grid g = table_->key().grid;
+  for (int j = 0; j < g.ny; ++j) fixed_.push_back(j * g.nx);
+  fixed_.push_back(g.nx - 1);
+}
 
 void CachedModel::pose_bottom(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
@@ -117,12 +148,27 @@ void CachedModel::pose_bottom(const Target& target, Pose& out) {
   std::vector<Vec3>& blend = same ? out.vertices : scratch_;
   // Bilinear between the cell's four lattice poses: where they are the same
   // sheet a little turned, the blend is a sheet too; where they differ in
-  // shape (across a flop, a curl that moves) the blend shortens the page, and
-  // the frame is the nearest lattice pose instead, exact.
+  // shape (a curl that moves, a flop) the blend shortens the page and is
+  // mended below.
   table_->interpolate(target.planar, blend, &out.target.position);
   if (!check_strain(blend, from, key.sheet, bounds_, from.nx - 1).ok()) {
-    table_->interpolate(target.planar, blend, &out.target.position, true);
-    ++nearest_frames_;
+    // Given back the lengths its lattice poses have (models/core/lengths.hpp)
+    // until the check passes; the nearest lattice pose where it does not.
+    bool mended = false;
+    if (mend_ == Mend::lengths) {
+      table_->interpolate_lengths(target.planar, constraints_, lattice_, lengths_);
+      for (int sweeps = 0; !mended && sweeps < kMendSweeps; sweeps += kMendCheckEvery) {
+        constraints_.restore(blend, lengths_, fixed_, options().support == Support::stack, 0,
+                             kMendCheckEvery);
+        mended = check_strain(blend, from, key.sheet, bounds_, from.nx - 1).ok();
+      }
+    }
+    if (mended) {
+      ++mended_frames_;
+    } else {
+      table_->interpolate(target.planar, blend, &out.target.position, true);
+      ++nearest_frames_;
+    }
   }
   if (same) return;
   // Another grid than the table's: the table's surface resampled at the

@@ -8,6 +8,7 @@
 /// A damaged, truncated, stale or foreign file is refused with a log line naming it
 /// and never served; the rest is served as usual.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "cache/format.hpp"
+#include "models/core/lengths.hpp"
 #include "models/core/model.hpp"
 #include "models/core/pose_check.hpp"
 #include "models/core/resample.hpp"
@@ -48,8 +50,20 @@ class CacheTable {
   /// @p nearest, the lattice pose of the largest bilinear weight. Thread-safe.
   void interpolate(Vec2 planar, std::vector<Vec3>& out, Vec3* target = nullptr,
                    bool nearest = false) const;
+  /// The lengths of @p constraints' edges and diagonals blended with the same
+  /// weights as interpolate()'s vertices, into @p out (@p scratch: one pose's
+  /// vertices). Thread-safe.
+  void interpolate_lengths(Vec2 planar, const GridLengths& constraints, std::vector<Vec3>& scratch,
+                           std::vector<double>& out) const;
 
  private:
+  /// The lattice cell around a target: its four poses (a0 b0, a1 b0, a0 b1,
+  /// a1 b1) and their bilinear weights.
+  struct Cell {
+    std::array<cache::CacheFile::PoseView, 4> pose;
+    std::array<double, 4> weight;
+  };
+  Cell cell(Vec2 planar) const;
   CacheTable() = default;
   std::filesystem::path path_;
   const std::uint8_t* data_ = nullptr;
@@ -77,8 +91,15 @@ class CachedModel final : public PageModel {
   std::string solver() const override { return table_->key().solver; }
   double tolerance() const override { return table_->key().tolerance; }
   const CacheTable& table() const { return *table_; }
-  /// Frames served as the nearest lattice pose (the blend broke the strain
-  /// bound) and resampled linearly (the cubic did), since construction.
+  /// How a blend that breaks the strain bound is mended before the nearest
+  /// lattice pose stands in for it: given back its lattice poses' lengths
+  /// (models/core/lengths.hpp; the default), or not at all.
+  enum class Mend { lengths, none };
+  void set_mend(Mend mend) { mend_ = mend; }
+  /// Frames whose blend was given back its lengths and then kept the bound;
+  /// served as the nearest lattice pose (the blend broke the strain bound even
+  /// so); and resampled linearly (the cubic did), since construction.
+  long mended_frames() const { return mended_frames_; }
   long nearest_frames() const { return nearest_frames_; }
   long linear_frames() const { return linear_frames_; }
 
@@ -91,13 +112,18 @@ class CachedModel final : public PageModel {
   /// model's strain bounds at the table's spacing).
   PoseBounds bounds_;
   double stretch_limit_;  ///< of a resampled frame: bounds_ at this grid
-  long nearest_frames_ = 0, linear_frames_ = 0;
+  Mend mend_ = Mend::lengths;
+  long mended_frames_ = 0, nearest_frames_ = 0, linear_frames_ = 0;
   std::vector<Vec3> scratch_;  // the table's grid, before resampling
   /// Onto another grid (its taps made once per session, not per pose: a
   /// division per vertex of every pose would cost about a sixth of the
   /// server's CPU under load).
   GridResampler resampler_;
-  GridResampler linear_;  ///< the fallback where the cubic overshoots
+  GridResampler linear_;     ///< the fallback where the cubic overshoots
+  GridLengths constraints_;  ///< the table's grid's
+  std::vector<double> lengths_;
+  std::vector<int> fixed_;     ///< the spine's column and the held corner
+  std::vector<Vec3> lattice_;  ///< one lattice pose, decoded
 };
 
 /// Every cache file (*.ptcache) of a directory.

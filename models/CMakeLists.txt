@@ -9,6 +9,7 @@ pageturn_add_library(models SOURCES
   core/pose_check.cpp
   core/model.cpp
   core/resample.cpp
+  core/lengths.cpp
   geometric/crease.cpp
   geometric/peel2d.cpp
   geometric/peel3d.cpp

@@ -79,9 +79,9 @@ TEST(CacheStore, ServesAValidFileAndAnswersLatticePointsExactly) {
 TEST(CacheStore, EveryServedFrameKeepsTheModelsStrainBound) {
   // The demo's lattice of spring-dihedral, whose neighbouring poses differ in
   // shape where the page curls and flops: blending them shortens the sheet
-  // (up to 60% in the demo's tables before this was checked). Served over the
-  // whole band, every frame keeps the strain bound at the table's grid (a blend
-  // that does not is served as the nearest lattice pose) and no resampled
+  // by up to 60%. Served over the whole band, every frame keeps the strain
+  // bound at the table's grid (a blend that does not is given back its
+  // lengths, or else served as the nearest lattice pose) and no resampled
   // frame stretches past it (where the cubic would, the polyline is served).
   TempDir dir;
   const ModelOptions o = options({9, 13});
@@ -90,7 +90,7 @@ TEST(CacheStore, EveryServedFrameKeepsTheModelsStrainBound) {
   const CacheStore store(dir.path());
   PoseBounds bounds = pose_bounds(paper_stock(key.paper), true, false);
   bounds.resolved_spacing = std::max(key.sheet.width / 8, key.sheet.height / 12);
-  long nearest = 0, linear = 0;
+  long mended = 0, nearest = 0, linear = 0;
   for (const Grid g : {Grid{9, 13}, Grid{20, 30}}) {
     auto model = store.make_model("spring-dihedral", options(g));
     ASSERT_TRUE(model);
@@ -107,12 +107,51 @@ TEST(CacheStore, EveryServedFrameKeepsTheModelsStrainBound) {
         else
           EXPECT_LE(c.stretch, strain_bound(bounds, g, key.sheet)) << a << " " << b;
       }
+    mended += cached.mended_frames();
     nearest += cached.nearest_frames();
     linear += cached.linear_frames();
   }
-  std::printf("160 frames a grid: %ld served as the nearest lattice pose, %ld resampled linearly\n",
-              nearest, linear);
-  EXPECT_GT(nearest, 0) << "no blend broke the bound: the test no longer exercises the fallback";
+  std::printf(
+      "160 frames a grid: %ld blends given back their lengths, %ld served as the nearest lattice "
+      "pose, %ld resampled linearly\n",
+      mended, nearest, linear);
+  EXPECT_GT(mended + nearest, 0) << "no blend broke the bound: the test no longer exercises it";
+}
+
+TEST(CacheStore, ADragAcrossTheBandMovesNoVertexFarBetweenTwoFrames) {
+  // spring-dihedral's demo lattice, whose neighbouring poses differ by up to
+  // 76 mm at a vertex where the curl moves along the turn: a blend there is
+  // given back its lattice poses' lengths instead of snapping to the nearest
+  // pose, so a reader's drag (8 sweeps across the band, a target step of
+  // about 0.1% of the page's width) moves no vertex by more than 15 mm from
+  // one frame to the next. Snapping (Mend::none) moves one by 76 mm.
+  TempDir dir;
+  const ModelOptions o = options({9, 13});
+  const auto key =
+      write_cache(dir.path(), "spring-dihedral", o, with_default_band("spring-dihedral", {24, 6}));
+  const CacheStore store(dir.path());
+  auto worst_move = [&](CachedModel::Mend mend) {
+    auto model = store.make_model("spring-dihedral", o);
+    auto& cached = dynamic_cast<CachedModel&>(*model);
+    cached.set_mend(mend);
+    double worst = 0;
+    for (int b = 0; b < 8; ++b) {
+      Pose last, pose;
+      for (int a = 0; a <= 400; ++a) {
+        const Vec2 p = cache::lens_point(key.sheet, key.lattice, M_PI * a / 400, (b + 0.5) / 8);
+        model->pose({p.x, p.y, Corner::bottom}, pose);
+        if (a > 0) worst = std::max(worst, max_error(pose.vertices, last.vertices));
+        std::swap(last, pose);
+      }
+    }
+    return worst;
+  };
+  const double mended = worst_move(CachedModel::Mend::lengths);
+  const double snapped = worst_move(CachedModel::Mend::none);
+  std::printf("largest vertex move between two frames: %.1f mm mended, %.1f mm snapped\n",
+              1000 * mended, 1000 * snapped);
+  EXPECT_LT(mended, 0.015);
+  EXPECT_GT(snapped, 0.015) << "the lattice no longer snaps: the test no longer exercises the mend";
 }
 
 TEST(CacheStore, APointerBeyondTheBandIsServedTheBandsEdge) {

@@ -1,7 +1,7 @@
 # tests/models/<family>/test_<concept>.cpp mirrors models/<family>/<concept>.cpp.
 pageturn_add_test(test_models_core
   SOURCES core/test_sheet.cpp core/test_pointer.cpp core/test_pose_check.cpp
-          core/test_mesh.cpp test_registry.cpp
+          core/test_mesh.cpp core/test_lengths.cpp test_registry.cpp
   LIBS pageturn::models)
 pageturn_add_test(test_resample
   SOURCES core/test_resample.cpp
