@@ -3,7 +3,7 @@
 // either way), and the per-second rates `stats` reports.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { MotionTrail, releaseTurn, RateMeter, FLICK_SPEED } from '../../web/src/gestures.js';
+import { MotionTrail, releaseTurn, RateMeter, TapTracker, FLICK_SPEED } from '../../web/src/gestures.js';
 
 test('the release velocity spans the last window of motion and vanishes after a rest', () => {
   const trail = new MotionTrail(100);
@@ -38,4 +38,16 @@ test('the rate meter counts the events of the last second', () => {
   for (let t = 0; t < 2000; t += 20) m.tick(t); // 50 a second
   assert.equal(m.perSecond(1990), 50);
   assert.equal(m.perSecond(3500), 0);
+});
+
+test('two taps close in time and place are a double tap, used up once; anything else single', () => {
+  const taps = new TapTracker(300, 30);
+  assert.equal(taps.tap(0, 100, 100), 'single');
+  assert.equal(taps.tap(250, 110, 95), 'double');
+  assert.equal(taps.tap(400, 110, 95), 'single', 'a third tap starts a new pair');
+  assert.equal(taps.tap(800, 110, 95), 'single', 'too late');
+  assert.equal(taps.tap(900, 200, 95), 'single', 'too far');
+  taps.forget();
+  assert.equal(taps.tap(950, 200, 95), 'single', 'forgotten');
+  assert.equal(taps.tap(900, 200, 95), 'single', 'a clock that went back is no pair');
 });

@@ -86,3 +86,36 @@ export class RateMeter {
     if (k) this.times.splice(0, k);
   }
 }
+
+/** Two taps within this many ms … */
+export const DOUBLE_TAP_MS = 300;
+/** … and this many CSS px of each other are a double tap. */
+export const DOUBLE_TAP_PX = 30;
+
+/**
+ * Tells a double tap from single taps. tap(t, x, y) says 'double' when the
+ * previous tap was within DOUBLE_TAP_MS and DOUBLE_TAP_PX of this one (the pair
+ * is then used up: a third tap starts a new pair), else 'single'. forget()
+ * drops the previous tap (after a drag, or a single tap that acted at once).
+ */
+export class TapTracker {
+  constructor(ms = DOUBLE_TAP_MS, px = DOUBLE_TAP_PX) {
+    this.ms = ms;
+    this.px = px;
+    this.last = null;
+  }
+
+  tap(t, x, y) {
+    const l = this.last;
+    if (l && t - l.t <= this.ms && t >= l.t && Math.hypot(x - l.x, y - l.y) <= this.px) {
+      this.last = null;
+      return 'double';
+    }
+    this.last = { t, x, y };
+    return 'single';
+  }
+
+  forget() {
+    this.last = null;
+  }
+}

@@ -33,13 +33,15 @@ import { Connection, serverUrl } from './connection.js';
 import { expandProfile, isNewerSeq, nextSeq } from './frame.js';
 import { peel2dFrame, constrainCorner } from './peel2d.js';
 import { cornerTarget } from './pointer.js';
-import { MotionTrail, RateMeter, releaseTurn } from './gestures.js';
+import { MotionTrail, RateMeter, TapTracker, releaseTurn, DOUBLE_TAP_MS } from './gestures.js';
 import { pageCountText, findPage, pageFromFragment, fragmentWithPage } from './navigation.js';
 
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 /** Below this width (CSS px), or in a portrait viewport below SINGLE_PORTRAIT_PX, one page at a time. */
 const SINGLE_BELOW_PX = 600;
 const SINGLE_PORTRAIT_PX = 900;
+/** A double tap or click zooms this many times into the point tapped (and back out). */
+const DOUBLE_TAP_ZOOM = 2.5;
 
 const STYLE = `
 /* The colours an embedder may change (the pages keep their paper). */
@@ -174,6 +176,9 @@ export class PageTurnBook extends HTMLElement {
     this.pendingMove = null;
     this.inputFrame = 0;
     this.trail = new MotionTrail(); // the drag's last moments, for a flick's release
+    this.taps = new TapTracker();
+    this.tapTimer = 0; // a touch tap's step, waiting out the double tap's window
+    this.tapAction = null;
     const rates = { grabs: new RateMeter(), renders: new RateMeter() };
     this.rates = rates;
     this.stats = {
@@ -221,6 +226,8 @@ export class PageTurnBook extends HTMLElement {
     cancelAnimationFrame(this.animFrame);
     cancelAnimationFrame(this.renderFrame);
     cancelAnimationFrame(this.inputFrame);
+    clearTimeout(this.tapTimer);
+    this.tapTimer = 0;
   }
 
   attributeChangedCallback(name, before, after) {
@@ -1028,7 +1035,7 @@ export class PageTurnBook extends HTMLElement {
       try {
         this.ui.canvas.setPointerCapture(ev.pointerId);
       } catch { /* synthetic events have no capture */ }
-      this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, pan: true, moved: false };
+      this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, x0: ev.clientX, y0: ev.clientY, pan: true, moved: false };
       return;
     }
     const p = this.#bookPoint(ev);
@@ -1050,7 +1057,7 @@ export class PageTurnBook extends HTMLElement {
     // steps (one page at a time) and a swipe is the browser's (it scrolls).
     const onFramed = !this.single || (this.framed === 'right') === (dir > 0);
     if (Math.abs(p.x) < 0.5 * W || !onFramed || !this.#canTurn(dir)) {
-      if (this.single) this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, book: p, dir, moved: false, tapOnly: true };
+      this.press = { id: ev.pointerId, x: ev.clientX, y: ev.clientY, book: p, dir, moved: false, tapOnly: true };
       return;
     }
     ev.preventDefault();
@@ -1072,7 +1079,7 @@ export class PageTurnBook extends HTMLElement {
       const b = this.scene.pick(ev.clientX, ev.clientY);
       pr.x = ev.clientX;
       pr.y = ev.clientY;
-      pr.moved = true;
+      pr.moved ||= Math.hypot(ev.clientX - pr.x0, ev.clientY - pr.y0) > 4;
       if (a && b) this.setZoom(this.zoomK, { x: this.zoomAt.x + a.x - b.x, y: this.zoomAt.y + a.y - b.y });
       return;
     }
@@ -1183,24 +1190,34 @@ export class PageTurnBook extends HTMLElement {
     const pr = this.press;
     if (!pr || ev.pointerId !== pr.id) return;
     this.press = null;
-    if (pr.pan) return;
+    if (pr.moved || cancelled) this.taps.forget();
+    if (pr.pan) {
+      if (!pr.moved && !cancelled) this.#tapped(ev, null);
+      return;
+    }
     if (pr.queued) {
       if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
       return;
     }
     if (pr.tapOnly || (this.single && !pr.moved)) {
+      if (cancelled || pr.moved) return;
+      if (!this.single) {
+        this.#tapped(ev, null);
+        return;
+      }
       // One page at a time: a tap on the right 40% of the framed page steps
       // forward, on its left 40% back (u: across it, 0 at its left edge).
-      if (cancelled || pr.moved) return;
       const W = this.sheet.width;
       const u = this.framed === 'right' ? pr.book.x / W : (pr.book.x + W) / W;
-      if (u > 0.6) this.#requestTurn(+1, 'click');
-      else if (u < 0.4) this.#requestTurn(-1, 'click');
+      const dir = u > 0.6 ? +1 : u < 0.4 ? -1 : 0;
+      this.#tapped(ev, dir ? () => this.#requestTurn(dir, 'click') : null);
       return;
     }
     if (!pr.moved) {
       // A click or tap near the outer edge turns the page.
-      if (!cancelled && Math.abs(pr.book.x) > 0.8 * this.sheet.width) this.#requestTurn(pr.dir, 'click');
+      if (cancelled) return;
+      const edge = Math.abs(pr.book.x) > 0.8 * this.sheet.width;
+      this.#tapped(ev, edge ? () => this.#requestTurn(pr.dir, 'click') : null);
       return;
     }
     if (!this.turn) return;
@@ -1213,6 +1230,43 @@ export class PageTurnBook extends HTMLElement {
     const release = releaseTurn(c.x, this.trail.velocity(ev.timeStamp || performance.now()).x, this.sheet.width);
     this.trail.clear();
     this.#animate(!cancelled && release.complete, release.speed);
+  }
+
+  /**
+   * A tap or click that did not drag: a second one soon after and near it
+   * zooms in at it (or back out, zoomed in); otherwise @p action runs (a step
+   * or a turn; null: none). By touch the action waits out the double tap's
+   * window, so a double tap does not also turn the page. A mouse's action runs
+   * at once, so two quick clicks at the edge turn two pages: a double click
+   * zooms where a click does nothing (inside a page, or zoomed in).
+   */
+  #tapped(ev, action) {
+    if (this.taps.tap(ev.timeStamp || performance.now(), ev.clientX, ev.clientY) === 'double') {
+      clearTimeout(this.tapTimer);
+      this.tapTimer = 0;
+      this.tapAction = null;
+      if (this.zoomK > 1) this.setZoom(1);
+      else this.#zoomBy(DOUBLE_TAP_ZOOM, ev.clientX, ev.clientY);
+      return;
+    }
+    if (!action) return;
+    if (ev.pointerType !== 'touch') {
+      this.taps.forget();
+      action();
+      return;
+    }
+    // A tap elsewhere while one waits: the first one's step is not lost.
+    if (this.tapTimer) this.#runTap();
+    this.tapAction = action;
+    this.tapTimer = setTimeout(() => this.#runTap(), DOUBLE_TAP_MS);
+  }
+
+  #runTap() {
+    clearTimeout(this.tapTimer);
+    this.tapTimer = 0;
+    const a = this.tapAction;
+    this.tapAction = null;
+    a?.();
   }
 
   #key(ev) {

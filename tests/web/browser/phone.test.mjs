@@ -43,7 +43,7 @@ describe('the viewer on a phone', { skip }, () => {
       barTop: bar.top, barBottom: bar.bottom, barHeight: bar.height, innerHeight, scrollY, turning: !!b.turn };
   });
   const settle = async () => {
-    await page.waitForFunction(() => { const b = document.querySelector('page-turn-book'); return !b.turn && !b.viewFrame; }, null, { timeout: 10000 });
+    await page.waitForFunction(() => { const b = document.querySelector('page-turn-book'); return !b.turn && !b.viewFrame && !b.tapTimer; }, null, { timeout: 10000 });
     await sleep(100);
   };
   const client = (x, y) => page.evaluate(([x, y]) => document.querySelector('page-turn-book').clientPointOf(x, y), [x, y]);
@@ -125,6 +125,29 @@ describe('the viewer on a phone', { skip }, () => {
     const t = await state();
     assert.equal(t.scrollY, 0, 'a corner drag does not scroll');
     assert.equal(t.spread, 1, 'the corner drag turned the page');
+  });
+
+  test('portrait: a double tap zooms into the page and another zooms out, without stepping; a single tap still steps', async () => {
+    await page.evaluate(() => { scrollTo(0, 0); document.querySelector('page-turn-book').goTo(2); });
+    await settle();
+    const before = await state();
+    const zoom = () => page.evaluate(() => document.querySelector('page-turn-book').zoom);
+    const right = await client(0.8 * W, 0.6 * H); // the right part of the framed page: a tap there steps
+    await page.touchscreen.tap(right.x, right.y);
+    await sleep(80);
+    await page.touchscreen.tap(right.x, right.y);
+    await settle();
+    assert.equal(await zoom(), 2.5, 'double tap zooms in');
+    assert.equal((await state()).text, before.text, 'and does not step');
+    await page.screenshot({ path: path.join(artifacts, 'phone-double-tap-zoom.png') });
+    await page.touchscreen.tap(right.x, right.y);
+    await sleep(80);
+    await page.touchscreen.tap(right.x, right.y);
+    await settle();
+    assert.equal(await zoom(), 1, 'a second double tap zooms out');
+    await page.touchscreen.tap(right.x, right.y);
+    await settle();
+    assert.notEqual((await state()).text, before.text, 'a single tap steps, once the double tap\'s window has passed');
   });
 
   test('landscape: the open book fits the viewport\'s height', async () => {

@@ -418,6 +418,29 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal(after.spread, 1);
   });
 
+  test('a double click inside a page zooms into it and another zooms back out; clicks at the edge still turn at once', async () => {
+    await openDemo();
+    const view = () => page.evaluate(() => { const b = document.querySelector('page-turn-book'); return { k: b.zoom, spread: b.spread, turning: !!b.turn }; });
+    const inside = await corner(0.6 * W, 0.5 * H); // the outer half, short of the edge's click zone
+    await page.mouse.dblclick(inside.x, inside.y);
+    await sleep(100);
+    const zoomed = await view();
+    assert.equal(zoomed.k, 2.5, 'double click zooms in');
+    assert.equal(zoomed.spread, 0, 'and turns nothing');
+    const under = await page.evaluate(([x, y]) => document.querySelector('page-turn-book').scene.pick(x, y), [inside.x, inside.y]);
+    assert.ok(Math.hypot(under.x - 0.6 * W, under.y - 0.5 * H) < 0.01 * W, `the point clicked stays under the pointer: ${JSON.stringify(under)}`);
+    await page.screenshot({ path: path.join(artifacts, 'viewer-double-click-zoom.png') });
+    await page.mouse.dblclick(inside.x, inside.y);
+    await sleep(100);
+    assert.equal((await view()).k, 1, 'a second double click zooms back out');
+    // A single click at the edge turns without waiting for a second one.
+    const edge = await corner(0.95 * W, 0.5 * H);
+    await page.mouse.click(edge.x, edge.y);
+    await sleep(50);
+    assert.equal((await view()).turning, true, 'the edge click turned at once');
+    await waitTurnEnd();
+  });
+
   test('a page alone within the book faces blank paper; only the covers\' insides are endpaper', async () => {
     await openDemo();
     const sides = () => page.evaluate(() => {
