@@ -40,6 +40,8 @@ const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 /** Below this width (CSS px), or in a portrait viewport below SINGLE_PORTRAIT_PX, one page at a time. */
 const SINGLE_BELOW_PX = 600;
 const SINGLE_PORTRAIT_PX = 900;
+/** The grid asked for while the book is off screen or its tab hidden. */
+const PARKED_GRID = [4, 4];
 /** A double tap or click zooms this many times into the point tapped (and back out). */
 const DOUBLE_TAP_ZOOM = 2.5;
 
@@ -212,6 +214,13 @@ export class PageTurnBook extends HTMLElement {
     window.addEventListener('hashchange', this.onHashChange);
     this.resizer = new ResizeObserver(() => this.#resize());
     this.resizer.observe(this);
+    this.onVisibility = () => this.#showOnScreen();
+    document.addEventListener('visibilitychange', this.onVisibility);
+    this.viewer = globalThis.IntersectionObserver ? new IntersectionObserver((entries) => {
+      this.intersecting = entries[entries.length - 1].isIntersecting;
+      this.#showOnScreen();
+    }) : null;
+    this.viewer?.observe(this);
     this.#resize();
     this.#connect();
     this.#load();
@@ -221,6 +230,8 @@ export class PageTurnBook extends HTMLElement {
     window.removeEventListener('hashchange', this.onHashChange);
     this.darkQuery?.removeEventListener?.('change', this.onScheme);
     this.resizer?.disconnect();
+    this.viewer?.disconnect();
+    document.removeEventListener('visibilitychange', this.onVisibility);
     this.connection?.dispose();
     this.connection = null;
     cancelAnimationFrame(this.animFrame);
@@ -531,20 +542,49 @@ export class PageTurnBook extends HTMLElement {
     const r = this.ui.canvas.getBoundingClientRect();
     this.scene.setSize(r.width, r.height, Math.min(2, window.devicePixelRatio || 1));
     this.#applyView(false);
-    // The grid resolution that fits the page's size on screen: a vertex every
-    // ~12 CSS pixels of page width, the rows in the page's proportion.
+    // Parked (off screen, or a hidden tab), the grid stays the parked one.
+    if (!this.parked) {
+      const [nx, ny] = this.#fitGrid();
+      const changed = Math.abs(nx - this.grid[0]) > 0.25 * this.grid[0];
+      if (changed || !this.gridChosen) {
+        this.grid = [nx, ny];
+        this.gridChosen = true;
+        if (changed) this.#helloAgain();
+      }
+    }
+    this.#requestTextures();
+    this.#invalidate();
+  }
+
+  /**
+   * The grid resolution that fits the page's size on screen: a vertex every
+   * ~12 CSS pixels of page width, the rows in the page's proportion.
+   */
+  #fitGrid() {
     const px = this.scene.pagePixels();
     const max = this.connection?.ready?.limits?.max_grid ?? [128, 128];
     const nx = Math.max(4, Math.min(max[0], Math.round(px.width / 12)));
     const ny = Math.max(4, Math.min(max[1], Math.round((nx * this.sheet.height) / this.sheet.width)));
-    const changed = Math.abs(nx - this.grid[0]) > 0.25 * this.grid[0];
-    if (changed || !this.gridChosen) {
-      this.grid = [nx, ny];
-      this.gridChosen = true;
-      if (changed) this.#helloAgain();
+    return [nx, ny];
+  }
+
+  /**
+   * Off screen (IntersectionObserver) or in a hidden tab, nothing is drawn
+   * and the server is asked for the smallest grid, so that a reader's other
+   * tabs hold no more of its memory than they need; on screen again, the grid
+   * that fits the page.
+   */
+  #showOnScreen() {
+    const parked = document.hidden || this.intersecting === false;
+    if (parked === !!this.parked || !this.scene) return;
+    this.parked = parked;
+    this.setAttribute('data-parked', String(parked));
+    const grid = parked ? PARKED_GRID : this.#fitGrid();
+    if (grid[0] !== this.grid[0] || grid[1] !== this.grid[1]) {
+      this.grid = grid;
+      this.#helloAgain();
     }
-    this.#requestTextures();
-    this.#invalidate();
+    if (!parked) this.#invalidate();
   }
 
   #requestTextures() {
@@ -745,7 +785,7 @@ export class PageTurnBook extends HTMLElement {
   }
 
   #invalidate() {
-    if (this.renderFrame || !this.scene) return;
+    if (this.renderFrame || !this.scene || this.parked) return;
     this.renderFrame = requestAnimationFrame(() => {
       this.renderFrame = 0;
       if (!this.scene) return;

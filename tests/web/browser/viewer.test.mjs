@@ -631,6 +631,51 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.match(message, /could not load the manifest demo\/no-such-manifest.json: HTTP 404/);
   });
 
+  test('off screen or in a hidden tab the book asks for the smallest grid and draws nothing; back, the grid that fits', async () => {
+    await openDemo();
+    const state = () => page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      return { served: b.connection.ready.grid, renders: b.stats.renders, parked: b.dataset.parked };
+    });
+    const [nx0, ny0] = (await state()).served;
+    assert.ok(nx0 > 4, `the fitted grid ${nx0}x${ny0}`);
+    const servedIs = (g) => page.waitForFunction((g) => {
+      const r = document.querySelector('page-turn-book').connection.ready;
+      return r && r.grid[0] === g[0] && r.grid[1] === g[1];
+    }, g, { timeout: 10000 });
+    // Scrolled out of view.
+    await page.evaluate(() => {
+      const spacer = document.createElement('div');
+      spacer.id = 'spacer';
+      spacer.style.height = '3000px';
+      document.body.append(spacer);
+      scrollTo(0, 2500);
+    });
+    await servedIs([4, 4]);
+    const off = await state();
+    assert.equal(off.parked, 'true');
+    await page.evaluate(() => document.querySelector('page-turn-book').next());
+    await sleep(1200);
+    assert.equal((await state()).renders, off.renders, 'nothing drawn off screen');
+    await page.evaluate(() => scrollTo(0, 0));
+    await servedIs([nx0, ny0]);
+    assert.equal((await state()).parked, 'false');
+    await sleep(200);
+    assert.ok((await state()).renders > off.renders, 'drawn again on screen');
+    // A hidden tab (the Page Visibility API, as a browser reports a background tab).
+    await page.evaluate(() => {
+      Object.defineProperty(document, 'hidden', { value: true, configurable: true });
+      document.dispatchEvent(new Event('visibilitychange'));
+    });
+    await servedIs([4, 4]);
+    await page.evaluate(() => {
+      Object.defineProperty(document, 'hidden', { value: false, configurable: true });
+      document.dispatchEvent(new Event('visibilitychange'));
+    });
+    await servedIs([nx0, ny0]);
+    await page.evaluate(() => document.getElementById('spacer').remove());
+  });
+
   test('with the server stopped the viewer says so, still turns pages, and reconnects', async () => {
     await openDemo();
     await stopServer(server);
