@@ -19,7 +19,8 @@
  *             it on the page shown (history.replaceState: no history entry per
  *             turn); for a page with one book
  *
- * API: next(), prev(), goTo(pageIndex), properties spread, spreadCount,
+ * API: next(), prev(), goTo(pageIndex), setZoom(k, at), toggleFullscreen(), openOverview(),
+ * closeOverview(), properties spread, spreadCount,
  * pages, book, stats (counters, and grabsPerSecond / framesPerSecond over the last
  * second), connectionState, model. Events: 'bookload',
  * 'bookerror', 'pagechange' {spread, pages, labels}, 'turnstart'
@@ -35,6 +36,7 @@ import { peel2dFrame, constrainCorner } from './peel2d.js';
 import { cornerTarget } from './pointer.js';
 import { MotionTrail, RateMeter, TapTracker, releaseTurn, DOUBLE_TAP_MS } from './gestures.js';
 import { pageCountText, findPage, pageFromFragment, fragmentWithPage } from './navigation.js';
+import { OverviewPanel } from './overview.js';
 
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 /** Below this width (CSS px), or in a portrait viewport below SINGLE_PORTRAIT_PX, one page at a time. */
@@ -86,7 +88,7 @@ button, select, .goto { color: inherit; background: var(--ptb-control); border: 
 button { font: inherit; min-width: 2.4em; min-height: 2em; cursor: pointer; }
 button:disabled { opacity: 0.4; cursor: default; }
 button:focus-visible, select:focus-visible { outline: 3px solid var(--ptb-accent); outline-offset: 1px; }
-button[aria-pressed="true"] { border-color: var(--ptb-accent); }
+button[aria-pressed="true"], button[aria-expanded="true"] { border-color: var(--ptb-accent); }
 .pages { min-width: 9em; text-align: center; }
 .goto { font: inherit; width: 6em; min-height: 2em; padding: 0 6px; }
 .goto[aria-invalid="true"] { border-color: var(--ptb-warning); box-shadow: 0 0 0 1px var(--ptb-warning); }
@@ -105,6 +107,18 @@ button[aria-pressed="true"] { border-color: var(--ptb-accent); }
 :host([data-layout="single"]) .goto { width: 4.5em; }
 :host([data-layout="single"]) .contents { max-width: 8em; }
 .status.offline { color: var(--ptb-warning); }
+/* The page overview covers the book above the toolbar (its bottom set when it opens). */
+.overview { position: absolute; left: 0; right: 0; top: 0; z-index: 2; overflow-y: auto;
+  background: var(--ptb-bar); padding: 12px; box-sizing: border-box; }
+.overview ul { list-style: none; margin: 0; padding: 0; display: grid; gap: 10px;
+  grid-template-columns: repeat(auto-fill, minmax(84px, 1fr)); }
+.overview button { display: flex; flex-direction: column; align-items: center; gap: 4px; width: 100%;
+  padding: 4px; min-height: 0; }
+.overview img { width: 100%; aspect-ratio: var(--ptb-page-aspect, 15 / 22); object-fit: contain;
+  background: var(--ptb-background); }
+.overview span { font-size: 12px; }
+.sr-only { position: absolute; width: 1px; height: 1px; overflow: hidden; clip-path: inset(50%); white-space: nowrap; }
+.overview button[aria-current="page"] { border-color: var(--ptb-accent); box-shadow: 0 0 0 2px var(--ptb-accent); }
 .message { position: absolute; inset: 0 0 44px 0; display: none; align-items: center; justify-content: center;
   padding: 20px; text-align: center; color: var(--ptb-error); }
 .message.shown { display: flex; }
@@ -136,6 +150,7 @@ export class PageTurnBook extends HTMLElement {
         <div class="corner" data-corner="0" hidden></div><div class="corner" data-corner="1" hidden></div>
         <div class="corner" data-corner="2" hidden></div><div class="corner" data-corner="3" hidden></div>
         <div class="message" role="alert"></div>
+        <div class="overview" id="overview" role="dialog" aria-label="Pages" hidden><ul></ul></div>
         <div class="bar">
           <div class="nav">
             <button class="prev" type="button" aria-label="Previous page">&#8249;</button>
@@ -144,6 +159,9 @@ export class PageTurnBook extends HTMLElement {
             <input class="goto" type="text" size="6" enterkeyhint="go" autocomplete="off"
               aria-label="Go to page: a number or a label" placeholder="Go to…">
           </div>
+          <button class="overview-button" type="button" aria-label="Page overview" aria-expanded="false"
+            aria-controls="overview" title="All pages"><svg width="14" height="14" viewBox="0 0 14 14" aria-hidden="true"
+            fill="currentColor"><rect x="1" y="1" width="5" height="5"/><rect x="8" y="1" width="5" height="5"/><rect x="1" y="8" width="5" height="5"/><rect x="8" y="8" width="5" height="5"/></svg></button>
           <select class="contents" aria-label="Contents" hidden></select>
           <label class="model-label">Model <select class="model" aria-label="Page model"></select></label>
           <button class="fullscreen" type="button" aria-label="Full screen" aria-pressed="false" title="Full screen (f)"><svg width="14" height="14" viewBox="0 0 14 14" aria-hidden="true"
@@ -157,7 +175,12 @@ export class PageTurnBook extends HTMLElement {
       pages: root.querySelector('.pages'), model: root.querySelector('select.model'), status: root.querySelector('.status'),
       goto: root.querySelector('.goto'), corners: [...root.querySelectorAll('.corner')],
       contents: root.querySelector('.contents'), fullscreen: root.querySelector('.fullscreen'),
+      overviewButton: root.querySelector('.overview-button'), overview: root.querySelector('.overview'),
     };
+    this.overview = new OverviewPanel(this.ui.overview, (page) => {
+      this.closeOverview();
+      this.goTo(page);
+    });
     // One page at a time (narrow or portrait screens): which page of the spread is framed.
     this.single = false;
     this.framed = 'right';
@@ -253,6 +276,7 @@ export class PageTurnBook extends HTMLElement {
   dispose() {
     this.disconnectedCallback();
     this.store?.dispose();
+    this.overview.dispose();
     this.scene?.dispose();
     this.scene = null;
   }
@@ -342,6 +366,22 @@ export class PageTurnBook extends HTMLElement {
     }
   }
 
+  /** Shows every page as a thumbnail to jump to (the toolbar's overview button). */
+  openOverview() {
+    if (!this.book) return;
+    this.ui.overview.style.bottom = `${this.ui.bar.offsetHeight}px`;
+    this.ui.overviewButton.setAttribute('aria-expanded', 'true');
+    this.overview.open(this.book, this.#visiblePages());
+  }
+
+  /** Hides the overview; the focus goes back to the book. */
+  closeOverview() {
+    if (!this.overview.isOpen) return;
+    this.overview.close();
+    this.ui.overviewButton.setAttribute('aria-expanded', 'false');
+    this.focus({ preventScroll: true });
+  }
+
   /** The book alone on the screen (the Fullscreen API), or back; a no-op where it is not offered. */
   async toggleFullscreen() {
     try {
@@ -392,6 +432,8 @@ export class PageTurnBook extends HTMLElement {
     const aspect = first ? first.width / first.height : DEFAULT_PAGE.width / DEFAULT_PAGE.height;
     this.sheet = { width: +(DEFAULT_PAGE.height * Math.min(2, Math.max(0.3, aspect))).toFixed(4), height: DEFAULT_PAGE.height };
     this.scene.setSheet(this.sheet);
+    this.closeOverview();
+    this.style.setProperty('--ptb-page-aspect', `${this.sheet.width} / ${this.sheet.height}`);
     this.scene.setMirrored(book.direction === 'right-to-left');
     this.ui.bar.classList.toggle('rtl', book.direction === 'right-to-left');
     this.setAttribute('aria-label', `Book: ${book.title}`);
@@ -1043,6 +1085,10 @@ export class PageTurnBook extends HTMLElement {
       z.addEventListener('pointercancel', (ev) => this.#pointerUp(ev, true));
     }
     this.ui.prev.addEventListener('click', () => this.prev());
+    this.ui.overviewButton.addEventListener('click', () => {
+      if (this.overview.isOpen) this.closeOverview();
+      else this.openOverview();
+    });
     this.ui.fullscreen.addEventListener('click', () => this.toggleFullscreen());
     this.addEventListener('fullscreenchange', () => {
       this.ui.fullscreen.setAttribute('aria-pressed', String(document.fullscreenElement === this));
@@ -1310,6 +1356,14 @@ export class PageTurnBook extends HTMLElement {
   }
 
   #key(ev) {
+    if (this.overview.isOpen) {
+      // Its own buttons take Enter and Space; Escape closes it; no page turns under it.
+      if (ev.key === 'Escape') {
+        ev.preventDefault();
+        this.closeOverview();
+      }
+      return;
+    }
     // The model control keeps its own arrow keys.
     if (['SELECT', 'INPUT'].includes(ev.composedPath()[0]?.tagName)) return;
     const rtl = this.book?.direction === 'right-to-left';

@@ -150,6 +150,29 @@ describe('the viewer on a phone', { skip }, () => {
     assert.notEqual((await state()).text, before.text, 'a single tap steps, once the double tap\'s window has passed');
   });
 
+  test('portrait: the page overview fits the phone and a tap on a thumbnail goes to its page', async () => {
+    await page.evaluate(() => { scrollTo(0, 0); document.querySelector('page-turn-book').goTo(0); });
+    await settle();
+    const button = await page.evaluate(() => {
+      const r = document.querySelector('page-turn-book').shadowRoot.querySelector('.overview-button').getBoundingClientRect();
+      return { x: r.x + r.width / 2, y: r.y + r.height / 2 };
+    });
+    await page.touchscreen.tap(button.x, button.y);
+    await sleep(300);
+    const o = await page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      const panel = b.shadowRoot.querySelector('.overview');
+      const thumb = panel.querySelector('button[data-page="6"]').getBoundingClientRect();
+      return { open: !panel.hidden, width: panel.getBoundingClientRect().width, thumb: { x: thumb.x + thumb.width / 2, y: thumb.y + thumb.height / 2, w: thumb.width } };
+    });
+    assert.equal(o.open, true);
+    assert.ok(o.thumb.w >= 70, `thumbnails ${o.thumb.w} px wide`);
+    await page.screenshot({ path: path.join(artifacts, 'phone-overview.png') });
+    await page.touchscreen.tap(o.thumb.x, o.thumb.y);
+    await settle();
+    assert.equal((await state()).text, 'Page 7 of 37');
+  });
+
   test('landscape: the open book fits the viewport\'s height', async () => {
     await page.setViewportSize({ width: 851, height: 393 });
     await page.evaluate(() => scrollTo(0, 0));

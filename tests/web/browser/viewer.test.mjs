@@ -5,7 +5,7 @@
 // Mid-turn screenshots of every model go to artifacts/ (gitignored).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { readPng, changedFraction } from './png.mjs';
 import { repo, skipReason as skip, freePort, sleep, startServer, stopServer, launchChromium } from './harness.mjs';
@@ -439,6 +439,71 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     await sleep(50);
     assert.equal((await view()).turning, true, 'the edge click turned at once');
     await waitTurnEnd();
+  });
+
+  test('the page overview: every page a thumbnail, loaded as it scrolls into view; a pick goes there, Escape closes', async () => {
+    // A 500-page book: the demo's canvases over and over (served by the test).
+    const demo = JSON.parse(readFileSync(path.join(repo, 'web/demo/manifest.json'), 'utf8'));
+    const canvases = demo.items.filter((c) => c.items);
+    const items = Array.from({ length: 500 }, (_, k) => {
+      const c = structuredClone(canvases[k % canvases.length]);
+      c.id = `${c.id}-copy${k}`;
+      c.label = { en: [String(k + 1)] };
+      return c;
+    });
+    const big = { ...demo, id: `http://127.0.0.1:${port}/demo/big.json`, items, structures: undefined, label: { en: ['Five hundred pages'] } };
+    await page.route('**/demo/big.json', (route) => route.fulfill({ contentType: 'application/json', body: JSON.stringify(big) }));
+    await openDemo();
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('manifest', 'demo/big.json'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').book?.title === 'Five hundred pages', null, { timeout: 15000 })
+      .catch(async (e) => { throw new Error(`${e.message}: ${await page.evaluate(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.message').textContent)}`); });
+    // (The demo's non-paged canvases, a fold-out's flap, are not pages.)
+    const count = await page.evaluate(() => document.querySelector('page-turn-book').book.pages.length);
+    assert.ok(count > 450, `${count} pages`);
+    const panel = () => page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      const r = b.shadowRoot;
+      const o = r.querySelector('.overview');
+      return { open: !o.hidden, buttons: o.querySelectorAll('button[data-page]').length,
+        requested: o.querySelectorAll('img[src]').length, current: [...o.querySelectorAll('[aria-current="page"]')].map((e) => e.dataset.page),
+        focused: r.activeElement?.dataset?.page ?? null, expanded: r.querySelector('.overview-button').getAttribute('aria-expanded'),
+        pages: b.pages };
+    });
+    await page.evaluate(() => document.querySelector('page-turn-book').goTo(250));
+    await page.evaluate(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.overview-button').click());
+    await sleep(300);
+    let o = await panel();
+    assert.equal(o.open, true);
+    assert.equal(o.expanded, 'true');
+    assert.equal(o.buttons, count);
+    assert.ok(o.current.includes('250'), `the pages shown are marked: ${o.current}`);
+    assert.ok(o.focused !== null && o.current.includes(o.focused), `the focus is on the current page: ${o.focused}`);
+    assert.ok(o.requested > 0 && o.requested < 100, `${o.requested} of ${count} thumbnails requested`);
+    console.log(`# overview of ${count} pages: ${o.requested} thumbnails requested on opening`);
+    await page.screenshot({ path: path.join(artifacts, 'viewer-overview.png') });
+    await page.addScriptTag({ path: path.join(repo, 'web/node_modules/axe-core/axe.min.js') });
+    const violations = await page.evaluate(async () => (await axe.run(document)).violations
+      .map((v) => `${v.id}: ${v.nodes.slice(0, 2).map((n) => n.failureSummary).join(' | ')}`));
+    assert.deepEqual(violations, [], 'axe-core with the overview open');
+    // Scrolling the panel requests the thumbnails that come into view.
+    await page.evaluate(() => { document.querySelector('page-turn-book').shadowRoot.querySelector('.overview').scrollTop = 0; });
+    await sleep(300);
+    const scrolled = (await panel()).requested;
+    assert.ok(scrolled > o.requested, `scrolled to the top: ${scrolled} requested`);
+    // A pick: page 3 (index 2).
+    await page.evaluate(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.overview button[data-page="2"]').click());
+    await sleep(200);
+    o = await panel();
+    assert.equal(o.open, false);
+    assert.equal(o.expanded, 'false');
+    assert.ok(o.pages.includes(2), `went to page 3: ${o.pages}`);
+    // Escape closes it, and no key turns a page under it.
+    await page.evaluate(() => document.querySelector('page-turn-book').openOverview());
+    await page.keyboard.press('ArrowRight');
+    assert.ok((await panel()).pages.includes(2), 'an arrow key does not turn under the overview');
+    await page.keyboard.press('Escape');
+    assert.equal((await panel()).open, false);
+    await page.unroute('**/demo/big.json');
   });
 
   test('a page alone within the book faces blank paper; only the covers\' insides are endpaper', async () => {
