@@ -316,6 +316,59 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.deepEqual(far, []);
   });
 
+  test('peel3d dragged above the book\'s head or below its foot lifts its flap off the page, never flat in its plane', async () => {
+    await openDemo();
+    await page.evaluate(() => document.querySelector('page-turn-book').goTo(3));
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('model', 'peel3d'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').serverModel === 'peel3d', null, { timeout: 10000 });
+    const lows = [];
+    for (const [name, from, to] of [['above the head', [W, H], [0.4 * W, 1.35 * H]], ['below the foot', [W, 0], [0.4 * W, -0.3 * H]],
+      ['far above', [W, H], [0.1 * W, 2 * H]]]) {
+      const a = await corner(from[0], from[1]);
+      const b = await corner(to[0], to[1]);
+      await page.mouse.move(a.x, a.y);
+      await page.mouse.down();
+      for (let k = 1; k <= 12; ++k) {
+        await page.mouse.move(a.x + ((b.x - a.x) * k) / 12, a.y + ((b.y - a.y) * k) / 12);
+        await sleep(16);
+      }
+      await page.waitForFunction(() => { const e = document.querySelector('page-turn-book'); return e.turn?.drawn && e.drawnSeq === e.turn.lastSeq; }, null, { timeout: 5000 });
+      await sleep(200);
+      // Every vertex that left its place on the page (moved over 1 cm) is off
+      // the page's plane: the flap is lifted, not laid on the page.
+      const leaf = await page.evaluate(() => {
+        const g = document.querySelector('page-turn-book').scene.gridMeshes;
+        const b = document.querySelector('page-turn-book');
+        const a = g.positions.array;
+        let moved = 0;
+        let flat = 0;
+        let top = 0;
+        for (let j = 0; j < g.ny; ++j) {
+          for (let i = 0; i < g.nx; ++i) {
+            const k = 3 * (j * g.nx + i);
+            const x0 = (b.sheet.width * i) / (g.nx - 1);
+            const y0 = (b.sheet.height * j) / (g.ny - 1);
+            top = Math.max(top, a[k + 2]);
+            if (Math.hypot(a[k] - x0, a[k + 1] - y0) > 0.01) {
+              ++moved;
+              if (a[k + 2] < 0.001) ++flat;
+            }
+          }
+        }
+        return { moved, flat, top };
+      });
+      console.log(`# peel3d ${name}: ${leaf.moved} vertices moved, ${leaf.flat} of them within 1 mm of the page, top ${(1000 * leaf.top).toFixed(1)} mm`);
+      await page.screenshot({ path: path.join(artifacts, `viewer-peel3d-${name.replace(/ /g, '-')}.png`) });
+      assert.ok(leaf.moved > 0, `${name}: the page turned`);
+      if (leaf.flat > 0) lows.push(`${name}: ${leaf.flat} of ${leaf.moved}`);
+      await page.mouse.move(a.x, a.y, { steps: 4 });
+      await page.mouse.up();
+      await waitTurnEnd();
+      await page.evaluate(() => document.querySelector('page-turn-book').goTo(3));
+    }
+    assert.deepEqual(lows, [], 'moved vertices lying in the page plane');
+  });
+
   test('full screen by the button and by f; a dark theme by attribute, its colours custom properties', async () => {
     await openDemo();
     await page.locator('page-turn-book').focus();
