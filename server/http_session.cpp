@@ -20,6 +20,9 @@ constexpr std::string_view kServerName = "pageturn";
 /// web/ has no versioned paths that could be cached for long: every static file
 /// is revalidated on each use, cheaply, by its ETag.
 constexpr std::string_view kCacheControl = "no-cache";
+/// A content-named file (static_files.hpp, content_named): its name changes
+/// with its bytes, so it is kept a year and never revalidated.
+constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";
 /// What a preflight may ask to send: validators only, nothing that changes what
 /// is served.
 constexpr std::string_view kPreflightHeaders = "If-None-Match, If-Modified-Since, Cache-Control";
@@ -220,7 +223,7 @@ void http_session::serve_file(const http::request<http::string_body>& req,
   const auto type = mime_type(name);
   const auto headers = [&](auto& res) {
     common_headers(res);
-    res.set(http::field::cache_control, bsv(kCacheControl));
+    res.set(http::field::cache_control, bsv(content_named(name) ? kImmutable : kCacheControl));
     res.set(http::field::etag, etag);
     res.set(http::field::vary, text ? "Origin, Accept-Encoding" : "Origin");
     allow_origin(res, req);

@@ -234,6 +234,19 @@ bool compressible(std::string_view path) {
   return std::find(kText.begin(), kText.end(), ext) != kText.end();
 }
 
+bool content_named(std::string_view path) {
+  const auto slash = path.find_last_of('/');
+  const std::string_view name = slash == std::string_view::npos ? path : path.substr(slash + 1);
+  const auto ext = name.find_last_of('.');
+  if (ext == std::string_view::npos || ext == 0) return false;
+  const auto dot = name.find_last_of('.', ext - 1);
+  if (dot == std::string_view::npos || dot == 0) return false;
+  const std::string_view hash = name.substr(dot + 1, ext - dot - 1);
+  if (hash.size() < 8 || hash.size() > 64) return false;
+  return std::all_of(hash.begin(), hash.end(),
+                     [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
 std::string gzip_compress(std::string_view data) {
   if (data.size() > (std::size_t{1} << 30)) return {};  // one deflate call; files are far smaller
   z_stream zs{};

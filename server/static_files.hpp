@@ -71,6 +71,12 @@ bool accepts_gzip(std::string_view accept_encoding);
 /// Whether a file is text that is sent gzip-compressed to clients that take it,
 /// by extension: html, htm, js, mjs, css, json, map, webmanifest, svg, txt, md.
 bool compressible(std::string_view path);
+/// Whether a file's name says its content: a dot, then 8 to 64 lowercase hex
+/// digits of a content hash, then its extension (`page-turn-book.<hash>.js`,
+/// as scripts/bundle names the bundle). Such a file never changes under its
+/// name, so it is sent to be cached for a year without revalidation; every
+/// other file is revalidated (no-cache, with its ETag).
+bool content_named(std::string_view path);
 
 /// The gzip bytes of text files, compressed once per FileVersion and kept up to
 /// a total size, the least recently used dropped first. Thread-safe; the

@@ -81,6 +81,7 @@ struct Site {
     fs::remove_all(root, ec);
   }
   void write(const std::string& name, const std::string& bytes) const {
+    fs::create_directories((root / name).parent_path());
     std::ofstream(root / name, std::ios::binary) << bytes;
   }
   std::string bytes(const std::string& name) const { return read_file(root / name); }
@@ -293,6 +294,25 @@ TEST_F(Http, EtagAndIfNoneMatchAnswer304) {
       request("GET", "/app.mjs", {"Accept-Encoding: gzip", "If-None-Match: " + gz_tag}).status,
       304);
   EXPECT_EQ(request("GET", "/app.mjs", {"If-None-Match: " + gz_tag}).status, 200);
+}
+
+TEST_F(Http, AContentNamedFileIsCachedForAYearAndOthersRevalidate) {
+  site.write("dist/book.0123abcdef.js", "export const v = 1;\n");
+  site.write("dist/book.js", "export const v = 1;\n");
+  for (const char* encoding : {"identity", "gzip"}) {
+    const auto named =
+        request("GET", "/dist/book.0123abcdef.js", {std::string("Accept-Encoding: ") + encoding});
+    ASSERT_EQ(named.status, 200) << named.head;
+    EXPECT_EQ(header(named, "Cache-Control"), "public, max-age=31536000, immutable");
+    EXPECT_TRUE(header(named, "ETag").has_value());
+    const auto plain =
+        request("GET", "/dist/book.js", {std::string("Accept-Encoding: ") + encoding});
+    EXPECT_EQ(header(plain, "Cache-Control"), "no-cache");
+  }
+  const auto tag = header(request("GET", "/dist/book.0123abcdef.js"), "ETag").value_or("");
+  const auto again = request("GET", "/dist/book.0123abcdef.js", {"If-None-Match: " + tag});
+  EXPECT_EQ(again.status, 304);
+  EXPECT_EQ(header(again, "Cache-Control"), "public, max-age=31536000, immutable");
 }
 
 // ---------------------------------------------------------------- gzip

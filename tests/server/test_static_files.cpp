@@ -158,6 +158,18 @@ TEST(Compressible, TextByExtension) {
     EXPECT_FALSE(compressible(p)) << p;
 }
 
+TEST(ContentNamed, ADotThenEightToSixtyFourLowercaseHexDigitsThenTheExtension) {
+  for (const char* p :
+       {"page-turn-book.3f9a0c1d2e.js", "/dist/a.0123abcd.css", "d/x.y.deadbeef.map",
+        "a.0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef.js"})
+    EXPECT_TRUE(content_named(p)) << p;
+  for (const char* p :
+       {"page-turn-book.js", "a.0123abc.js", "a.0123ABCD.js", "a.0123abcg.js", "0123abcd.js",
+        ".0123abcd.js", "a.0123abcd", "dist.0123abcd/a.js", "a-0123abcd.js",
+        "a.0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef0.js", ""})
+    EXPECT_FALSE(content_named(p)) << p;
+}
+
 TEST_F(WebRootTest, GzipCacheCompressesOncePerVersionWithinItsBound) {
   const fs::path big = dir / "www" / "big.js";
   std::string text;
