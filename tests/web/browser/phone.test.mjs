@@ -140,6 +140,11 @@ describe('the viewer on a phone', { skip }, () => {
     assert.equal(await zoom(), 2.5, 'double tap zooms in');
     assert.equal((await state()).text, before.text, 'and does not step');
     await page.screenshot({ path: path.join(artifacts, 'phone-double-tap-zoom.png') });
+    // 4×: the text of a page, at the texture size the zoomed view asks for.
+    await page.evaluate(() => document.querySelector('page-turn-book').setZoom(4));
+    await sleep(1500);
+    await page.screenshot({ path: path.join(artifacts, 'phone-zoom-4x.png') });
+    await page.evaluate(() => document.querySelector('page-turn-book').setZoom(2.5));
     await page.touchscreen.tap(right.x, right.y);
     await sleep(80);
     await page.touchscreen.tap(right.x, right.y);
