@@ -176,6 +176,21 @@ test('the committed demo manifests read as books', () => {
   assert.equal(rtl.pages.length, b.pages.length);
 });
 
+test('a canvas\'s summary (3.0) or description (2.x) is its page\'s, tags removed; none is empty', () => {
+  const c = canvas3(1);
+  c.summary = { en: ['A map of <b>the</b> coast,  drawn\n in 1820'] };
+  const b3 = readBook(manifest3([c, canvas3(2)]));
+  assert.equal(b3.pages[0].summary, 'A map of the coast, drawn in 1820');
+  assert.equal(b3.pages[1].summary, '');
+  const d = canvas2(1);
+  d.description = 'Folio 1 recto: an initial';
+  const b2 = readBook(manifest2([d, canvas2(2)]));
+  assert.equal(b2.pages[0].summary, 'Folio 1 recto: an initial');
+  assert.equal(b2.pages[1].summary, '');
+  const demo = readBook(JSON.parse(readFileSync(new URL('../../web/demo/manifest.json', import.meta.url))));
+  assert.equal(demo.pages[0].summary, 'Title page, with a figure');
+});
+
 test('malformed input is refused with a clear message', () => {
   const cases = [
     ['{not json', /not valid JSON/],

@@ -80,6 +80,8 @@ function pageSvg(n) {
   const margin = 150;
   out.push(`<text x="${recto ? PAGE_W - margin : margin}" y="110" font-size="40" text-anchor="${recto ? 'end' : 'start'}" fill="#777">${recto ? 'A Demonstration Book' : 'pageturn'}</text>`);
   let y = 230;
+  const said = [];
+  if (n === 1) said.push('Title page, with a figure');
   if (n === 1) {
     out.push(`<text x="${PAGE_W / 2}" y="700" font-size="110" text-anchor="middle">A Demonstration</text>`,
       `<text x="${PAGE_W / 2}" y="850" font-size="110" text-anchor="middle">Book</text>`,
@@ -87,12 +89,14 @@ function pageSvg(n) {
       figure(1, 400, 1250, 700, 450, 210));
   } else {
     if (n % 6 === 2) {
+      said.push(`Chapter ${Math.floor(n / 6) + 1} begins`);
       out.push(`<text x="${margin}" y="${y + 60}" font-size="80">Chapter ${Math.floor(n / 6) + 1}</text>`);
       y += 160;
     }
     const figAt = n % 3 === 0 ? 3 + Math.floor(random() * 10) : -1;
     for (let line = 0; y < PAGE_H - 260; ++line) {
       if (line === figAt) {
+        said.push(`Figure ${n}`);
         out.push(figure(n % 9 === 0 ? 1 : n % 2, margin, y, PAGE_W - 2 * margin, 560, hue),
           `<text x="${PAGE_W / 2}" y="${y + 620}" font-size="36" text-anchor="middle" font-style="italic">Figure ${n}. ${esc(sentence(4))}</text>`);
         y += 700;
@@ -104,6 +108,7 @@ function pageSvg(n) {
   }
   out.push(`<text x="${recto ? PAGE_W - margin : margin}" y="${PAGE_H - 110}" font-size="56" text-anchor="${recto ? 'end' : 'start'}">${n}</text>`,
     '</g></svg>');
+  summaries.set(n, said.join('; '));
   return out.join('\n') + '\n';
 }
 
@@ -137,17 +142,21 @@ function targetSvg() {
 rmSync(pagesDir, { recursive: true, force: true });
 mkdirSync(pagesDir, { recursive: true });
 const canvases = [];
+/** What each page shows, for its IIIF summary (a screen reader's description). */
+const summaries = new Map();
 const pad = (n) => String(n).padStart(3, '0');
 for (let n = 1; n <= PAGE_COUNT; ++n) {
   writeFileSync(join(pagesDir, `p${pad(n)}.svg`), pageSvg(n));
-  canvases.push({ file: `p${pad(n)}.svg`, label: String(n), width: PAGE_W, height: PAGE_H });
+  canvases.push({ file: `p${pad(n)}.svg`, label: String(n), width: PAGE_W, height: PAGE_H, summary: summaries.get(n) || 'Text' });
   if (n === FOLDOUT_AFTER) {
     writeFileSync(join(pagesDir, 'foldout.svg'), foldoutSvg());
-    canvases.push({ file: 'foldout.svg', label: 'Fold-out', width: 2 * PAGE_W, height: PAGE_H, behavior: 'facing-pages' });
+    canvases.push({ file: 'foldout.svg', label: 'Fold-out', width: 2 * PAGE_W, height: PAGE_H, behavior: 'facing-pages',
+      summary: 'A map across both pages' });
   }
 }
 writeFileSync(join(pagesDir, 'target.svg'), targetSvg());
-canvases.push({ file: 'target.svg', label: 'Colour target', width: PAGE_W, height: PAGE_H, behavior: 'non-paged' });
+canvases.push({ file: 'target.svg', label: 'Colour target', width: PAGE_W, height: PAGE_H, behavior: 'non-paged',
+  summary: 'Ten colour patches' });
 
 // The table of contents (IIIF structures): the title page, each chapter (it
 // begins on every page n with n % 6 === 2), the fold-out inside its chapter.
@@ -180,6 +189,7 @@ const manifest3 = {
     id: `${base}/canvas/${k + 1}`,
     type: 'Canvas',
     label: { none: [c.label] },
+    summary: { en: [c.summary] },
     width: c.width,
     height: c.height,
     ...(c.behavior ? { behavior: [c.behavior] } : {}),
@@ -226,6 +236,7 @@ const manifest2 = {
       '@id': `${base}/canvas/${k + 1}`,
       '@type': 'sc:Canvas',
       label: c.label,
+      description: c.summary,
       width: c.width,
       height: c.height,
       ...(c.behavior ? { viewingHint: c.behavior } : {}),

@@ -137,7 +137,7 @@ function canvas3(canvas, k, base) {
     if (image) break;
   }
   return { id: idOf(canvas), label: labelText(canvas.label), width: canvas.width, height: canvas.height,
-    behavior: hints(canvas.behavior), image, thumbnail: thumbnailOf(canvas, base) };
+    behavior: hints(canvas.behavior), image, thumbnail: thumbnailOf(canvas, base), summary: labelText(canvas.summary) };
 }
 
 function canvas2(canvas, k, base) {
@@ -149,7 +149,7 @@ function canvas2(canvas, k, base) {
     if (image) break;
   }
   return { id: idOf(canvas), label: labelText(canvas.label), width: canvas.width, height: canvas.height,
-    behavior: hints(canvas.viewingHint), image, thumbnail: thumbnailOf(canvas, base) };
+    behavior: hints(canvas.viewingHint), image, thumbnail: thumbnailOf(canvas, base), summary: labelText(canvas.description) };
 }
 
 /** True for a IIIF Presentation 2.x manifest, false for 3.0; throws otherwise. */
@@ -173,7 +173,8 @@ function presentationVersion(m) {
  * @typedef {{url?:string, service:null|{id:string, version:number, sizes:{width:number,height?:number}[],
  *   level0:boolean, maxWidth?:number, width?:number, height?:number}, width?:number, height?:number}} ImageSource
  * @typedef {{index:number, id?:string, label:string, width:number, height:number,
- *   image:ImageSource|null, thumbnail:ImageSource|null, facing:boolean}} Page
+ *   image:ImageSource|null, thumbnail:ImageSource|null, facing:boolean, summary:string}} Page
+ *   (summary: the canvas's IIIF 3.0 summary or 2.x description, tags removed; '' when none)
  * @typedef {{title:string, direction:'left-to-right'|'right-to-left', behavior:'paged'|'individuals',
  *   pages:Page[], skipped:number, start:number, spreads:Spread[], version:number|'list'}} Book
  * @throws {ManifestError} for input that is not a book
@@ -326,6 +327,7 @@ function finishPage(c, index) {
     width: Number.isFinite(w) && w > 0 ? w : undefined,
     height: Number.isFinite(h) && h > 0 ? h : undefined,
     image: c.image, thumbnail: c.thumbnail, facing: c.behavior.includes('facing-pages'),
+    summary: (c.summary ?? '').replace(/<[^>]*>/g, ' ').replace(/\s+/g, ' ').trim(),
   };
 }
 
@@ -339,7 +341,7 @@ export function readImageList(urls, options = {}) {
   const pages = urls.map((u, k) => {
     if (typeof u !== 'string' || !u.trim()) throw new ManifestError(`image list entry ${k} is not a URL string`);
     const url = resolveUrl(u.trim(), options.baseUrl);
-    return { index: k, label: String(k + 1), image: { url, service: null }, thumbnail: null, facing: false };
+    return { index: k, label: String(k + 1), image: { url, service: null }, thumbnail: null, facing: false, summary: '' };
   });
   const book = { version: 'list', title: options.title ?? 'Images', direction: 'left-to-right',
     behavior: 'paged', pages, skipped: 0, start: 0 };

@@ -147,6 +147,7 @@ export class PageTurnBook extends HTMLElement {
     root.innerHTML = `<style>${STYLE}</style>
       <div class="frame">
         <canvas part="canvas" aria-hidden="true"></canvas>
+        <div class="sr-only shown-pages" role="group" aria-label="Pages shown"></div>
         <div class="corner" data-corner="0" hidden></div><div class="corner" data-corner="1" hidden></div>
         <div class="corner" data-corner="2" hidden></div><div class="corner" data-corner="3" hidden></div>
         <div class="message" role="alert"></div>
@@ -176,6 +177,7 @@ export class PageTurnBook extends HTMLElement {
       goto: root.querySelector('.goto'), corners: [...root.querySelectorAll('.corner')],
       contents: root.querySelector('.contents'), fullscreen: root.querySelector('.fullscreen'),
       overviewButton: root.querySelector('.overview-button'), overview: root.querySelector('.overview'),
+      shownPages: root.querySelector('.shown-pages'),
     };
     this.overview = new OverviewPanel(this.ui.overview, (page) => {
       this.closeOverview();
@@ -235,8 +237,11 @@ export class PageTurnBook extends HTMLElement {
     this.#applyTheme();
     this.onHashChange = () => this.#followFragment();
     window.addEventListener('hashchange', this.onHashChange);
+    // The host, and the canvas: the toolbar's height (a control shown, a wrap)
+    // changes the canvas's without the host's.
     this.resizer = new ResizeObserver(() => this.#resize());
     this.resizer.observe(this);
+    this.resizer.observe(this.ui.canvas);
     this.onVisibility = () => this.#showOnScreen();
     document.addEventListener('visibilitychange', this.onVisibility);
     this.viewer = globalThis.IntersectionObserver ? new IntersectionObserver((entries) => {
@@ -260,6 +265,7 @@ export class PageTurnBook extends HTMLElement {
     cancelAnimationFrame(this.animFrame);
     cancelAnimationFrame(this.renderFrame);
     cancelAnimationFrame(this.inputFrame);
+    cancelAnimationFrame(this.sizeCheck);
     clearTimeout(this.tapTimer);
     this.tapTimer = 0;
   }
@@ -342,6 +348,7 @@ export class PageTurnBook extends HTMLElement {
     this.zoomAt = kk > 1 ? { x: Math.max(-W, Math.min(W, c.x)), y: Math.max(0, Math.min(H, c.y)) } : base;
     this.scene.setZoom(kk, this.zoomAt.x, this.zoomAt.y);
     this.setAttribute('data-zoomed', String(kk > 1));
+    this.#showOnScreen();
     this.#placeCorners();
     this.#requestTextures();
     this.#invalidate();
@@ -583,9 +590,19 @@ export class PageTurnBook extends HTMLElement {
     }
     const r = this.ui.canvas.getBoundingClientRect();
     this.scene.setSize(r.width, r.height, Math.min(2, window.devicePixelRatio || 1));
+    // Called in the middle of a change (a book loaded, its controls shown) the
+    // layout read may be one that does not last, and a size that changes back
+    // within the frame is no change to the ResizeObserver: look again once the
+    // frame is laid out.
+    cancelAnimationFrame(this.sizeCheck);
+    this.sizeCheck = requestAnimationFrame(() => {
+      const now = this.ui.canvas.getBoundingClientRect();
+      const size = this.scene?.size;
+      if (size && (Math.abs(now.width - size.width) > 0.5 || Math.abs(now.height - size.height) > 0.5)) this.#resize();
+    });
     this.#applyView(false);
-    // Parked (off screen, or a hidden tab), the grid stays the parked one.
-    if (!this.parked) {
+    // Parked (off screen, or a hidden tab) or zoomed in, the grid stays the small one.
+    if (!this.parked && this.zoomK === 1) {
       const [nx, ny] = this.#fitGrid();
       const changed = Math.abs(nx - this.grid[0]) > 0.25 * this.grid[0];
       if (changed || !this.gridChosen) {
@@ -613,20 +630,25 @@ export class PageTurnBook extends HTMLElement {
   /**
    * Off screen (IntersectionObserver) or in a hidden tab, nothing is drawn
    * and the server is asked for the smallest grid, so that a reader's other
-   * tabs hold no more of its memory than they need; on screen again, the grid
-   * that fits the page.
+   * tabs hold no more of its memory than they need; zoomed in, the smallest
+   * grid too (no page turns then); on screen and unzoomed again, the grid that
+   * fits the page.
    */
   #showOnScreen() {
+    if (!this.scene) return;
     const parked = document.hidden || this.intersecting === false;
-    if (parked === !!this.parked || !this.scene) return;
-    this.parked = parked;
-    this.setAttribute('data-parked', String(parked));
-    const grid = parked ? PARKED_GRID : this.#fitGrid();
+    // Zoomed in, no page turns (a turn zooms out first): the grid is not used either.
+    const small = parked || this.zoomK > 1;
+    if (parked !== !!this.parked) {
+      this.parked = parked;
+      this.setAttribute('data-parked', String(parked));
+      if (!parked) this.#invalidate();
+    }
+    const grid = small ? PARKED_GRID : this.#fitGrid();
     if (grid[0] !== this.grid[0] || grid[1] !== this.grid[1]) {
       this.grid = grid;
       this.#helloAgain();
     }
-    if (!parked) this.#invalidate();
   }
 
   #requestTextures() {
@@ -720,6 +742,7 @@ export class PageTurnBook extends HTMLElement {
       this.zoomK = 1;
       this.scene.setZoom(1, 0, 0);
       this.setAttribute('data-zoomed', 'false');
+      this.#showOnScreen();
     }
     const W = this.sheet.width;
     const to = this.single ? { x: this.framed === 'left' ? -W / 2 : W / 2, pages: 1 } : { x: 0, pages: 2 };
@@ -800,6 +823,16 @@ export class PageTurnBook extends HTMLElement {
     if (!this.book) return;
     const visible = { pages: this.#visiblePages() };
     this.ui.pages.textContent = pageCountText(this.book, visible);
+    // The pages drawn in the canvas, named for screen readers: the page's
+    // number and label, and its summary where the manifest gives one.
+    this.ui.shownPages.replaceChildren(...visible.pages.map((k) => {
+      const p = this.book.pages[k];
+      const e = document.createElement('div');
+      e.setAttribute('role', 'img');
+      const label = p.label && p.label !== String(k + 1) ? ` (${p.label})` : '';
+      e.setAttribute('aria-label', `Page ${k + 1}${label}${p.summary ? `: ${p.summary}` : ''}`);
+      return e;
+    }));
     this.#writeFragment(visible);
   }
 

@@ -417,6 +417,13 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
 
   test('axe-core finds no accessibility violation, light and dark, before and after a turn', async () => {
     await openDemo();
+    // The pages drawn in the canvas are named for screen readers, with the manifest's summary.
+    const names = () => page.evaluate(() => [...document.querySelector('page-turn-book').shadowRoot
+      .querySelectorAll('.shown-pages [role="img"]')].map((e) => e.getAttribute('aria-label')));
+    assert.deepEqual(await names(), ['Page 1: Title page, with a figure']);
+    await page.evaluate(() => document.querySelector('page-turn-book').goTo(1));
+    assert.deepEqual(await names(), ['Page 2: Chapter 1 begins', 'Page 3: Figure 3']);
+    await page.evaluate(() => document.querySelector('page-turn-book').goTo(0));
     await page.addScriptTag({ path: path.join(repo, 'web/node_modules/axe-core/axe.min.js') });
     const violations = () => page.evaluate(async () => (await axe.run(document)).violations
       .map((v) => `${v.id} (${v.impact}): ${v.nodes.map((n) => n.target.join(' ')).join(', ')}`));
@@ -609,7 +616,7 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal((await state()).spread, 0);
     // The buttons are focusable and labelled.
     const labels = await page.evaluate(() => [...document.querySelector('page-turn-book').shadowRoot.querySelectorAll('button')].map((b) => b.getAttribute('aria-label')));
-    assert.deepEqual(labels, ['Previous page', 'Next page', 'Full screen']);
+    assert.deepEqual(labels, ['Previous page', 'Next page', 'Page overview', 'Full screen']);
   });
 
   test('a right-to-left manifest is mirrored and turns the other way', async () => {
@@ -792,6 +799,13 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     });
     await servedIs([nx0, ny0]);
     await page.evaluate(() => document.getElementById('spacer').remove());
+    // Zoomed in, no page turns: the small grid too; a turn zooms out and asks for the fitted one.
+    await page.evaluate(() => document.querySelector('page-turn-book').setZoom(3));
+    await servedIs([4, 4]);
+    assert.equal((await state()).parked, 'false', 'zoomed in, the book is still drawn');
+    await page.evaluate(() => document.querySelector('page-turn-book').next());
+    await servedIs([nx0, ny0]);
+    await waitTurnEnd();
   });
 
   test('with the server stopped the viewer says so, still turns pages, and reconnects', async () => {
