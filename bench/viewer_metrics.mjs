@@ -41,7 +41,8 @@
 //    PerformanceObserver 'longtask'), which is what bounds the frame rate here.
 //    Each page.mouse.move returns once Chromium has taken the event, so the
 //    drag lasts as long as the page makes it (its duration is printed).
-// 4. Bytes transferred for a cold load of the demo (fresh profile, no cache,
+// 4. Bytes transferred for a cold load of the demo, and of web/embed.html
+//    (the one-file bundle scripts/bundle makes; fresh profile, no cache,
 //    until the first page is drawn + 2 s): the encoded response bodies
 //    (playwright request.sizes().responseBodySize) of every HTTP request,
 //    all of them and the JavaScript alone, once with Chromium's own
@@ -366,7 +367,7 @@ async function dragOnce(page, ws, model) {
 
 // 4: bytes of a cold load ---------------------------------------------------
 
-async function measureBytes(origin, compression) {
+async function measureBytes(origin, compression, path = '/') {
   const browser = await openBrowser(compression ? {} : { extraHTTPHeaders: { 'Accept-Encoding': 'identity' } });
   try {
     const page = await browser.context.newPage();
@@ -384,8 +385,17 @@ async function measureBytes(origin, compression) {
       };
     })()));
     await page.addInitScript(instrument);
-    await page.goto(`${origin}/`, { timeout: WAIT_MS });
-    await waitIn(page, 'the demo drawn at full resolution (byte count)', () => window.__bench?.marks.pageDrawnFull !== undefined);
+    await page.goto(`${origin}${path}`, { timeout: WAIT_MS });
+    if (path === '/') {
+      await waitIn(page, 'the demo drawn at full resolution (byte count)', () => window.__bench?.marks.pageDrawnFull !== undefined);
+    } else {
+      // web/embed.html makes its element after importing the bundle: it is
+      // waited for by its book and connection instead of the render hook.
+      await waitIn(page, `${path}: the book loaded and connected (byte count)`, () => {
+        const b = document.querySelector('page-turn-book');
+        return !!b?.book && b.connectionState === 'ready';
+      });
+    }
     await sleep(IDLE_MS);
     const rows = await withTimeout(Promise.all(pending), WAIT_MS, 'the sizes of the responses');
     const sum = (xs, f) => xs.reduce((s, r) => s + f(r), 0);
@@ -505,6 +515,20 @@ async function main() {
       `the same, the ${runs[0].jsFiles} JavaScript responses alone`);
     if (runs.some((r) => r.failed)) console.error(`# warning: ${runs.map((r) => r.failed).join('/')} failed requests in the ${key} runs`);
     if (!compression && runs.some((r) => r.gzipped)) console.error('# warning: responses were still compressed with Accept-Encoding: identity');
+  }
+
+  // 4b: the same for web/embed.html, which loads the one-file bundle
+  // (scripts/bundle) instead of the modules and an import map.
+  for (const compression of [true, false]) {
+    const runs = [];
+    for (let k = 0; k < RUNS; ++k) runs.push(await measureBytes(origin, compression, '/embed.html'));
+    const key = compression ? 'bytes.embed.compressed' : 'bytes.embed.identity';
+    const how = compression ? 'Chromium\'s own Accept-Encoding' : '\'Accept-Encoding: identity\'';
+    figure(`${key}.total`, `cold load of web/embed.html (the bundle), ${compression ? 'compressed' : 'uncompressed'}: bytes`, 'bytes',
+      runs.map((r) => r.bodyBytes),
+      `encoded response bodies of all ${runs[0].requests} HTTP requests until the book is loaded and connected + ${IDLE_MS / 1000} s (${how}; WebSocket not counted)`);
+    figure(`${key}.js`, `cold load of web/embed.html (the bundle), ${compression ? 'compressed' : 'uncompressed'}: JS bytes`, 'bytes',
+      runs.map((r) => r.jsBytes), `the same, the ${runs[0].jsFiles} JavaScript responses alone`);
   }
 
   // The table.
