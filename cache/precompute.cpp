@@ -174,7 +174,8 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
                std::atomic<int>& poses_done,
                const std::function<void(int, std::vector<std::uint8_t>)>& done_line,
                const std::function<void()>& tick,
-               const std::function<void(const std::string&)>& report = {}) {
+               const std::function<void(const std::string&)>& report = {},
+               const std::atomic<bool>* cancel = nullptr) {
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mutex;
@@ -194,6 +195,7 @@ void run_lines(const cache::CacheKey& key, const std::vector<int>& lines, int th
               if (pose_delay_ms > 0)
                 std::this_thread::sleep_for(std::chrono::milliseconds(pose_delay_ms));
               poses_done.fetch_add(1);
+              if (cancel && *cancel) stop = true;
               if (stop) throw std::runtime_error("stopped");
             },
             keep_going, &failed,
@@ -420,8 +422,8 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
   Fd partial(::open(partial_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644));
   if (partial.get() < 0) fail_io("cannot open", partial_path);
   if (::flock(partial.get(), LOCK_EX | LOCK_NB) != 0)
-    fail_input("another precompute for this key is running (it holds '" + partial_path.string() +
-               "')");
+    throw PrecomputeBusy("another precompute for this key is running (it holds '" +
+                         partial_path.string() + "')");
 
   if (valid_cache(result.path, key)) {
     ::unlink(partial_path.c_str());
@@ -485,11 +487,16 @@ PrecomputeResult precompute(const PrecomputeRequest& req, std::ostream& log, boo
         blocks[b] = std::move(block);
         ++result.computed_lines;
       },
-      [&] { progress.show(done.load(), false); },
+      [&] {
+        progress.show(done.load(), false);
+        if (req.on_progress) req.on_progress(done.load(), total);
+      },
       [&](const std::string& what) {
         if (tty) log << '\n';
         log << label << ": did not converge at lattice point " << what << "\n";
-      });
+      },
+      req.cancel);
+  if (req.cancel && *req.cancel) fail_input(label + ": stopped");
   progress.show(done.load(), true);
   // Lines taken from a partial file count too: the file is what is reported.
   int stand_ins = 0;

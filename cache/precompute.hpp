@@ -16,6 +16,7 @@
 /// written to "<file>.tmp", fsync'd and renamed, so that a crash never leaves a
 /// half-written file under the final name.
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -26,6 +27,7 @@
 
 #include "cache/format.hpp"
 #include "cache/lattice.hpp"
+#include "models/core/error.hpp"
 #include "models/core/model.hpp"
 
 namespace pageturn {
@@ -74,6 +76,19 @@ struct PrecomputeRequest {
   /// A lattice point the model cannot reach gets its neighbour's pose (counted
   /// and reported) instead of failing the run.
   bool keep_going = false;
+  /// Called with the lattice points done and their total as the run goes
+  /// (from the thread that runs the precompute; the server's on-demand tables).
+  std::function<void(int done, int total)> on_progress;
+  /// When set and it turns true, the run stops after the pose under way and
+  /// throws InvalidInput ("stopped"); its finished lines stay in the partial file.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+/// Thrown by precompute() when another run (this process or another, sharing
+/// the directory) holds the key's partial file: it is computing that table now.
+class PrecomputeBusy : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
 };
 
 struct PrecomputeResult {

@@ -203,8 +203,9 @@ bool same_settings(const cache::CacheKey& k, std::string_view model, const Model
 }  // namespace
 
 CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
-    : dir_(std::move(dir)) {
-  const std::string current(version.empty() ? pageturn_version() : version);
+    : dir_(std::move(dir)),
+      version_(version.empty() ? std::string(pageturn_version()) : std::string(version)),
+      log_(log) {
   if (dir_.empty()) return;
   std::error_code ec;
   if (!fs::is_directory(dir_, ec)) {
@@ -217,26 +218,7 @@ CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
   std::sort(paths.begin(), paths.end());
   for (const auto& path : paths) {
     try {
-      auto table = CacheTable::open(path);
-      // The key this build would make for the same settings: refuses stale files
-      // (another version, stock constants, solver or tolerance).
-      const cache::CacheKey& k = table->key();
-      const auto instance = pageturn::make_model(k.model, cache::model_options(k));
-      const cache::CacheKey expected =
-          cache::make_key(k.model, cache::model_options(k), k.lattice, instance->solver(),
-                          instance->tolerance(), current);
-      const std::string diff = cache::key_difference(k, expected);
-      if (!diff.empty())
-        throw cache::CacheFileError(cache::Damage::wrong_key, "stale cache: " + diff);
-      if (log)
-        log("turn cache: serving " + k.model + " from '" + path.string() + "' (" +
-            std::to_string(table->bytes()) + " bytes)" +
-            (table->file().unconverged_count() > 0
-                 ? "; warning: " + std::to_string(table->file().unconverged_count()) + " of " +
-                       std::to_string(k.lattice.point_count()) +
-                       " lattice poses did not converge and hold a neighbour's pose"
-                 : std::string()));
-      tables_.push_back(std::move(table));
+      tables_.push_back(open_checked(path));
     } catch (const InvalidInput& e) {
       refused_.push_back({path, e.what()});
       if (log) log("turn cache: refusing '" + path.string() + "': " + e.what());
@@ -244,8 +226,55 @@ CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
   }
 }
 
+std::shared_ptr<const CacheTable> CacheStore::open_checked(const fs::path& path) const {
+  auto table = CacheTable::open(path);
+  // The key this build would make for the same settings: refuses stale files
+  // (another version, stock constants, solver or tolerance).
+  const cache::CacheKey& k = table->key();
+  const auto instance = pageturn::make_model(k.model, cache::model_options(k));
+  const cache::CacheKey expected =
+      cache::make_key(k.model, cache::model_options(k), k.lattice, instance->solver(),
+                      instance->tolerance(), version_);
+  const std::string diff = cache::key_difference(k, expected);
+  if (!diff.empty()) throw cache::CacheFileError(cache::Damage::wrong_key, "stale cache: " + diff);
+  if (log_)
+    log_("turn cache: serving " + k.model + " from '" + path.string() + "' (" +
+         std::to_string(table->bytes()) + " bytes)" +
+         (table->file().unconverged_count() > 0
+              ? "; warning: " + std::to_string(table->file().unconverged_count()) + " of " +
+                    std::to_string(k.lattice.point_count()) +
+                    " lattice poses did not converge and hold a neighbour's pose"
+              : std::string()));
+  return table;
+}
+
+void CacheStore::add(const fs::path& path) const {
+  {
+    const std::shared_lock lock(mutex_);
+    for (const auto& t : tables_)
+      if (t->path() == path) return;
+  }
+  std::shared_ptr<const CacheTable> table;
+  try {
+    table = open_checked(path);
+  } catch (const InvalidInput& e) {
+    if (log_) log_("turn cache: refusing '" + path.string() + "': " + e.what());
+    throw;
+  }
+  const std::unique_lock lock(mutex_);
+  for (const auto& t : tables_)
+    if (t->path() == path) return;
+  tables_.push_back(std::move(table));
+}
+
+std::vector<std::shared_ptr<const CacheTable>> CacheStore::tables() const {
+  const std::shared_lock lock(mutex_);
+  return tables_;
+}
+
 std::shared_ptr<const CacheTable> CacheStore::find(std::string_view model,
                                                    const ModelOptions& options) const {
+  const std::shared_lock lock(mutex_);
   std::shared_ptr<const CacheTable> best;
   for (const auto& t : tables_)
     if (same_settings(t->key(), model, options) &&
@@ -257,6 +286,7 @@ std::shared_ptr<const CacheTable> CacheStore::find(std::string_view model,
 std::shared_ptr<const CacheTable> CacheStore::find_any_grid(std::string_view model,
                                                             const ModelOptions& options) const {
   if (auto exact = find(model, options)) return exact;
+  const std::shared_lock lock(mutex_);
   std::shared_ptr<const CacheTable> best;
   auto size = [](const cache::CacheKey& k) {
     return static_cast<long>(k.grid.vertex_count()) * k.lattice.point_count();
@@ -282,6 +312,7 @@ std::string CacheStore::precompute_command(std::string_view model,
 }
 
 std::vector<std::string> CacheStore::models() const {
+  const std::shared_lock lock(mutex_);
   std::vector<std::string> out;
   for (const auto& t : tables_)
     if (std::find(out.begin(), out.end(), t->key().model) == out.end())

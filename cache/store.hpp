@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <shared_mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -157,8 +158,17 @@ class CacheStore {
   std::string precompute_command(std::string_view model, const ModelOptions& options) const;
   /// Models with at least one table.
   std::vector<std::string> models() const;
-  const std::vector<std::shared_ptr<const CacheTable>>& tables() const { return tables_; }
+  /// The tables served now (a copy: tables are added while the server runs).
+  std::vector<std::shared_ptr<const CacheTable>> tables() const;
   const std::vector<Refused>& refused() const { return refused_; }
+
+  /// Opens the cache file @p path (written after start-up: an on-demand
+  /// precompute, or another server sharing the directory) and serves it from
+  /// now on, as the constructor would have; a file already served is kept.
+  /// Thread-safe. @throws cache::CacheFileError or InvalidInput when the file
+  /// is refused (and logs it). Const: the store is shared as const by the
+  /// sessions, which only read it; it only grows.
+  void add(const std::filesystem::path& path) const;
 
   /// The store of @p dir shared by the whole process: opened (and its refusals
   /// logged through @p log) at the first call for that directory.
@@ -166,8 +176,13 @@ class CacheStore {
                                                   const Log& log = {});
 
  private:
+  /// Opens, validates against this build's key and logs one file.
+  std::shared_ptr<const CacheTable> open_checked(const std::filesystem::path& path) const;
   std::filesystem::path dir_;
-  std::vector<std::shared_ptr<const CacheTable>> tables_;
+  std::string version_;
+  Log log_;
+  mutable std::shared_mutex mutex_;  ///< tables_ grows while sessions read it
+  mutable std::vector<std::shared_ptr<const CacheTable>> tables_;
   std::vector<Refused> refused_;
 };
 

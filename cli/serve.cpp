@@ -19,9 +19,10 @@ namespace pageturn {
 namespace server {
 
 ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {},
-                       {"port", "address", "web-root", "cache-dir", "threads", "workers",
-                        "max-sessions", "max-grid", "idle-timeout", "log-level", "allow-origin"});
+  const cli::Args args(
+      argv, {},
+      {"port", "address", "web-root", "cache-dir", "threads", "workers", "max-sessions", "max-grid",
+       "idle-timeout", "log-level", "allow-origin", "precompute-workers"});
   ServerConfig c;
   if (auto v = args.get("port"))
     c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
@@ -40,6 +41,14 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
   c.workers = cores;
   if (auto v = args.get("threads")) c.threads = cli::parse_int("--threads", *v, 1, 256);
   if (auto v = args.get("workers")) c.workers = cli::parse_int("--workers", *v, 1, 256);
+  // Tables on demand: half the cores (at least one), at a lower priority than
+  // the poses; only with a cache directory to write them to.
+  c.precompute_workers = c.cache_dir.empty() ? 0 : std::max(1, cores / 2);
+  if (auto v = args.get("precompute-workers")) {
+    c.precompute_workers = cli::parse_int("--precompute-workers", *v, 0, 64);
+    if (c.precompute_workers > 0 && c.cache_dir.empty())
+      fail_input("--precompute-workers: the tables need a --cache-dir to be written to");
+  }
   if (auto v = args.get("max-sessions"))
     c.max_sessions = static_cast<std::size_t>(cli::parse_int("--max-sessions", *v, 1, 1000000));
   if (auto v = args.get("max-grid"))
@@ -83,7 +92,8 @@ int run_serve(const std::vector<std::string>& args) {
   server::Server srv(config);
   std::cout << "pageturn serve: listening on http://" << config.address << ':' << srv.port()
             << "/ (web root " << config.web_root.string() << ", " << config.threads
-            << " I/O thread(s), " << config.workers << " pose worker(s))" << std::endl;
+            << " I/O thread(s), " << config.workers << " pose worker(s), "
+            << config.precompute_workers << " on-demand precompute worker(s))" << std::endl;
   spdlog::info("allowed origins: {}", config.allow_origins.describe());
   srv.run_until_signal();
   spdlog::info("stopped");

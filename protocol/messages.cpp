@@ -440,7 +440,31 @@ ServerMessage parse_server_message(std::string_view text) {
           ready.limits.max_sessions =
               static_cast<std::size_t>(integer_value(*m, "max_sessions", 0, kBig, {}));
       }
+      if (const json* v = find(object, "stand_in"))
+        ready.stand_in = string_value(*v, "stand_in", {});
+      if (const json* v = find(object, "preparing")) {
+        if (!v->is_object()) refuse(ErrorCode::bad_message, "preparing must be an object");
+        constexpr std::int64_t kBig = std::numeric_limits<std::int32_t>::max();
+        const json* done = find(*v, "done");
+        const json* total = find(*v, "total");
+        if (!done || !total) refuse(ErrorCode::bad_message, "preparing needs done and total");
+        ready.preparing = std::pair{static_cast<int>(integer_value(*done, "done", 0, kBig, {})),
+                                    static_cast<int>(integer_value(*total, "total", 0, kBig, {}))};
+      }
       return ready;
+    }
+    if (type == "progress") {
+      Progress p;
+      constexpr std::int64_t kBig = std::numeric_limits<std::int32_t>::max();
+      const json* model = find(object, "model");
+      const json* done = find(object, "done");
+      const json* total = find(object, "total");
+      if (!model || !done || !total)
+        refuse(ErrorCode::bad_message, "progress needs model, done and total");
+      p.model = string_value(*model, "model", std::nullopt);
+      p.done = static_cast<int>(integer_value(*done, "done", 0, kBig, {}));
+      p.total = static_cast<int>(integer_value(*total, "total", 0, kBig, {}));
+      return p;
     }
     return make_error(ErrorCode::bad_message, "unknown server message type " + quote_name(type));
   } catch (const Refusal& r) {
@@ -467,6 +491,17 @@ std::string to_json(const Ready& ready) {
            {"max_message_bytes", ready.limits.max_message_bytes},
            {"max_sessions", ready.limits.max_sessions}}}};
   if (ready.requested_grid) j["requested_grid"] = grid_json(*ready.requested_grid);
+  if (ready.stand_in) j["stand_in"] = *ready.stand_in;
+  if (ready.preparing)
+    j["preparing"] = {{"done", ready.preparing->first}, {"total", ready.preparing->second}};
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string to_json(const Progress& progress) {
+  const json j{{"type", "progress"},
+               {"model", progress.model},
+               {"done", progress.done},
+               {"total", progress.total}};
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 

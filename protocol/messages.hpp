@@ -153,6 +153,18 @@ struct Ready {
   Source source = Source::live;
   std::vector<std::string> models;  ///< models this server can serve
   Limits limits;
+  /// Set while the turn-cache table of `model` is being computed for these
+  /// settings (on demand): the live model whose frames are served meanwhile.
+  std::optional<std::string> stand_in;
+  /// With stand_in: lattice points of the table done so far, and their total.
+  std::optional<std::pair<int, int>> preparing;
+};
+
+/// While a table is prepared: how far it is (at most about once a second).
+struct Progress {
+  std::string model;
+  int done = 0;
+  int total = 0;
 };
 
 /// An error as received by a client: the code is kept as text, so that a client
@@ -164,12 +176,13 @@ struct ErrorReply {
 };
 
 /// What a server may send as text, parsed (ProtocolError when it is malformed).
-using ServerMessage = std::variant<Ready, ErrorReply, ProtocolError>;
+using ServerMessage = std::variant<Ready, ErrorReply, ProtocolError, Progress>;
 /// Parses a server's text message (tests, load generator). Never throws.
 ServerMessage parse_server_message(std::string_view text);
 
 // Serializers: compact JSON text, numbers written to round-trip exactly.
 std::string to_json(const Ready& ready);
+std::string to_json(const Progress& progress);    ///< {"type":"progress","model","done","total"}
 std::string to_json(const ProtocolError& error);  ///< {"type":"error","code",...}
 std::string to_json(const Hello& hello);          ///< every field written
 std::string to_json(const Grab& grab);

@@ -16,6 +16,10 @@ struct ServerConfig {
   std::filesystem::path cache_dir;  ///< empty: no turn cache
   int threads = 1;                  ///< I/O threads, one io_context each (listener.hpp)
   int workers = 1;                  ///< pose worker threads for expensive poses
+  /// Threads that compute turn-cache tables on demand, for a physical model on
+  /// a page no table covers (server/on_demand.hpp); 0: none (such a hello is
+  /// refused with not_cached). Needs cache_dir.
+  int precompute_workers = 0;
   std::size_t max_sessions = 10000;
   int max_grid = 128;  ///< largest grid side served; larger requests are capped
   /// A session without a message or control frame from its peer for half this

@@ -11,11 +11,6 @@
 
 namespace pageturn::server {
 
-namespace {
-
-/// The process-wide store of @p cache_dir (null without one), opened at the first
-/// call -- SharedState's served_models() at start-up -- which logs every file
-/// served or refused.
 std::shared_ptr<const CacheStore> cache_store(const std::filesystem::path& cache_dir) {
   if (cache_dir.empty()) return nullptr;
   return CacheStore::shared(cache_dir, [](const std::string& line) {
@@ -25,8 +20,6 @@ std::shared_ptr<const CacheStore> cache_store(const std::filesystem::path& cache
       spdlog::info("{}", line);
   });
 }
-
-}  // namespace
 
 LivePoseSource::LivePoseSource(std::string_view model, const ModelOptions& options, bool expensive)
     : model_(make_model(model, options)), expensive_(expensive) {}
@@ -69,10 +62,10 @@ OpenedSource open_pose_source(std::string_view model, const ModelOptions& option
   return {std::move(opened.source), std::nullopt};
 }
 
-std::vector<std::string> served_models(const std::filesystem::path& cache_dir) {
+std::vector<std::string> served_models(const std::filesystem::path& cache_dir, bool on_demand) {
   std::vector<std::string> out;
   for (const ModelInfo& m : model_registry())
-    if (m.live()) out.emplace_back(m.name);
+    if (m.live() || (on_demand && !cache_dir.empty())) out.emplace_back(m.name);
   if (const auto store = cache_store(cache_dir))
     for (const auto& name : store->models())
       if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);

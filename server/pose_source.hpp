@@ -81,7 +81,16 @@ OpenedSource open_pose_source(std::string_view model, const ModelOptions& option
                               const std::filesystem::path& cache_dir,
                               std::size_t inline_max_vertices);
 
-/// Names of the models this server can serve now (the "models" of ready).
-std::vector<std::string> served_models(const std::filesystem::path& cache_dir);
+/// Names of the models this server can serve now (the "models" of ready): the
+/// live ones and those with a table; with @p on_demand (tables computed on
+/// demand into @p cache_dir), every model.
+std::vector<std::string> served_models(const std::filesystem::path& cache_dir,
+                                       bool on_demand = false);
+
+class CacheStore;
+/// The process-wide turn-cache store of @p cache_dir (null without one), opened
+/// at the first call -- SharedState's served_models() at start-up -- which logs
+/// every file served or refused.
+std::shared_ptr<const CacheStore> cache_store(const std::filesystem::path& cache_dir);
 
 }  // namespace pageturn::server

@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "server/on_demand.hpp"
 #include "server/pose_source.hpp"
 #include "server/websocket_session.hpp"
 
@@ -11,7 +12,13 @@ SharedState::SharedState(ServerConfig config, boost::asio::thread_pool& workers)
     : config_(std::move(config)),
       web_root_(config_.web_root),
       workers_(workers),
-      models_(served_models(config_.cache_dir)) {}
+      models_(served_models(config_.cache_dir, config_.precompute_workers > 0)) {
+  if (config_.precompute_workers > 0 && !config_.cache_dir.empty())
+    preparer_ = std::make_unique<TablePreparer>(config_.cache_dir, cache_store(config_.cache_dir),
+                                                config_.precompute_workers);
+}
+
+SharedState::~SharedState() = default;
 
 bool SharedState::join(const std::shared_ptr<websocket_session>& session) {
   const std::lock_guard lock(mutex_);

@@ -22,11 +22,13 @@ class thread_pool;
 namespace pageturn::server {
 
 class websocket_session;
+class TablePreparer;
 
 class SharedState {
  public:
   /// @throws InvalidInput when the web root is not a directory.
   SharedState(ServerConfig config, boost::asio::thread_pool& workers);
+  ~SharedState();
 
   const ServerConfig& config() const { return config_; }
   const WebRoot& web_root() const { return web_root_; }
@@ -36,6 +38,8 @@ class SharedState {
   boost::asio::thread_pool& workers() { return workers_; }
   /// The "models" list of ready.
   const std::vector<std::string>& models() const { return models_; }
+  /// The on-demand tables (null: config precompute_workers 0, or no cache_dir).
+  TablePreparer* preparer() const { return preparer_.get(); }
 
   /// Registers a session unless the cap is reached or the server is stopping.
   /// Thread-safe. @return false when refused.
@@ -54,6 +58,7 @@ class SharedState {
   Metrics metrics_;
   boost::asio::thread_pool& workers_;
   std::vector<std::string> models_;
+  std::unique_ptr<TablePreparer> preparer_;
   mutable std::mutex mutex_;
   bool stopping_ = false;
   std::unordered_map<const websocket_session*, std::weak_ptr<websocket_session>> sessions_;

@@ -201,6 +201,31 @@ void websocket_session::handle_settings(const protocol::Hello& requested) {
   options.paper = settings.paper;
   auto opened =
       open_pose_source(settings.model, options, config.cache_dir, config.inline_max_vertices);
+  std::optional<TablePreparer::Status> preparing;
+  if (opened.error && opened.error->code == ErrorCode::not_cached && state_->preparer()) {
+    // No table for these settings: one is computed on demand, and a live
+    // stand-in serves meanwhile (server/on_demand.hpp).
+    try {
+      const std::uint64_t generation = generation_ + 1;  // these settings' once applied
+      auto status = state_->preparer()->request(
+          settings.model, options, this,
+          [weak = weak_from_this(), generation](const TablePreparer::Status& s) {
+            if (auto self = weak.lock()) {
+              auto executor = self->ws_.get_executor();
+              net::post(executor,
+                        [self = std::move(self), generation, s] { self->on_table(generation, s); });
+            }
+          });
+      if (status.state == TablePreparer::Status::State::failed)
+        return refuse(protocol::make_error(
+            ErrorCode::model_failed,
+            "the turn-cache table for these settings could not be computed: " + status.message));
+      opened = open_pose_source(kStandIn, options, config.cache_dir, config.inline_max_vertices);
+      preparing = status;
+    } catch (const InvalidInput& e) {
+      return refuse(protocol::make_error(ErrorCode::out_of_range, e.what()));
+    }
+  }
   if (opened.error) return refuse(*opened.error);  // the previous settings stay in force
 
   settings_ = settings;
@@ -225,7 +250,32 @@ void websocket_session::handle_settings(const protocol::Hello& requested) {
   ready.limits.max_grid = Grid{config.max_grid, config.max_grid};
   ready.limits.max_message_bytes = protocol::kMaxControlMessageBytes;
   ready.limits.max_sessions = config.max_sessions;
+  if (preparing) {
+    ready.stand_in = std::string(kStandIn);
+    ready.preparing = std::pair{preparing->done, preparing->total};
+  }
   send_text(protocol::to_json(ready));
+}
+
+void websocket_session::on_table(std::uint64_t generation, const TablePreparer::Status& status) {
+  if (generation != generation_ || close_ || !settings_) return;  // settings changed since
+  using State = TablePreparer::Status::State;
+  switch (status.state) {
+    case State::queued:
+    case State::running:
+      send_text(protocol::to_json(protocol::Progress{settings_->model, status.done, status.total}));
+      break;
+    case State::ready:
+      // The store serves the table now: the same settings again, from it.
+      handle_settings(*settings_);
+      break;
+    case State::failed:
+      refuse(protocol::make_error(
+          ErrorCode::model_failed,
+          "the turn-cache table for these settings could not be computed (the stand-in " +
+              std::string(kStandIn) + " goes on): " + status.message));
+      break;
+  }
 }
 
 void websocket_session::handle_grab(const protocol::Grab& grab) {

@@ -21,6 +21,7 @@
 #include "models/core/pose.hpp"
 #include "protocol/messages.hpp"
 #include "server/beast.hpp"
+#include "server/on_demand.hpp"
 #include "server/pose_source.hpp"
 #include "server/shared_state.hpp"
 
@@ -55,6 +56,10 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// slow model does not hold the session's I/O thread.
   static constexpr double kInlinePoseSeconds = 50e-6;
   static constexpr double kMaxPoseSample = 2 * kInlinePoseSeconds;
+  /// The live model served while a physical model's table is computed on
+  /// demand: it takes the same reachable target as the physical models
+  /// (models/core/pointer.hpp), so the held corner is where theirs will be.
+  static constexpr std::string_view kStandIn = "peel3d";
 
  private:
   /// A pose job: handed to the worker pool and back, reused (no allocation once warm).
@@ -75,6 +80,9 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   void handle_text(std::string_view text);
   void handle_settings(const protocol::Hello& settings);
   void handle_grab(const protocol::Grab& grab);
+  /// A table this session waits for made progress, landed or failed (posted
+  /// by the TablePreparer); @p generation: the settings it was asked for.
+  void on_table(std::uint64_t generation, const TablePreparer::Status& status);
   void maybe_compute();
   /// Computes the pending grab unless another message was read since @p reads
   /// (then that message's own check decides): grabs already waiting in the

@@ -39,6 +39,26 @@ TEST(ServeArgs, Defaults) {
   EXPECT_EQ(c.allow_origins.describe(), "own origin and loopback");
 }
 
+TEST(ServeArgs, PrecomputeWorkersDefaultToHalfTheCoresWithACacheAndNeedOne) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  EXPECT_EQ(parse_serve_args({}).precompute_workers, 0) << "no cache directory: none";
+  EXPECT_EQ(parse_serve_args({"--cache-dir", "/tmp"}).precompute_workers, std::max(1, cores / 2));
+  EXPECT_EQ(
+      parse_serve_args({"--cache-dir", "/tmp", "--precompute-workers", "0"}).precompute_workers, 0);
+  EXPECT_EQ(parse_serve_args({"--cache-dir", "/tmp", "--precompute-workers=3"}).precompute_workers,
+            3);
+  EXPECT_NE(refusal({"--precompute-workers", "1"}).find("--precompute-workers"), std::string::npos);
+  EXPECT_NE(
+      refusal({"--cache-dir", "/tmp", "--precompute-workers", "-1"}).find("--precompute-workers"),
+      std::string::npos);
+  EXPECT_NE(
+      refusal({"--cache-dir", "/tmp", "--precompute-workers", "x"}).find("--precompute-workers"),
+      std::string::npos);
+  EXPECT_NE(
+      refusal({"--cache-dir", "/tmp", "--precompute-workers", "65"}).find("--precompute-workers"),
+      std::string::npos);
+}
+
 TEST(ServeArgs, Values) {
   const ServerConfig c = parse_serve_args({"--port", "0", "--address", "0.0.0.0", "--threads=3",
                                            "--max-sessions", "5", "--max-grid", "32", "--log-level",

@@ -368,6 +368,42 @@ TEST(Messages, BoundaryValuesAreAccepted) {
   }
 }
 
+TEST(Messages, AStandInReadyAndProgressRoundTrip) {
+  Ready r;
+  r.model = "spring-dihedral";
+  r.page = {0.1547, 0.22};
+  r.grid = {20, 30};
+  r.stand_in = "peel3d";
+  r.preparing = std::pair{12, 144};
+  const std::string text = to_json(r);
+  EXPECT_NE(text.find(R"("stand_in":"peel3d")"), std::string::npos) << text;
+  const ServerMessage m = parse_server_message(text);
+  ASSERT_TRUE(std::holds_alternative<Ready>(m)) << text;
+  const Ready& b = std::get<Ready>(m);
+  ASSERT_TRUE(b.stand_in);
+  EXPECT_EQ(*b.stand_in, "peel3d");
+  ASSERT_TRUE(b.preparing);
+  EXPECT_EQ(b.preparing->first, 12);
+  EXPECT_EQ(b.preparing->second, 144);
+  // A ready from a table says neither.
+  r.stand_in.reset();
+  r.preparing.reset();
+  const std::string plain = to_json(r);
+  EXPECT_EQ(plain.find("stand_in"), std::string::npos);
+  EXPECT_EQ(plain.find("preparing"), std::string::npos);
+  EXPECT_FALSE(std::get<Ready>(parse_server_message(plain)).stand_in);
+
+  const std::string p = to_json(Progress{"spring-dihedral", 40, 144});
+  EXPECT_EQ(p, R"({"done":40,"model":"spring-dihedral","total":144,"type":"progress"})");
+  const ServerMessage q = parse_server_message(p);
+  ASSERT_TRUE(std::holds_alternative<Progress>(q));
+  EXPECT_EQ(std::get<Progress>(q).done, 40);
+  for (const char* bad : {R"({"type":"progress","model":"x","done":1})",
+                          R"({"type":"progress","model":"x","done":-1,"total":3})",
+                          R"({"type":"ready","model":"x","grid":[4,4],"preparing":{"done":1}})"})
+    EXPECT_TRUE(std::holds_alternative<ProtocolError>(parse_server_message(bad))) << bad;
+}
+
 TEST(Messages, ServerMessageParserRefusesMalformedText) {
   for (const char* text : {"", "{", R"({"type":"ready"})", R"({"type":"error"})",
                            R"({"type":"ready","model":"cone","grid":[1,1]})", R"({"type":"x"})"}) {

@@ -44,3 +44,6 @@ pageturn_add_test(test_serve_cache
   SOURCES test_serve_cache.cpp
   LIBS pageturn_test_client pageturn::server pageturn::cache)
 
+pageturn_add_test(test_on_demand
+  SOURCES test_on_demand.cpp
+  LIBS pageturn_test_client pageturn::server pageturn::cache)

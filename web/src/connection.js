@@ -121,6 +121,8 @@ export class Connection extends EventTarget {
     } else if (msg.type === 'error') {
       ++this.stats.errors;
       this.#emit('error', msg);
+    } else if (msg.type === 'progress') {
+      this.#emit('progress', msg);
     }
   }
 

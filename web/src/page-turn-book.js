@@ -498,7 +498,16 @@ export class PageTurnBook extends HTMLElement {
       if (Array.isArray(r.grid)) this.grid = r.grid;
       this.serverModel = r.model;
       this.#fillMenu();
-      this.#status('ready', `Live: ${r.model} (${r.source ?? 'live'}), grid ${this.grid.join('×')}`);
+      if (r.stand_in) {
+        this.preparing = { model: r.model, standIn: r.stand_in };
+        this.#statusPreparing(r.preparing?.done ?? 0, r.preparing?.total ?? 0);
+      } else {
+        this.preparing = null;
+        this.#status('ready', `Live: ${r.model} (${r.source ?? 'live'}), grid ${this.grid.join('×')}`);
+      }
+    });
+    c.addEventListener('progress', (ev) => {
+      if (this.preparing && ev.detail.model === this.preparing.model) this.#statusPreparing(ev.detail.done, ev.detail.total);
     });
     c.addEventListener('frame', (ev) => this.#onFrame(ev.detail));
     c.addEventListener('error', (ev) => {
@@ -516,6 +525,19 @@ export class PageTurnBook extends HTMLElement {
       }
     });
     c.connect();
+  }
+
+  /**
+   * The server computes the physical model's table for this page (a page size
+   * or paper it had none for) and turns the pages with a live model meanwhile.
+   */
+  #statusPreparing(done, total) {
+    const { model, standIn } = this.preparing;
+    const pct = total > 0 ? Math.floor((100 * done) / total) : 0;
+    // The live region says it in quarters, not at every message (about one a second).
+    const step = 25 * Math.floor(pct / 25);
+    this.#status('ready', `Preparing ${model}: ${step}%`,
+      `${pct}% done: the page server computes how this page bends under ${model}; until then it turns with ${standIn}`);
   }
 
   #status(state, text, detail = '') {
