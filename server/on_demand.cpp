@@ -74,6 +74,11 @@ TablePreparer::Status TablePreparer::request(const std::string& model, const Mod
     return job->status;
   }
   if (!job) {
+    if (queue_.size() >= kMaxQueued) {
+      jobs_.erase(name);
+      throw PreparerFull("the server is preparing " + std::to_string(queue_.size()) +
+                         " tables already; try again later");
+    }
     job = std::make_shared<Job>();
     job->name = name;
     job->model = model;
@@ -131,6 +136,11 @@ void TablePreparer::tell(Job& job, const Status& status, bool computed) {
         jobs_.erase(job.name);  // the store serves it now
       } else {
         ++failed_;
+        failed_names_.push_back(job.name);
+        if (failed_names_.size() > kMaxFailed) {
+          jobs_.erase(failed_names_.front());
+          failed_names_.pop_front();
+        }
       }
     }
   }

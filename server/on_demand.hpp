@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "cache/store.hpp"
+#include "models/core/error.hpp"
 #include "models/core/model.hpp"
 
 namespace pageturn::server {
@@ -40,6 +41,12 @@ inline constexpr Grid kOnDemandGrid{9, 13};
 /// The settings of the table that serves (model, options) when it is made on
 /// demand: options at kOnDemandGrid, the default lattice and band.
 ModelOptions on_demand_options(const ModelOptions& options);
+
+/// TablePreparer::request's refusal when kMaxQueued tables wait already.
+class PreparerFull : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
 
 class TablePreparer {
  public:
@@ -65,7 +72,13 @@ class TablePreparer {
   /// Queues the table that serves (@p model, @p options) unless it is queued
   /// or running already; @p listener (keyed by @p who: one per listener,
   /// replaced by a later request from the same @p who) hears it. Returns its
-  /// status now. @throws InvalidInput for settings no table can have.
+  /// status now. @throws InvalidInput for settings no table can have, and
+  /// PreparerFull when kMaxQueued tables wait already (a script asking for one
+  /// page size after another must not queue work without bound).
+  static constexpr std::size_t kMaxQueued = 32;
+  /// Failed keys remembered (so that a hello for one is answered at once,
+  /// not computed again); the oldest is forgotten beyond this.
+  static constexpr std::size_t kMaxFailed = 1024;
   Status request(const std::string& model, const ModelOptions& options, const void* who,
                  Listener listener);
 
@@ -95,6 +108,7 @@ class TablePreparer {
   std::atomic<bool> cancel_{false};
   std::map<std::string, std::shared_ptr<Job>> jobs_;  ///< queued, running or failed
   std::deque<std::shared_ptr<Job>> queue_;
+  std::deque<std::string> failed_names_;  ///< oldest first
   long computed_ = 0, adopted_ = 0, failed_ = 0;
   std::vector<std::thread> threads_;
 };

@@ -222,6 +222,8 @@ void websocket_session::handle_settings(const protocol::Hello& requested) {
             "the turn-cache table for these settings could not be computed: " + status.message));
       opened = open_pose_source(kStandIn, options, config.cache_dir, config.inline_max_vertices);
       preparing = status;
+    } catch (const PreparerFull& e) {
+      return refuse(protocol::make_error(ErrorCode::not_cached, e.what()));
     } catch (const InvalidInput& e) {
       return refuse(protocol::make_error(ErrorCode::out_of_range, e.what()));
     }

@@ -166,6 +166,31 @@ TEST(OnDemand, TwoPreparersOnOneDirectoryComputeAKeyOnceAndBothServeIt) {
   EXPECT_TRUE(store_b->find("spring-basic", server::on_demand_options(o)));
 }
 
+TEST(OnDemand, AtMostAFewDozenTablesWaitAndTheRestAreRefused) {
+  // A script asking for one page size after another: the queue is bounded,
+  // and what is beyond it is refused, not queued.
+  TempCache cache("pageturn-on-demand-full");
+  auto store = std::make_shared<const server::CacheStore>(cache.dir);
+  server::TablePreparer p(cache.dir, store, 1);
+  int refused = 0, queued = 0;
+  for (int k = 0; k < 60; ++k) {
+    ModelOptions o;
+    o.sheet = {0.1 + 0.001 * k, 0.2};
+    o.paper = "card250";
+    try {
+      p.request("fem-shell", o, nullptr, [](const server::TablePreparer::Status&) {});
+      ++queued;
+    } catch (const server::PreparerFull& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find("try again later"), std::string::npos);
+    }
+  }
+  // One may have started running (it is then no longer waiting).
+  EXPECT_GE(queued, static_cast<int>(server::TablePreparer::kMaxQueued));
+  EXPECT_LE(queued, static_cast<int>(server::TablePreparer::kMaxQueued) + 1);
+  EXPECT_EQ(queued + refused, 60);
+}  // the preparer stops its running precompute on destruction
+
 TEST(OnDemand, WithoutPrecomputeWorkersTheHelloIsRefusedAsBefore) {
   TempCache cache("pageturn-on-demand-off");
   server::Server srv(config(cache.dir, 0));
