@@ -16,8 +16,12 @@
  * - `structures`, the ranges of a table of contents (3.0 nested Ranges with
  *   Canvas items; 2.x ranges with `canvases` and `ranges`), as book.contents;
  * - images through the IIIF Image API (2 and 3) when the body has a service,
- *   at the size the screen needs; a plain image body is used as it is.
+ *   at the size the screen needs; a plain image body is used as it is;
+ * - the page's size in metres (book.physical) from a IIIF Physical Dimensions
+ *   service of the first page's canvas or of the manifest (pagesize.js).
  */
+
+import { physicalDimensions, physicalSize } from './pagesize.js';
 
 /** A manifest that cannot be read; the message says what and where. */
 export class ManifestError extends Error {
@@ -137,7 +141,8 @@ function canvas3(canvas, k, base) {
     if (image) break;
   }
   return { id: idOf(canvas), label: labelText(canvas.label), width: canvas.width, height: canvas.height,
-    behavior: hints(canvas.behavior), image, thumbnail: thumbnailOf(canvas, base), summary: labelText(canvas.summary) };
+    behavior: hints(canvas.behavior), image, thumbnail: thumbnailOf(canvas, base), summary: labelText(canvas.summary),
+    physdim: physicalDimensions(canvas.service) };
 }
 
 function canvas2(canvas, k, base) {
@@ -149,7 +154,8 @@ function canvas2(canvas, k, base) {
     if (image) break;
   }
   return { id: idOf(canvas), label: labelText(canvas.label), width: canvas.width, height: canvas.height,
-    behavior: hints(canvas.viewingHint), image, thumbnail: thumbnailOf(canvas, base), summary: labelText(canvas.description) };
+    behavior: hints(canvas.viewingHint), image, thumbnail: thumbnailOf(canvas, base), summary: labelText(canvas.description),
+    physdim: physicalDimensions(canvas.service) };
 }
 
 /** True for a IIIF Presentation 2.x manifest, false for 3.0; throws otherwise. */
@@ -242,6 +248,12 @@ export function readBook(input, options = {}) {
   };
   book.spreads = layoutSpreads(book);
   book.contents = readContents(m, version, pages);
+  // The page's size in metres from the first single page's Physical Dimensions
+  // service (its canvas's, else the manifest's); null without one.
+  const manifestDims = physicalDimensions(m.service);
+  const firstIndex = pages.findIndex((p) => !p.facing);
+  const first = raw.filter((c) => !c.behavior.includes('non-paged'))[firstIndex];
+  book.physical = first ? physicalSize(pages[firstIndex].width, pages[firstIndex].height, first.physdim ?? manifestDims) : null;
   return book;
 }
 
@@ -344,7 +356,7 @@ export function readImageList(urls, options = {}) {
     return { index: k, label: String(k + 1), image: { url, service: null }, thumbnail: null, facing: false, summary: '' };
   });
   const book = { version: 'list', title: options.title ?? 'Images', direction: 'left-to-right',
-    behavior: 'paged', pages, skipped: 0, start: 0 };
+    behavior: 'paged', pages, skipped: 0, start: 0, physical: null };
   book.spreads = layoutSpreads(book);
   return book;
 }

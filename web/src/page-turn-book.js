@@ -12,6 +12,9 @@
  *   model     the model to ask the server for (default cone); the model menu offers
  *             only what the server names in its ready message (ready.models)
  *   paper     paper stock (default office80)
+ *   page-size the page's physical size, e.g. 148x210mm, 6x9in, 14.8x21cm (else the
+ *             manifest's IIIF Physical Dimensions service, else 0.22 m high in the
+ *             first image's proportions): the size the server's models bend
  *   theme     light or dark (default: the reader's prefers-color-scheme); the
  *             colours are CSS custom properties (--ptb-background, --ptb-bar,
  *             --ptb-text, --ptb-accent, …) an embedder may set
@@ -37,6 +40,7 @@ import { cornerTarget } from './pointer.js';
 import { MotionTrail, RateMeter, TapTracker, releaseTurn, DOUBLE_TAP_MS } from './gestures.js';
 import { pageCountText, findPage, pageFromFragment, fragmentWithPage } from './navigation.js';
 import { OverviewPanel } from './overview.js';
+import { parsePageSize } from './pagesize.js';
 
 const DEFAULT_PAGE = { width: 0.15, height: 0.22 };
 /** Below this width (CSS px), or in a portrait viewport below SINGLE_PORTRAIT_PX, one page at a time. */
@@ -138,7 +142,7 @@ export class PageTurnBook extends HTMLElement {
   #offline = false;
 
   static get observedAttributes() {
-    return ['manifest', 'images', 'server', 'model', 'url-sync', 'theme'];
+    return ['manifest', 'images', 'server', 'model', 'url-sync', 'theme', 'page-size'];
   }
 
   constructor() {
@@ -272,7 +276,7 @@ export class PageTurnBook extends HTMLElement {
 
   attributeChangedCallback(name, before, after) {
     if (before === after || !this.isConnected || !this.scene) return;
-    if (name === 'manifest' || name === 'images') this.#load();
+    if (name === 'manifest' || name === 'images' || name === 'page-size') this.#load();
     else if (name === 'server') this.#connect();
     else if (name === 'model') this.#switchModel(after);
     else if (name === 'theme') this.#applyTheme();
@@ -435,9 +439,7 @@ export class PageTurnBook extends HTMLElement {
     this.store?.dispose();
     this.book = book;
     this.store = new TextureStore(book, () => this.#invalidate());
-    const first = book.pages.find((p) => p.width && p.height && !p.facing);
-    const aspect = first ? first.width / first.height : DEFAULT_PAGE.width / DEFAULT_PAGE.height;
-    this.sheet = { width: +(DEFAULT_PAGE.height * Math.min(2, Math.max(0.3, aspect))).toFixed(4), height: DEFAULT_PAGE.height };
+    this.sheet = this.#pageSize(book);
     this.scene.setSheet(this.sheet);
     this.closeOverview();
     this.style.setProperty('--ptb-page-aspect', `${this.sheet.width} / ${this.sheet.height}`);
@@ -452,6 +454,32 @@ export class PageTurnBook extends HTMLElement {
     this.askedPage = asked ?? book.start;
     this.#setSpread(spreadOfPage(book.spreads, this.askedPage));
     this.dispatchEvent(new CustomEvent('bookload', { detail: { title: book.title, pages: book.pages.length, spreads: book.spreads.length } }));
+  }
+
+  /**
+   * The page's physical size, metres, which the server's models bend: the
+   * `page-size` attribute, else the manifest's IIIF Physical Dimensions, else
+   * the default height in the first page's proportions. Where it came from is
+   * pageSizeSource ('attribute', 'manifest', 'default').
+   */
+  #pageSize(book) {
+    const attr = this.getAttribute('page-size');
+    if (attr) {
+      try {
+        this.pageSizeSource = 'attribute';
+        return parsePageSize(attr);
+      } catch (e) {
+        this.#showMessage(e.message);
+      }
+    }
+    if (book.physical) {
+      this.pageSizeSource = 'manifest';
+      return { ...book.physical };
+    }
+    this.pageSizeSource = 'default';
+    const first = book.pages.find((p) => p.width && p.height && !p.facing);
+    const aspect = first ? first.width / first.height : DEFAULT_PAGE.width / DEFAULT_PAGE.height;
+    return { width: +(DEFAULT_PAGE.height * Math.min(2, Math.max(0.3, aspect))).toFixed(4), height: DEFAULT_PAGE.height };
   }
 
   #showMessage(text) {

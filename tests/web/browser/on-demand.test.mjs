@@ -68,4 +68,38 @@ describe('physical models for a page size no table covers', { skip }, () => {
     assert.ok(after > during, 'frames from the table');
     await page.screenshot({ path: path.join(artifacts, 'on-demand-served.png') });
   });
+
+  test('the page size comes from page-size, else the manifest\'s Physical Dimensions, and is what the server is asked for', async () => {
+    const demo = JSON.parse(readFileSync(path.join(repo, 'web/demo/manifest.json'), 'utf8'));
+    // 1500 × 2200 canvas units at 0.1 mm each: a 150 × 220 mm page... at 0.12 mm, 180 × 264 mm.
+    demo.service = [{ id: 'https://example.org/physdim', type: 'Service', profile: 'http://iiif.io/api/annex/services/physdim',
+      physicalScale: 0.12, physicalUnits: 'mm' }];
+    const page = await browser.context.newPage();
+    await page.route('**/demo/physdim.json', (route) => route.fulfill({ contentType: 'application/json', body: JSON.stringify(demo) }));
+    await page.goto(`http://127.0.0.1:${port}/`);
+    await page.waitForFunction(() => document.querySelector('page-turn-book')?.connectionState === 'ready', null, { timeout: 15000 });
+    const asked = () => page.evaluate(() => {
+      const b = document.querySelector('page-turn-book');
+      return { sheet: b.sheet, source: b.pageSizeSource, served: b.connection.ready?.page };
+    });
+    assert.equal((await asked()).source, 'default');
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('manifest', 'demo/physdim.json'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connection.ready?.page?.width === 0.18, null, { timeout: 15000 });
+    let a = await asked();
+    assert.equal(a.source, 'manifest');
+    assert.deepEqual(a.sheet, { width: 0.18, height: 0.264 });
+    assert.deepEqual(a.served, { width: 0.18, height: 0.264 });
+    // The attribute wins over the manifest.
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('page-size', '6x9in'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connection.ready?.page?.width === 0.1524, null, { timeout: 15000 });
+    a = await asked();
+    assert.equal(a.source, 'attribute');
+    assert.deepEqual(a.served, { width: 0.1524, height: 0.2286 });
+    // A bad value is said, and the manifest's size stands.
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('page-size', 'A5'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.message').textContent.includes('page-size'), null, { timeout: 10000 });
+    a = await asked();
+    assert.equal(a.source, 'manifest');
+    await page.close();
+  });
 });
