@@ -142,7 +142,7 @@ export class PageTurnBook extends HTMLElement {
   #offline = false;
 
   static get observedAttributes() {
-    return ['manifest', 'images', 'server', 'model', 'url-sync', 'theme', 'page-size'];
+    return ['manifest', 'images', 'server', 'model', 'url-sync', 'theme', 'page-size', 'paper'];
   }
 
   constructor() {
@@ -254,8 +254,15 @@ export class PageTurnBook extends HTMLElement {
     }) : null;
     this.viewer?.observe(this);
     this.#resize();
-    this.#connect();
-    this.#load();
+    // The hello names the book's page size, known once its manifest is read:
+    // connecting before would ask the server for another page's tables. Till
+    // then the menu holds the model asked for, as while connecting (or, with
+    // server="none", the browser's own peel2d).
+    this.#offline = (this.getAttribute('server') ?? '') === 'none';
+    this.#fillMenu();
+    this.#load().finally(() => {
+      if (this.isConnected && !this.connection) this.#connect();
+    });
   }
 
   disconnectedCallback() {
@@ -280,6 +287,7 @@ export class PageTurnBook extends HTMLElement {
     else if (name === 'server') this.#connect();
     else if (name === 'model') this.#switchModel(after);
     else if (name === 'theme') this.#applyTheme();
+    else if (name === 'paper') this.#helloAgain();
   }
 
   /** Frees the GPU resources and the connection. */
@@ -501,7 +509,7 @@ export class PageTurnBook extends HTMLElement {
       return;
     }
     const c = new Connection(serverUrl(server), () => ({
-      model: this.model, page: this.sheet, grid: this.grid, paper: this.getAttribute('paper') || 'office80',
+      model: this.model, page: this.sheet, grid: this.grid, paper: this.#paper(),
     }));
     this.connection = c;
     c.addEventListener('state', (ev) => {
@@ -616,14 +624,19 @@ export class PageTurnBook extends HTMLElement {
     }
     // Shown at once if the server named it; the server answers ready or error.
     if ([...this.ui.model.options].some((o) => o.value === name)) this.ui.model.value = name;
-    this.connection.model({ model: name, page: this.sheet, grid: this.grid });
+    this.connection.model({ model: name, page: this.sheet, grid: this.grid, paper: this.#paper() });
   }
 
   /** Sends the page size and grid again (after a new book or a resize). */
   #helloAgain() {
     // The model in force (after a refused hello it may differ from the attribute).
     const model = this.connection?.ready?.model ?? this.model;
-    if (this.connection?.live) this.connection.model({ model, page: this.sheet, grid: this.grid });
+    if (this.connection?.live) this.connection.model({ model, page: this.sheet, grid: this.grid, paper: this.#paper() });
+  }
+
+  /** The paper stock asked for (attribute `paper`, default office80). */
+  #paper() {
+    return this.getAttribute('paper') || 'office80';
   }
 
   // Layout ---------------------------------------------------------------------

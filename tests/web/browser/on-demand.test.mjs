@@ -95,6 +95,9 @@ describe('physical models for a page size no table covers', { skip }, () => {
     a = await asked();
     assert.equal(a.source, 'attribute');
     assert.deepEqual(a.served, { width: 0.1524, height: 0.2286 });
+    // The paper, asked for as it changes.
+    await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('paper', 'card250'));
+    await page.waitForFunction(() => document.querySelector('page-turn-book').connection.ready?.paper === 'card250', null, { timeout: 15000 });
     // A bad value is said, and the manifest's size stands.
     await page.evaluate(() => document.querySelector('page-turn-book').setAttribute('page-size', 'A5'));
     await page.waitForFunction(() => document.querySelector('page-turn-book').shadowRoot.querySelector('.message').textContent.includes('page-size'), null, { timeout: 10000 });
