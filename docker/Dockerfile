@@ -12,6 +12,8 @@ RUN npm ci --prefix web --omit=dev --no-audit --no-fund \
  && cmake --preset release -DPAGETURN_BUILD_TESTS=OFF -DPAGETURN_BUILD_BENCH=OFF \
  && cmake --build --preset release
 EXPOSE 8080
-# The turn cache is a shared read-only volume filled by `pageturn precompute`.
+# The turn cache is a volume shared by the instances: filled with the demo tables by
+# compose.yaml's precompute service, and by each server with the tables it computes on
+# demand.
 CMD ["build/release/pageturn", "serve", "--address", "0.0.0.0", "--port", "8080", \
      "--web-root", "web", "--cache-dir", "/cache"]

@@ -8,7 +8,8 @@ namespace pageturn {
 GridLengths::GridLengths(Grid grid) : grid_(grid) {
   const int nx = grid.nx, ny = grid.ny;
   auto at = [nx](int i, int j) { return j * nx + i; };
-  pairs_.reserve(static_cast<std::size_t>(2 * nx * ny - nx - ny + 2 * (nx - 1) * (ny - 1)));
+  const std::size_t x = static_cast<std::size_t>(nx), y = static_cast<std::size_t>(ny);
+  pairs_.reserve(2 * x * y - x - y + 2 * (x - 1) * (y - 1));
   // Column by column from the spine, so that a forward sweep carries the held
   // column's position outward within one sweep.
   for (int i = 0; i < nx; ++i)

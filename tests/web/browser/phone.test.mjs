@@ -155,6 +155,34 @@ describe('the viewer on a phone', { skip }, () => {
     assert.notEqual((await state()).text, before.text, 'a single tap steps, once the double tap\'s window has passed');
   });
 
+  test('portrait: a pinch over the page zooms the view (the browser\'s pinch zoom), and turns no page', async () => {
+    await page.evaluate(() => { scrollTo(0, 0); document.querySelector('page-turn-book').goTo(2); });
+    await settle();
+    const before = await state();
+    const mid = await client(0.5 * W, 0.5 * H);
+    const cdp = await browser.context.newCDPSession(page);
+    const fingers = (d) => [{ x: mid.x - d, y: mid.y, id: 1 }, { x: mid.x + d, y: mid.y, id: 2 }];
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: fingers(20) });
+    for (let k = 1; k <= 10; ++k) {
+      await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: fingers(20 + 12 * k) });
+      await sleep(16);
+    }
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    await cdp.detach();
+    await sleep(400);
+    const scale = await page.evaluate(() => visualViewport.scale);
+    console.log(`# pinch: visual viewport scale ${scale.toFixed(2)}`);
+    assert.ok(scale > 1.3, `the pinch zoomed the view: scale ${scale}`);
+    await page.screenshot({ path: path.join(artifacts, 'phone-pinch-zoom.png') });
+    const after = await state();
+    assert.equal(after.text, before.text, 'no page turned');
+    assert.equal(after.turning, false);
+    // Back to scale 1 for the tests that follow.
+    const reset = await browser.context.newCDPSession(page);
+    await reset.send('Emulation.setPageScaleFactor', { pageScaleFactor: 1 });
+    await reset.detach();
+  });
+
   test('portrait: the page overview fits the phone and a tap on a thumbnail goes to its page', async () => {
     await page.evaluate(() => { scrollTo(0, 0); document.querySelector('page-turn-book').goTo(0); });
     await settle();
