@@ -78,9 +78,12 @@ const STYLE = `
 :host(:focus-visible) .frame { box-shadow: 0 0 0 3px var(--ptb-accent); }
 .frame { position: absolute; inset: 0; display: flex; flex-direction: column; border-radius: 6px;
   overflow: hidden; background: var(--ptb-background); }
-/* Vertical swipes over the book scroll the document and a pinch zooms it; a
-   drag from a page corner (the .corner zones over the canvas) is the book's. */
-canvas { flex: 1; min-height: 0; width: 100%; display: block; touch-action: pan-y pinch-zoom; cursor: grab; }
+/* Vertical swipes over the book scroll the document; a pinch zooms the book
+   itself (drawn again at the zoom, so the text stays sharp); a drag from a page
+   corner (the .corner zones over the canvas) is the book's. */
+canvas { flex: 1; min-height: 0; width: 100%; display: block; touch-action: pan-y; cursor: grab; }
+/* Zoomed in, a drag in any direction pans the book. */
+:host([data-zoomed="true"]) canvas { touch-action: none; }
 .corner { position: absolute; touch-action: none; cursor: grab; }
 canvas.dragging { cursor: grabbing; }
 .bar { display: flex; align-items: center; gap: 10px; padding: 6px 10px; background: var(--ptb-bar);
@@ -208,6 +211,8 @@ export class PageTurnBook extends HTMLElement {
     this.inputFrame = 0;
     this.trail = new MotionTrail(); // the drag's last moments, for a flick's release
     this.taps = new TapTracker();
+    this.touches = new Map(); // touch pointers down: two make a pinch
+    this.pinching = null;
     this.tapTimer = 0; // a touch tap's step, waiting out the double tap's window
     this.tapAction = null;
     const rates = { grabs: new RateMeter(), renders: new RateMeter() };
@@ -1204,7 +1209,44 @@ export class PageTurnBook extends HTMLElement {
     this.addEventListener('keydown', (ev) => this.#key(ev));
   }
 
+  /**
+   * Two fingers on the book: a pinch zooms it about their midpoint (up to 8×)
+   * and moving them together pans, the book point first under the midpoint
+   * kept under it; never a turn. @return true when the event was the pinch's.
+   */
+  #pinch(ev, phase) {
+    if (ev.pointerType !== 'touch' || !this.book) return false;
+    const t = this.touches;
+    if (phase === 'down') t.set(ev.pointerId, { x: ev.clientX, y: ev.clientY });
+    else if (phase === 'up') t.delete(ev.pointerId);
+    else if (t.has(ev.pointerId)) t.set(ev.pointerId, { x: ev.clientX, y: ev.clientY });
+    if (t.size < 2) {
+      const was = !!this.pinching;
+      this.pinching = null;
+      return was && phase !== 'down';
+    }
+    const [a, b] = [...t.values()];
+    const mid = { x: (a.x + b.x) / 2, y: (a.y + b.y) / 2 };
+    const d = Math.max(1, Math.hypot(a.x - b.x, a.y - b.y));
+    if (!this.pinching) {
+      if (this.turn && !this.turn.animating) return false; // a drag under way keeps going
+      this.press = null;
+      this.taps.forget();
+      this.pinching = { d0: d, k0: this.zoomK, at: this.scene.pick(mid.x, mid.y) };
+      ev.preventDefault?.();
+      return true;
+    }
+    ev.preventDefault?.();
+    const p = this.pinching;
+    const k = Math.max(1, Math.min(8, (p.k0 * d) / p.d0));
+    if (k !== this.zoomK) this.#zoomBy(k / this.zoomK, mid.x, mid.y);
+    const q = this.zoomK > 1 && p.at ? this.scene.pick(mid.x, mid.y) : null;
+    if (q) this.setZoom(this.zoomK, { x: this.zoomAt.x + p.at.x - q.x, y: this.zoomAt.y + p.at.y - q.y });
+    return true;
+  }
+
   #pointerDown(ev) {
+    if (this.#pinch(ev, 'down')) return;
     if (!this.book || (ev.button !== undefined && ev.button > 0)) return;
     if (this.press && this.press.id !== ev.pointerId) {
       // A second finger: a pinch, not a turn (a drag under way keeps going).
@@ -1252,6 +1294,7 @@ export class PageTurnBook extends HTMLElement {
   }
 
   #pointerMove(ev) {
+    if (this.#pinch(ev, 'move')) return;
     const pr = this.press;
     if (!pr || ev.pointerId !== pr.id) return;
     ev.preventDefault();
@@ -1369,6 +1412,7 @@ export class PageTurnBook extends HTMLElement {
   }
 
   #pointerUp(ev, cancelled) {
+    if (this.#pinch(ev, 'up')) return;
     const pr = this.press;
     if (!pr || ev.pointerId !== pr.id) return;
     this.press = null;

@@ -155,32 +155,35 @@ describe('the viewer on a phone', { skip }, () => {
     assert.notEqual((await state()).text, before.text, 'a single tap steps, once the double tap\'s window has passed');
   });
 
-  test('portrait: a pinch over the page zooms the view (the browser\'s pinch zoom), and turns no page', async () => {
+  test('portrait: a pinch over the page zooms the book itself, sharp, and turns no page', async () => {
     await page.evaluate(() => { scrollTo(0, 0); document.querySelector('page-turn-book').goTo(2); });
     await settle();
     const before = await state();
-    const mid = await client(0.5 * W, 0.5 * H);
+    const mid = await client(0.5 * W, 0.55 * H);
+    const under = await page.evaluate(([x, y]) => document.querySelector('page-turn-book').scene.pick(x, y), [mid.x, mid.y]);
     const cdp = await browser.context.newCDPSession(page);
     const fingers = (d) => [{ x: mid.x - d, y: mid.y, id: 1 }, { x: mid.x + d, y: mid.y, id: 2 }];
     await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: fingers(20) });
     for (let k = 1; k <= 10; ++k) {
-      await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: fingers(20 + 12 * k) });
+      await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: fingers(20 + 6 * k) });
       await sleep(16);
     }
     await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
     await cdp.detach();
-    await sleep(400);
-    const scale = await page.evaluate(() => visualViewport.scale);
-    console.log(`# pinch: visual viewport scale ${scale.toFixed(2)}`);
-    assert.ok(scale > 1.3, `the pinch zoomed the view: scale ${scale}`);
+    await sleep(1200);
+    const z = await page.evaluate(([x, y]) => {
+      const b = document.querySelector('page-turn-book');
+      return { k: b.zoom, scale: visualViewport.scale, at: b.scene.pick(x, y) };
+    }, [mid.x, mid.y]);
+    console.log(`# pinch: the book zoomed ${z.k.toFixed(2)}x, the page's own scale ${z.scale}`);
+    assert.ok(z.k > 2.5 && z.k <= 4.5, `the pinch (fingers 40 to 160 px apart) zoomed the book about 4x: ${z.k}`);
+    assert.equal(z.scale, 1, 'the document itself is not zoomed');
+    assert.ok(Math.hypot(z.at.x - under.x, z.at.y - under.y) < 0.01 * W, `the point between the fingers stays there: ${JSON.stringify(z.at)}`);
     await page.screenshot({ path: path.join(artifacts, 'phone-pinch-zoom.png') });
     const after = await state();
     assert.equal(after.text, before.text, 'no page turned');
     assert.equal(after.turning, false);
-    // Back to scale 1 for the tests that follow.
-    const reset = await browser.context.newCDPSession(page);
-    await reset.send('Emulation.setPageScaleFactor', { pageScaleFactor: 1 });
-    await reset.detach();
+    await page.evaluate(() => document.querySelector('page-turn-book').setZoom(1));
   });
 
   test('portrait: the page overview fits the phone and a tap on a thumbnail goes to its page', async () => {

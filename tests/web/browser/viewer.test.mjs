@@ -714,14 +714,14 @@ describe('the book viewer in headless Chromium against pageturn serve', { skip }
     assert.equal(books[0].spread, 1);
   });
 
-  test('touch and pen pointers drag pages; only the corners are the book\'s, the rest scrolls and zooms', async () => {
+  test('touch and pen pointers drag pages; only the corners are the book\'s, the rest scrolls (a pinch is the book\'s zoom)', async () => {
     await openDemo();
     const touchAction = await page.evaluate(() => {
       const r = document.querySelector('page-turn-book').shadowRoot;
       return { canvas: getComputedStyle(r.querySelector('canvas')).touchAction,
         corners: [...r.querySelectorAll('.corner')].filter((z) => !z.hidden).map((z) => getComputedStyle(z).touchAction) };
     });
-    assert.equal(touchAction.canvas, 'pan-y pinch-zoom');
+    assert.equal(touchAction.canvas, 'pan-y');
     assert.deepEqual(touchAction.corners, ['none', 'none'], 'the right page\'s two corners (page 1 has no left page)');
     for (const [pointerType, want] of [['touch', 1], ['pen', 2]]) {
       const a = await corner(W - 0.002, 0.002);
