@@ -376,7 +376,10 @@ class GrabFastPath {
 }  // namespace
 
 ClientMessage parse_client_message(std::string_view text) {
-  if (auto grab = GrabFastPath(text).parse()) return *grab;
+  // The size limit first: a canonical grab padded with whitespace is as large
+  // as any other message (the fast path would read it all the same).
+  if (text.size() <= kMaxControlMessageBytes)
+    if (auto grab = GrabFastPath(text).parse()) return *grab;
   try {
     std::string type;
     const json object = parse_object(text, type);

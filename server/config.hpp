@@ -26,6 +26,10 @@ struct ServerConfig {
   /// long is pinged; without one for the whole of it, it is closed (Beast's
   /// suggested 300 s, kept by the session itself: websocket_session.hpp).
   double idle_timeout_seconds = 300;
+  /// A session must send its hello within this long of the upgrade, or it is
+  /// closed (a browser sends it at once; a script that holds sessions open
+  /// without one would hold --max-sessions slots).
+  double hello_timeout_seconds = 10;
   /// Poses of grids with more vertices than this go to the worker pool; smaller
   /// ones are computed on the session's strand (cheaper than two thread hops).
   std::size_t inline_max_vertices = 1024;

@@ -33,10 +33,18 @@ CachePoseSource::Opened CachePoseSource::open(const std::filesystem::path& cache
                   new CachePoseSource(std::string(model), std::move(cached))),
               std::nullopt};
   }
+  // The client hears what to do, not where the server keeps its files: the
+  // command names the directory as DIR, and the log has it in full.
   std::string why = "model '" + std::string(model) + "' is served from the turn cache, and ";
-  why += !store ? std::string("this server has no --cache-dir")
-                : "no cache file for these settings is in '" + cache_dir.string() +
-                      "'; fill it with: " + store->precompute_command(model, options);
+  if (!store) {
+    why += "this server has no --cache-dir";
+  } else {
+    std::string command = store->precompute_command(model, options);
+    spdlog::info("not cached: {} (fill it with: {})", model, command);
+    if (const auto at = command.find(cache_dir.string()); at != std::string::npos)
+      command.replace(at, cache_dir.string().size(), "DIR");
+    why += "this server has no table for these settings; an operator fills it with: " + command;
+  }
   return {nullptr, protocol::make_error(protocol::ErrorCode::not_cached, why)};
 }
 

@@ -91,6 +91,8 @@ Resolved WebRoot::resolve(std::string_view target) const {
       return refuse(S::bad_request, "an empty path segment");
     }
     if (seg == "." || seg == "..") return refuse(S::forbidden, "a '.' or '..' path segment");
+    // Dotfiles (.git, .env, an editor's backup) are not served, nor said to exist.
+    if (seg.front() == '.') return refuse(S::not_found, "a hidden file");
     segments.push_back(seg);
     start = end + 1;
   }
@@ -102,6 +104,10 @@ Resolved WebRoot::resolve(std::string_view target) const {
   const fs::path real = fs::canonical(file, ec);
   if (ec) return refuse(S::not_found, "no such file");
   if (!inside(root_, real)) return refuse(S::forbidden, "the path leaves the web root");
+  // Nor one reached through a link whose target is hidden.
+  for (const auto& part : real.lexically_relative(root_))
+    if (const std::string name = part.string(); !name.empty() && name.front() == '.' && name != ".")
+      return refuse(S::not_found, "a hidden file");
   if (!fs::is_regular_file(real, ec)) return refuse(S::not_found, "not a regular file");
   return Resolved{S::ok, real, {}};
 }

@@ -22,7 +22,8 @@ websocket_session::websocket_session(socket_type&& socket, std::shared_ptr<Share
     : ws_(std::move(socket)),
       state_(std::move(state)),
       job_(std::make_unique<Job>()),
-      idle_timer_(ws_.get_executor()) {
+      idle_timer_(ws_.get_executor()),
+      hello_timer_(ws_.get_executor()) {
   beast::error_code ec;
   ws_.next_layer().set_option(tcp::no_delay(true), ec);
 }
@@ -85,8 +86,9 @@ void websocket_session::on_accept(beast::error_code ec) {
     return;
   }
   joined_ = true;
-  activity_at_check_ = reads_ + control_frames_;
+  activity_at_check_ = reads_;
   arm_idle_check();
+  arm_hello_deadline();
   do_read();
 }
 
@@ -101,7 +103,8 @@ void websocket_session::arm_idle_check() {
 
 void websocket_session::on_idle_check(beast::error_code ec) {
   if (ec || close_sent_) return;
-  const std::uint64_t activity = reads_ + control_frames_;
+  // Messages only: a peer that answers pings but says nothing is idle.
+  const std::uint64_t activity = reads_;
   if (activity != activity_at_check_) {
     activity_at_check_ = activity;
     pinged_ = false;
@@ -117,6 +120,19 @@ void websocket_session::on_idle_check(beast::error_code ec) {
     return;
   }
   arm_idle_check();
+}
+
+void websocket_session::arm_hello_deadline() {
+  const auto limit = std::chrono::duration<double>(state_->config().hello_timeout_seconds);
+  hello_timer_.expires_after(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(limit));
+  hello_timer_.async_wait([weak = weak_from_this()](beast::error_code ec) {
+    auto self = weak.lock();
+    if (ec || !self || self->settings_ || self->close_) return;
+    spdlog::debug("session {}: no hello in time, closed", static_cast<const void*>(self.get()));
+    self->refuse(protocol::make_error(ErrorCode::not_ready, "no hello within the time allowed"));
+    self->close(websocket::close_code::policy_error);
+  });
 }
 
 void websocket_session::do_read() {
@@ -162,6 +178,9 @@ void websocket_session::compute_when_idle(std::uint64_t reads) {
 
 void websocket_session::handle_text(std::string_view text) {
   auto message = protocol::parse_client_message(text);
+  // Refusals in a row (PROTOCOL.md §8): a message answered without one ends
+  // the run, any refused one (malformed, before hello, not_cached, …) adds to it.
+  const int refusals_before = errors_in_a_row_;
   std::visit(
       [&](auto& m) {
         using T = std::decay_t<decltype(m)>;
@@ -169,7 +188,6 @@ void websocket_session::handle_text(std::string_view text) {
           refuse(m, m.code == ErrorCode::too_large);
           return;
         } else {
-          errors_in_a_row_ = 0;
           if constexpr (std::is_same_v<T, protocol::Hello>) {
             handle_settings(m);
           } else if constexpr (std::is_same_v<T, protocol::ModelSwitch>) {
@@ -187,6 +205,7 @@ void websocket_session::handle_text(std::string_view text) {
         }
       },
       message);
+  if (errors_in_a_row_ == refusals_before) errors_in_a_row_ = 0;
 }
 
 void websocket_session::handle_settings(const protocol::Hello& requested) {
@@ -427,6 +446,7 @@ void websocket_session::do_write() {
     close_sent_ = true;
     writing_ = true;
     idle_timer_.cancel();
+    hello_timer_.cancel();
     ws_.async_close(*close_, [self = shared_from_this()](beast::error_code ec) {
       self->writing_ = false;
       if (ec) fail(ec, "websocket close");

@@ -104,6 +104,10 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// this timer fires twice per timeout, whatever the message rate.
   void arm_idle_check();
   void on_idle_check(beast::error_code ec);
+  /// A session that sends no hello within config hello_timeout_seconds of its
+  /// upgrade is refused (not_ready) and closed (policy_error): it holds a slot
+  /// of --max-sessions and serves no reader.
+  void arm_hello_deadline();
 
   ws_stream ws_;
   beast::flat_buffer buffer_;
@@ -136,7 +140,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
 
   net::basic_waitable_timer<std::chrono::steady_clock, net::wait_traits<std::chrono::steady_clock>,
                             executor_type>
-      idle_timer_;
+      idle_timer_, hello_timer_;
   std::uint64_t control_frames_ = 0;  ///< pings, pongs and closes from the peer
   std::uint64_t activity_at_check_ = 0;
   bool pinged_ = false;    ///< a ping went out at the last check, unanswered so far

@@ -488,24 +488,80 @@ TEST_F(InProcess, SessionCapAnswersOverloadedAndCloses) {
   EXPECT_TRUE(admitted);
 }
 
-TEST_F(InProcess, IdlePeersArePingedAndSilentOnesClosed) {
+TEST_F(InProcess, OnlyMessagesKeepASessionAliveNotPongs) {
   server::ServerConfig config;
   config.idle_timeout_seconds = 0.6;  // a check every 0.3 s
   start(config);
-  auto live = connect_hello();
-  auto silent = connect_hello();
-  // `live` is reading all the time: Beast answers the server's pings with pongs
-  // inside the read (they are not messages), so the read sees nothing and times
-  // out -- with the connection still open after four idle timeouts.
-  EXPECT_FALSE(live->read(std::chrono::milliseconds(2500)).has_value());
-  EXPECT_TRUE(live->timed_out()) << "the server closed a peer that answered its pings";
-  // `silent` read nothing meanwhile: it got its ping, never answered, and was closed.
-  EXPECT_FALSE(silent->read(std::chrono::milliseconds(3000)).has_value());
-  EXPECT_FALSE(silent->timed_out()) << "a peer silent for four idle timeouts is still open";
-  // Others are served as before.
+  auto talking = connect_hello();
+  auto pongs_only = connect_hello();
+  // `talking` sends a message every 0.2 s: open after four idle timeouts.
+  for (int k = 0; k < 12; ++k) {
+    talking->send_text(R"({"type":"release"})");
+    usleep(200000);
+  }
+  talking->send_text(grab(1, 0.1, 0.02));
+  EXPECT_EQ(expect_frame(*talking).seq, 1u) << "the server closed a peer that kept talking";
+  // `pongs_only` was reading all the time (Beast answers the server's pings
+  // inside the read) but said nothing: it is idle, and was closed.
+  EXPECT_FALSE(pongs_only->read(std::chrono::milliseconds(3000)).has_value());
+  EXPECT_FALSE(pongs_only->timed_out()) << "a peer that only answered pings is still open";
   auto fresh = connect_hello();
-  fresh->send_text(grab(1, 0.1, 0.02));
-  EXPECT_EQ(expect_frame(*fresh).seq, 1u);
+  fresh->send_text(grab(2, 0.1, 0.02));
+  EXPECT_EQ(expect_frame(*fresh).seq, 2u);
+}
+
+TEST_F(InProcess, ASessionWithoutAHelloInTimeIsClosed) {
+  server::ServerConfig config;
+  config.hello_timeout_seconds = 0.5;
+  start(config);
+  WsClient quiet;
+  quiet.connect(port);
+  auto greeted = connect_hello();
+  const ErrorReply e = expect_error(quiet);
+  EXPECT_EQ(e.code, "not_ready");
+  EXPECT_NE(e.message.find("no hello"), std::string::npos) << e.message;
+  EXPECT_FALSE(quiet.read().has_value());
+  EXPECT_EQ(quiet.close_code(), 1008);
+  // A session that said hello in time is not affected, however long it lasts.
+  usleep(700000);
+  greeted->send_text(grab(1, 0.1, 0.02));
+  EXPECT_EQ(expect_frame(*greeted).seq, 1u);
+}
+
+TEST_F(InProcess, SixtyFourRefusalsInARowCloseTheSessionEvenBeforeHello) {
+  // Grabs before a hello are refused (not_ready): 64 in a row close the
+  // session (PROTOCOL.md §8), as malformed messages do.
+  WsClient c;
+  c.connect(port);
+  int refused = 0;
+  for (int k = 0; k < 70; ++k) c.send_text(grab(static_cast<std::uint32_t>(k), 0.1, 0.02));
+  for (;;) {
+    auto m = c.read(std::chrono::seconds(5));
+    if (!m) break;
+    ASSERT_FALSE(m->binary);
+    ++refused;
+  }
+  EXPECT_EQ(refused, 65);  // the 65th refusal is the one over the limit
+  EXPECT_EQ(c.close_code(), 1008);
+  // A refusal between answered messages does not add up.
+  auto d = connect_hello();
+  for (int k = 0; k < 100; ++k) {
+    d->send_text(R"({"type":"hello","model":"no-such-model"})");
+    EXPECT_EQ(expect_error(*d).code, "unknown_model");
+    d->send_text(R"({"type":"hello"})");
+    (void)expect_ready(*d);
+  }
+}
+
+TEST_F(InProcess, AGrabPaddedPastTheLimitIsTooLargeNotAFrame) {
+  auto c = connect_hello();
+  std::string padded = grab(7, 0.1, 0.02);
+  padded.insert(padded.size() - 1, std::string(16 * 1024 - padded.size() - 64, ' '));
+  ASSERT_GT(padded.size(), protocol::kMaxControlMessageBytes);
+  c->send_text(padded);
+  EXPECT_EQ(expect_error(*c).code, "too_large");
+  c->send_text(grab(8, 0.1, 0.02));
+  EXPECT_EQ(expect_frame(*c).seq, 8u);
 }
 
 // ---------------------------------------------------------------- static files

@@ -164,7 +164,9 @@ TEST_F(ServeCache, MissingKeyIsNotCachedWithTheCommandThatFillsIt) {
                            " --page 0.15x0.22 --grid 4x6 --paper survey"),
             std::string::npos)
       << e.message;
-  EXPECT_NE(e.message.find("--cache-dir " + dir_->string()), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("--cache-dir DIR"), std::string::npos) << e.message;
+  EXPECT_EQ(e.message.find(dir_->string()), std::string::npos)
+      << "the server's own directory is not a client's business: " << e.message;
   // The connection stays usable: a live model still works.
   c.send_text(R"({"type":"hello","model":"cone"})");
   EXPECT_EQ(expect_ready(c).source, protocol::Source::live);

@@ -80,6 +80,21 @@ TEST_F(WebRootTest, RefusesEscapesAndMalformedPaths) {
   }
 }
 
+TEST_F(WebRootTest, DotfilesAreNotServedNorSaidToExist) {
+  fs::create_directories(dir / "www" / ".git");
+  std::ofstream(dir / "www" / ".git" / "config") << "[core]";
+  std::ofstream(dir / "www" / ".env") << "SECRET=1";
+  std::ofstream(dir / "www" / "js" / ".a.mjs.swp") << "s";
+  fs::create_symlink(dir / "www" / ".env", dir / "www" / "env.txt");
+  const WebRoot root(dir / "www");
+  for (const char* target :
+       {"/.env", "/.git/config", "/.git/", "/js/.a.mjs.swp", "/%2eenv", "/env.txt"}) {
+    const Resolved r = root.resolve(target);
+    EXPECT_EQ(r.status, Resolved::Status::not_found) << target;
+  }
+  EXPECT_EQ(root.resolve("/js/a.mjs").status, Resolved::Status::ok);
+}
+
 TEST_F(WebRootTest, RootMustBeADirectory) {
   EXPECT_THROW(WebRoot(dir / "nope"), InvalidInput);
   EXPECT_THROW(WebRoot(dir / "secret"), InvalidInput);
