@@ -1,7 +1,6 @@
 #include "cache/store.hpp"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -23,34 +22,44 @@ namespace fs = std::filesystem;
 
 std::shared_ptr<const CacheTable> CacheTable::open(const fs::path& path,
                                                    const cache::CacheKey* expected) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // Read into memory, not mapped: a file truncated or rewritten in place while
+  // the server runs (cp, rsync --inplace) would kill a mapping's reader with
+  // SIGBUS; a copy is only as stale as the file it was. O_NONBLOCK: a FIFO or
+  // a device named *.ptcache must not hang the start (and is refused below).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) fail_input("cannot open '" + path.string() + "': " + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
     ::close(fd);
     fail_input("cannot stat '" + path.string() + "': " + std::strerror(errno));
   }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    fail_input("'" + path.string() + "' is not a regular file");
+  }
   std::shared_ptr<CacheTable> t(new CacheTable());
   t->path_ = path;
-  t->size_ = static_cast<std::size_t>(st.st_size);
-  if (t->size_ > 0) {
-    void* p = ::mmap(nullptr, t->size_, PROT_READ, MAP_SHARED, fd, 0);
-    if (p == MAP_FAILED) {
+  t->bytes_.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t got = 0;
+  while (got < t->bytes_.size()) {
+    const ssize_t n = ::read(fd, t->bytes_.data() + got, t->bytes_.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = errno;
       ::close(fd);
-      fail_input("cannot map '" + path.string() + "': " + std::strerror(errno));
+      fail_input("cannot read '" + path.string() +
+                 "': " + (n == 0 ? std::string("it shrank while read") : std::strerror(err)));
     }
-    t->data_ = static_cast<const std::uint8_t*>(p);
+    got += static_cast<std::size_t>(n);
   }
-  ::close(fd);  // the mapping keeps the file
-  const std::span<const std::uint8_t> bytes(t->data_, t->size_);
+  ::close(fd);
+  const std::span<const std::uint8_t> bytes(t->bytes_.data(), t->bytes_.size());
   t->file_ = expected ? std::make_unique<cache::CacheFile>(bytes, *expected)
                       : std::make_unique<cache::CacheFile>(bytes);
   return t;
 }
 
-CacheTable::~CacheTable() {
-  if (data_) ::munmap(const_cast<std::uint8_t*>(data_), size_);
-}
+CacheTable::~CacheTable() = default;
 
 CacheTable::Cell CacheTable::cell(Vec2 planar) const {
   const cache::CacheKey& k = key();
@@ -213,8 +222,14 @@ CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
     return;
   }
   std::vector<fs::path> paths;
-  for (const auto& entry : fs::directory_iterator(dir_, ec))
-    if (entry.path().extension() == cache::kFileExtension) paths.push_back(entry.path());
+  try {
+    for (const auto& entry : fs::directory_iterator(dir_, ec))
+      if (entry.path().extension() == cache::kFileExtension) paths.push_back(entry.path());
+  } catch (const fs::filesystem_error& e) {
+    // An entry the listing cannot step past: serve what was listed before it.
+    if (log) log("turn cache: listing '" + dir_.string() + "' stopped: " + e.what());
+  }
+  if (ec && log) log("turn cache: cannot list '" + dir_.string() + "': " + ec.message());
   std::sort(paths.begin(), paths.end());
   for (const auto& path : paths) {
     try {

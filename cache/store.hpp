@@ -1,6 +1,6 @@
 #pragma once
 /// @file The server's turn-cache store (docs/architecture.md, "Turn cache"): every
-/// valid cache file of a directory, mapped read-only once at start-up and shared by
+/// valid cache file of a directory, read into memory once at start-up and shared by
 /// all sessions and threads (immutable after construction: no locks). A grab on a
 /// cached model is answered by interpolating, bilinearly in the lattice's lens
 /// coordinates (cache/format.hpp), the four lattice poses around the pointer's
@@ -28,7 +28,7 @@
 
 namespace pageturn::server {
 
-/// One validated cache file, mapped read-only (PROT_READ, MAP_SHARED).
+/// One validated cache file, read into memory at open.
 class CacheTable {
  public:
   /// Maps and validates @p path; with @p expected, also refuses another key.
@@ -41,7 +41,7 @@ class CacheTable {
 
   const cache::CacheKey& key() const { return file_->key(); }
   const std::filesystem::path& path() const { return path_; }
-  std::size_t bytes() const { return size_; }
+  std::size_t bytes() const { return bytes_.size(); }
   /// The validated file (its lattice poses).
   const cache::CacheFile& file() const { return *file_; }
 
@@ -67,8 +67,7 @@ class CacheTable {
   Cell cell(Vec2 planar) const;
   CacheTable() = default;
   std::filesystem::path path_;
-  const std::uint8_t* data_ = nullptr;
-  std::size_t size_ = 0;
+  std::vector<std::uint8_t> bytes_;  ///< the file, read at open (not mapped: SIGBUS)
   std::unique_ptr<cache::CacheFile> file_;
 };
 

@@ -1,23 +1,24 @@
-// The server's turn-cache store: mapped tables, interpolation, mirroring,
-// refusal of damaged and stale files, many concurrent readers.
+// The server's turn-cache store: tables read into memory, interpolation,
+// mirroring, refusal of damaged and stale files, many concurrent readers.
 
 #include "cache/store.hpp"
 
-#include <gtest/gtest.h>
-
-#include "tests/temp_dir.hpp"
-
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <random>
 #include <thread>
 
+#include <gtest/gtest.h>
+
 #include "cache/precompute.hpp"
 #include "models/core/pose_check.hpp"
 #include "models/registry.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace pageturn::server {
 namespace {
@@ -293,6 +294,32 @@ TEST(CacheStore, RefusesDamagedAndForeignFilesAndServesTheRest) {
   }
   // The valid file is still served.
   EXPECT_TRUE(store.make_model("cone", options()));
+}
+
+TEST(CacheStore, AServedFileTruncatedInPlaceAndAFifoHarmNothing) {
+  // The server serves a copy: a table truncated in place while it runs (cp or
+  // rsync --inplace over it) is still served whole, never a SIGBUS; a FIFO
+  // named like a table is refused at once instead of hanging the start.
+  TempDir dir;
+  const auto key = write_cache(dir.path(), "cone", options(), {10, 4});
+  ASSERT_EQ(::mkfifo((dir.path() / "f_fifo.ptcache").c_str(), 0644), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const CacheStore store(dir.path());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  ASSERT_EQ(store.tables().size(), 1u);
+  ASSERT_EQ(store.refused().size(), 1u);
+  EXPECT_NE(store.refused()[0].reason.find("not a regular file"), std::string::npos)
+      << store.refused()[0].reason;
+  auto model = store.make_model("cone", options());
+  ASSERT_TRUE(model);
+  const fs::path table = dir.path() / cache::file_name(key);
+  ::truncate(table.c_str(), 64);
+  Pose pose;
+  for (int a = 0; a < 20; ++a) {
+    const Vec2 p = cache::lens_point(key.sheet, key.lattice, M_PI * (a + 0.5) / 20, 0.5);
+    model->pose({p.x, p.y, Corner::bottom}, pose);
+    for (const Vec3& v : pose.vertices) ASSERT_TRUE(finite(v));
+  }
 }
 
 TEST(CacheStore, NotCachedGivesTheCommandThatFillsIt) {
