@@ -28,7 +28,7 @@ constexpr std::array kErrorCodes = {
     ErrorCode::not_cached,    ErrorCode::not_ready,
     ErrorCode::overloaded,    ErrorCode::binary_not_expected,
     ErrorCode::too_large,     ErrorCode::model_failed,
-    ErrorCode::internal,
+    ErrorCode::internal,      ErrorCode::too_fast,
 };
 
 /// A refusal travelling up through the field readers.
@@ -258,6 +258,7 @@ std::string_view to_string(ErrorCode code) {
     case ErrorCode::too_large: return "too_large";
     case ErrorCode::model_failed: return "model_failed";
     case ErrorCode::internal: return "internal";
+    case ErrorCode::too_fast: return "too_fast";
   }
   return "internal";
 }

@@ -52,6 +52,7 @@ enum class ErrorCode : std::uint8_t {
   too_large,             ///< a text message longer than kMaxControlMessageBytes
   model_failed,          ///< the model refused or failed to pose (the session stays usable)
   internal,              ///< a bug in the server
+  too_fast,              ///< hellos or model switches faster than any reader makes them
 };
 
 /// Stable name of a code, e.g. "bad_json".

@@ -30,6 +30,9 @@ struct ServerConfig {
   /// closed (a browser sends it at once; a script that holds sessions open
   /// without one would hold --max-sessions slots).
   double hello_timeout_seconds = 10;
+  /// A write (frame, control message, ping, close) the peer has not taken
+  /// within this long closes the connection: a peer that never reads.
+  double write_timeout_seconds = 30;
   /// Poses of grids with more vertices than this go to the worker pool; smaller
   /// ones are computed on the session's strand (cheaper than two thread hops).
   std::size_t inline_max_vertices = 1024;

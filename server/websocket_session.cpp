@@ -23,7 +23,8 @@ websocket_session::websocket_session(socket_type&& socket, std::shared_ptr<Share
       state_(std::move(state)),
       job_(std::make_unique<Job>()),
       idle_timer_(ws_.get_executor()),
-      hello_timer_(ws_.get_executor()) {
+      hello_timer_(ws_.get_executor()),
+      write_timer_(ws_.get_executor()) {
   beast::error_code ec;
   ws_.next_layer().set_option(tcp::no_delay(true), ec);
 }
@@ -208,7 +209,25 @@ void websocket_session::handle_text(std::string_view text) {
   if (errors_in_a_row_ == refusals_before) errors_in_a_row_ = 0;
 }
 
-void websocket_session::handle_settings(const protocol::Hello& requested) {
+bool websocket_session::take_settings_token() {
+  const auto now = std::chrono::steady_clock::now();
+  if (settings_tokens_at_ == std::chrono::steady_clock::time_point{}) settings_tokens_at_ = now;
+  settings_tokens_ = std::min(
+      static_cast<double>(kSettingsBurst),
+      settings_tokens_ +
+          kSettingsPerSecond * std::chrono::duration<double>(now - settings_tokens_at_).count());
+  settings_tokens_at_ = now;
+  if (settings_tokens_ < 1) return false;
+  settings_tokens_ -= 1;
+  return true;
+}
+
+void websocket_session::handle_settings(const protocol::Hello& requested, bool from_client) {
+  if (from_client && !take_settings_token())
+    return refuse(protocol::make_error(ErrorCode::too_fast,
+                                       "hellos and model switches faster than " +
+                                           std::to_string(static_cast<int>(kSettingsPerSecond)) +
+                                           " a second; the settings in force stay"));
   const ServerConfig& config = state_->config();
   protocol::Hello settings = requested;
   settings.grid.nx = std::min(settings.grid.nx, config.max_grid);
@@ -288,7 +307,7 @@ void websocket_session::on_table(std::uint64_t generation, const TablePreparer::
       break;
     case State::ready:
       // The store serves the table now: the same settings again, from it.
-      handle_settings(*settings_);
+      handle_settings(*settings_, false);
       break;
     case State::failed:
       refuse(protocol::make_error(
@@ -412,8 +431,31 @@ void websocket_session::close(websocket::close_code code) {
   do_write();  // sends what is queued, then the close
 }
 
+void websocket_session::arm_write_deadline() {
+  const std::uint64_t serial = ++writes_started_;
+  const auto limit = std::chrono::duration<double>(state_->config().write_timeout_seconds);
+  write_timer_.expires_after(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(limit));
+  write_timer_.async_wait([weak = weak_from_this(), serial](beast::error_code ec) {
+    auto self = weak.lock();
+    if (ec || !self || !self->writing_ || self->writes_started_ != serial) return;
+    // The peer has not taken this write for the whole deadline: it does not read.
+    spdlog::debug("session {}: write deadline passed, closed",
+                  static_cast<const void*>(self.get()));
+    self->state_->metrics().error("write_timeout");
+    beast::error_code ignored;
+    self->ws_.next_layer().shutdown(tcp::socket::shutdown_both, ignored);
+    self->ws_.next_layer().close(ignored);
+  });
+}
+
 void websocket_session::do_write() {
   if (writing_ || close_sent_ || !accepted_) return;
+  do_write_next();
+  if (writing_) arm_write_deadline();
+}
+
+void websocket_session::do_write_next() {
   if (ping_due_ && !close_) {
     ping_due_ = false;
     writing_ = true;
@@ -447,6 +489,7 @@ void websocket_session::do_write() {
     writing_ = true;
     idle_timer_.cancel();
     hello_timer_.cancel();
+    write_timer_.cancel();
     ws_.async_close(*close_, [self = shared_from_this()](beast::error_code ec) {
       self->writing_ = false;
       if (ec) fail(ec, "websocket close");

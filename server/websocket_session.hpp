@@ -60,6 +60,12 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   /// demand: it takes the same reachable target as the physical models
   /// (models/core/pointer.hpp), so the held corner is where theirs will be.
   static constexpr std::string_view kStandIn = "peel3d";
+  /// Hellos and model switches: each builds a model on the session's strand,
+  /// so a session may make kSettingsBurst at once and kSettingsPerSecond a
+  /// second after that (a reader changes model or window size now and then);
+  /// beyond, too_fast.
+  static constexpr int kSettingsBurst = 16;
+  static constexpr double kSettingsPerSecond = 4;
 
  private:
   /// A pose job: handed to the worker pool and back, reused (no allocation once warm).
@@ -78,7 +84,11 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
   void handle_text(std::string_view text);
-  void handle_settings(const protocol::Hello& settings);
+  /// @p from_client: a hello or model message (rate-limited), not the
+  /// session's own re-application when its table lands.
+  void handle_settings(const protocol::Hello& settings, bool from_client = true);
+  /// A token of the hello/model rate (kSettingsBurst, kSettingsPerSecond).
+  bool take_settings_token();
   void handle_grab(const protocol::Grab& grab);
   /// A table this session waits for made progress, landed or failed (posted
   /// by the TablePreparer); @p generation: the settings it was asked for.
@@ -95,6 +105,10 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
   void refuse(const protocol::ProtocolError& error, bool strike = false);
   void send_text(std::string text);
   void do_write();
+  void do_write_next();
+  /// The write just started must complete within config write_timeout_seconds,
+  /// or the TCP connection is closed (a peer that never reads).
+  void arm_write_deadline();
   void on_write(bool binary, beast::error_code ec, std::size_t bytes);
   void close(websocket::close_code code);
   /// The idle check (config idle_timeout_seconds): every half of it, a session
@@ -140,7 +154,10 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
 
   net::basic_waitable_timer<std::chrono::steady_clock, net::wait_traits<std::chrono::steady_clock>,
                             executor_type>
-      idle_timer_, hello_timer_;
+      idle_timer_, hello_timer_, write_timer_;
+  std::uint64_t writes_started_ = 0;
+  double settings_tokens_ = kSettingsBurst;
+  std::chrono::steady_clock::time_point settings_tokens_at_{};
   std::uint64_t control_frames_ = 0;  ///< pings, pongs and closes from the peer
   std::uint64_t activity_at_check_ = 0;
   bool pinged_ = false;    ///< a ping went out at the last check, unanswered so far

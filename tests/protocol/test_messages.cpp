@@ -187,11 +187,13 @@ TEST(Messages, ErrorWithInvalidUtf8MessageStillSerializes) {
 
 TEST(Messages, ErrorCodeNamesAreStableAndUnique) {
   // The names are part of the protocol: this list must only grow.
-  const std::vector<std::string> expected = {
-      "bad_json",     "bad_message",          "unknown_model", "unknown_paper",
-      "out_of_range", "unsupported_protocol", "not_cached",    "not_ready",
-      "overloaded",   "binary_not_expected",  "too_large",     "model_failed",
-      "internal"};
+  const std::vector<std::string> expected = {"bad_json",      "bad_message",
+                                             "unknown_model", "unknown_paper",
+                                             "out_of_range",  "unsupported_protocol",
+                                             "not_cached",    "not_ready",
+                                             "overloaded",    "binary_not_expected",
+                                             "too_large",     "model_failed",
+                                             "internal",      "too_fast"};
   std::vector<std::string> names;
   for (ErrorCode c : all_error_codes()) {
     names.emplace_back(to_string(c));

@@ -548,9 +548,62 @@ TEST_F(InProcess, SixtyFourRefusalsInARowCloseTheSessionEvenBeforeHello) {
   for (int k = 0; k < 100; ++k) {
     d->send_text(R"({"type":"hello","model":"no-such-model"})");
     EXPECT_EQ(expect_error(*d).code, "unknown_model");
-    d->send_text(R"({"type":"hello"})");
-    (void)expect_ready(*d);
+    d->send_text(grab(static_cast<std::uint32_t>(k), 0.02 + 0.001 * k, 0.02));
+    EXPECT_EQ(expect_frame(*d).seq, static_cast<std::uint32_t>(k));
   }
+}
+
+TEST_F(InProcess, APeerThatNeverReadsIsClosedAtTheWriteDeadline) {
+  server::ServerConfig config;
+  config.write_timeout_seconds = 1;
+  start(config);
+  auto other = connect_hello();
+  WsClient lazy;
+  lazy.connect(port, "/ws", 4096);
+  // Big frames (64 x 64 f32: 49 KB each) fill the socket buffers after a few.
+  lazy.send_text(R"({"type":"hello","model":"cone","grid":[64,64],"encoding":"f32"})");
+  // Grabs for 3 s, each a new pose (so a frame each), never reading: the
+  // socket buffers fill and a write waits past the deadline.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  for (std::uint32_t k = 0; std::chrono::steady_clock::now() < until; ++k) {
+    try {
+      lazy.send_text(grab(k, 0.02 + 0.12 * (k % 97) / 97.0, 0.01 + 0.1 * (k % 13) / 13.0));
+    } catch (const std::exception&) {
+      break;  // the server closed it: the send fails
+    }
+    usleep(1000);
+  }
+  EXPECT_GE(server->metrics().errors("write_timeout"), 1u);
+  // What the kernel holds is read, then the end: the server closed it.
+  int messages = 0;
+  while (lazy.read(std::chrono::seconds(5))) ++messages;
+  EXPECT_FALSE(lazy.timed_out()) << "still open after " << messages << " messages";
+  // The others are served as ever.
+  other->send_text(grab(1, 0.1, 0.02));
+  EXPECT_EQ(expect_frame(*other).seq, 1u);
+}
+
+TEST_F(InProcess, HellosFasterThanAnyReaderMakesThemAreTooFast) {
+  auto c = connect_hello();  // one token used
+  int ready = 0, too_fast = 0;
+  for (int k = 0; k < 40; ++k) c->send_text(R"({"type":"model","model":"peel3d"})");
+  for (int k = 0; k < 40; ++k) {
+    auto m = c->read(std::chrono::seconds(5));
+    ASSERT_TRUE(m && !m->binary);
+    auto parsed = protocol::parse_server_message(m->data);
+    if (std::holds_alternative<Ready>(parsed)) ++ready;
+    if (auto* e = std::get_if<ErrorReply>(&parsed)) {
+      EXPECT_EQ(e->code, "too_fast");
+      ++too_fast;
+    }
+  }
+  EXPECT_GE(ready, 15);  // the burst (and what refilled meanwhile)
+  EXPECT_LE(ready, 20);
+  EXPECT_EQ(ready + too_fast, 40);
+  // The settings in force stay, and a little later another switch is taken.
+  usleep(600000);
+  c->send_text(R"({"type":"model","model":"cylinder"})");
+  EXPECT_EQ(expect_ready(*c).model, "cylinder");
 }
 
 TEST_F(InProcess, AGrabPaddedPastTheLimitIsTooLargeNotAFrame) {
