@@ -57,7 +57,7 @@
 // stopped in every case (also on a time-out of the whole run or Ctrl-C).
 
 import { execFileSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import {
@@ -177,38 +177,31 @@ function instrument() {
 
 // The synthetic 500-page book ---------------------------------------------
 
-/** A IIIF Presentation 3 manifest like web/demo/manifest.json, @p n canvases, the demo's images cycled. */
+/**
+ * web/demo/manifest.json with its single paged canvases repeated to @p n,
+ * each with an id of its own and its images' ids made absolute (the manifest
+ * is routed at another path than the demo's, where its relative ids would not
+ * resolve).
+ */
 function syntheticManifest(origin, n) {
-  const image = (k) => `${origin}/demo/pages/p${String((k % 36) + 1).padStart(3, '0')}.svg`;
+  const demo = JSON.parse(readFileSync(path.join(repo, 'web/demo/manifest.json'), 'utf8'));
+  const pages = demo.items.filter((c) => !c.behavior && c.width === 1500);
   const base = `${origin}/bench/manifest-${n}`;
-  return {
-    '@context': 'http://iiif.io/api/presentation/3/context.json',
-    id: `${base}.json`,
-    type: 'Manifest',
-    label: { en: [`A synthetic ${n}-page book`] },
-    summary: { en: [`bench/viewer_metrics.mjs: the demo's pages cycled to ${n} canvases.`] },
-    behavior: ['paged'],
-    viewingDirection: 'left-to-right',
-    items: Array.from({ length: n }, (_, k) => ({
-      id: `${base}/canvas/${k + 1}`,
-      type: 'Canvas',
-      label: { none: [String(k + 1)] },
-      width: 1500,
-      height: 2200,
-      thumbnail: [{ id: image(k), type: 'Image', format: 'image/svg+xml', width: 150, height: 220 }],
-      items: [{
-        id: `${base}/canvas/${k + 1}/page`,
-        type: 'AnnotationPage',
-        items: [{
-          id: `${base}/canvas/${k + 1}/image`,
-          type: 'Annotation',
-          motivation: 'painting',
-          body: { id: image(k), type: 'Image', format: 'image/svg+xml', width: 1500, height: 2200 },
-          target: `${base}/canvas/${k + 1}`,
-        }],
-      }],
-    })),
-  };
+  const absolute = (id) => new URL(id, `${origin}/demo/manifest.json`).href;
+  const items = Array.from({ length: n }, (_, k) => {
+    const c = structuredClone(pages[k % pages.length]);
+    c.id = `${base}/canvas/${k + 1}`;
+    c.label = { none: [String(k + 1)] };
+    for (const t of c.thumbnail ?? []) t.id = absolute(t.id);
+    for (const page of c.items) for (const a of page.items) {
+      a.body.id = absolute(a.body.id);
+      a.target = c.id;
+    }
+    return c;
+  });
+  return { ...demo, id: `${base}.json`, label: { en: [`A synthetic ${n}-page book`] },
+    summary: { en: [`bench/viewer_metrics.mjs: the demo's pages repeated to ${n} canvases.`] },
+    items, structures: [] };
 }
 
 /**

@@ -211,7 +211,6 @@ void websocket_session::handle_text(std::string_view text) {
 
 bool websocket_session::take_settings_token() {
   const auto now = std::chrono::steady_clock::now();
-  if (settings_tokens_at_ == std::chrono::steady_clock::time_point{}) settings_tokens_at_ = now;
   settings_tokens_ = std::min(
       static_cast<double>(kSettingsBurst),
       settings_tokens_ +

@@ -157,7 +157,7 @@ class websocket_session : public std::enable_shared_from_this<websocket_session>
       idle_timer_, hello_timer_, write_timer_;
   std::uint64_t writes_started_ = 0;
   double settings_tokens_ = kSettingsBurst;
-  std::chrono::steady_clock::time_point settings_tokens_at_{};
+  std::chrono::steady_clock::time_point settings_tokens_at_ = std::chrono::steady_clock::now();
   std::uint64_t control_frames_ = 0;  ///< pings, pongs and closes from the peer
   std::uint64_t activity_at_check_ = 0;
   bool pinged_ = false;    ///< a ping went out at the last check, unanswered so far

@@ -49,6 +49,17 @@ cache::CacheKey write_cache(const fs::path& dir, std::string_view model, const M
   return key;
 }
 
+/// The demo's spring-dihedral table (9 x 13 on lattice 24 x 6 over its band),
+/// whose neighbouring poses differ in shape where the page curls and flops:
+/// computed once for the tests that serve it. @p key: its key.
+const fs::path& dihedral_demo_table(cache::CacheKey& key) {
+  static const TempDir dir;
+  static const cache::CacheKey k = write_cache(dir.path(), "spring-dihedral", options({9, 13}),
+                                               with_default_band("spring-dihedral", {24, 6}));
+  key = k;
+  return dir.path();
+}
+
 double max_error(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   double e = 0;
   for (std::size_t i = 0; i < a.size(); ++i) e = std::max(e, norm(a[i] - b[i]));
@@ -84,11 +95,8 @@ TEST(CacheStore, EveryServedFrameKeepsTheModelsStrainBound) {
   // bound at the table's grid (a blend that does not is given back its
   // lengths, or else served as the nearest lattice pose) and no resampled
   // frame stretches past it (where the cubic would, the polyline is served).
-  TempDir dir;
-  const ModelOptions o = options({9, 13});
-  const auto key =
-      write_cache(dir.path(), "spring-dihedral", o, with_default_band("spring-dihedral", {24, 6}));
-  const CacheStore store(dir.path());
+  cache::CacheKey key;
+  const CacheStore store(dihedral_demo_table(key));
   PoseBounds bounds = pose_bounds(paper_stock(key.paper), true, false);
   bounds.resolved_spacing = std::max(key.sheet.width / 8, key.sheet.height / 12);
   long mended = 0, nearest = 0, linear = 0;
@@ -126,11 +134,9 @@ TEST(CacheStore, ADragAcrossTheBandMovesNoVertexFarBetweenTwoFrames) {
   // pose, so a reader's drag (8 sweeps across the band, a target step of
   // about 0.1% of the page's width) moves no vertex by more than 15 mm from
   // one frame to the next. Snapping (Mend::none) moves one by 76 mm.
-  TempDir dir;
   const ModelOptions o = options({9, 13});
-  const auto key =
-      write_cache(dir.path(), "spring-dihedral", o, with_default_band("spring-dihedral", {24, 6}));
-  const CacheStore store(dir.path());
+  cache::CacheKey key;
+  const CacheStore store(dihedral_demo_table(key));
   auto worst_move = [&](CachedModel::Mend mend) {
     auto model = store.make_model("spring-dihedral", o);
     auto& cached = dynamic_cast<CachedModel&>(*model);

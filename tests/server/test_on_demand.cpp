@@ -22,6 +22,7 @@
 #include "server/on_demand.hpp"
 #include "server/server.hpp"
 #include "tests/server/client.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace pageturn {
 namespace {
@@ -34,22 +35,14 @@ using test::WsClient;
 constexpr const char* kHello =
     R"({"type":"hello","model":"spring-dihedral","page":{"width":0.1547,"height":0.22},"grid":[20,30]})";
 
-struct TempCache {
-  fs::path dir;
-  explicit TempCache(const std::string& name)
-      : dir(fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(dir);
-    fs::create_directories(dir / "www");
-    std::ofstream(dir / "www" / "index.html") << "<!doctype html>";
-  }
-  ~TempCache() { fs::remove_all(dir); }
-};
-
-server::ServerConfig config(const fs::path& dir, int precompute_workers) {
+/// A server on @p dir as its cache directory, with a web root inside it.
+server::ServerConfig config(const test::TempDir& dir, int precompute_workers) {
+  fs::create_directories(dir.path() / "www");
+  std::ofstream(dir.path() / "www" / "index.html") << "<!doctype html>";
   server::ServerConfig c;
   c.port = 0;
-  c.web_root = dir / "www";
-  c.cache_dir = dir;
+  c.web_root = dir.path() / "www";
+  c.cache_dir = dir.path();
   c.threads = 2;
   c.workers = 1;
   c.max_sessions = 16;
@@ -66,8 +59,8 @@ protocol::ServerMessage next_text(WsClient& c, std::chrono::seconds timeout) {
 }
 
 TEST(OnDemand, AnUncoveredPageGetsALiveStandInAtOnceThenItsOwnTable) {
-  TempCache cache("pageturn-on-demand");
-  server::Server srv(config(cache.dir, 1));
+  test::TempDir cache("pageturn-on-demand");
+  server::Server srv(config(cache, 1));
   srv.start();
   WsClient c;
   c.connect(srv.port());
@@ -115,7 +108,7 @@ TEST(OnDemand, AnUncoveredPageGetsALiveStandInAtOnceThenItsOwnTable) {
   EXPECT_DOUBLE_EQ(exact->page.width, 0.1547);
   // The table is in the directory, and the next frame comes from it.
   bool found = false;
-  for (const auto& e : fs::directory_iterator(cache.dir))
+  for (const auto& e : fs::directory_iterator(cache.path()))
     found |= e.path().extension() == ".ptcache" &&
              e.path().filename().string().find("spring-dihedral_0.1547x0.22_9x13") == 0;
   EXPECT_TRUE(found);
@@ -136,10 +129,10 @@ TEST(OnDemand, TwoPreparersOnOneDirectoryComputeAKeyOnceAndBothServeIt) {
   // Two servers sharing a cache directory, as two processes would: each its
   // own store and preparer (the partial file's lock is per open file, so two
   // in one process exclude each other as two processes do).
-  TempCache cache("pageturn-on-demand-two");
-  auto store_a = std::make_shared<const server::CacheStore>(cache.dir);
-  auto store_b = std::make_shared<const server::CacheStore>(cache.dir);
-  server::TablePreparer a(cache.dir, store_a, 1), b(cache.dir, store_b, 1);
+  test::TempDir cache("pageturn-on-demand-two");
+  auto store_a = std::make_shared<const server::CacheStore>(cache.path());
+  auto store_b = std::make_shared<const server::CacheStore>(cache.path());
+  server::TablePreparer a(cache.path(), store_a, 1), b(cache.path(), store_b, 1);
   std::mutex m;
   std::condition_variable cv;
   int ready = 0;
@@ -169,9 +162,9 @@ TEST(OnDemand, TwoPreparersOnOneDirectoryComputeAKeyOnceAndBothServeIt) {
 TEST(OnDemand, AtMostAFewDozenTablesWaitAndTheRestAreRefused) {
   // A script asking for one page size after another: the queue is bounded,
   // and what is beyond it is refused, not queued.
-  TempCache cache("pageturn-on-demand-full");
-  auto store = std::make_shared<const server::CacheStore>(cache.dir);
-  server::TablePreparer p(cache.dir, store, 1);
+  test::TempDir cache("pageturn-on-demand-full");
+  auto store = std::make_shared<const server::CacheStore>(cache.path());
+  server::TablePreparer p(cache.path(), store, 1);
   int refused = 0, queued = 0;
   for (int k = 0; k < 60; ++k) {
     ModelOptions o;
@@ -192,8 +185,8 @@ TEST(OnDemand, AtMostAFewDozenTablesWaitAndTheRestAreRefused) {
 }  // the preparer stops its running precompute on destruction
 
 TEST(OnDemand, WithoutPrecomputeWorkersTheHelloIsRefusedAsBefore) {
-  TempCache cache("pageturn-on-demand-off");
-  server::Server srv(config(cache.dir, 0));
+  test::TempDir cache("pageturn-on-demand-off");
+  server::Server srv(config(cache, 0));
   srv.start();
   WsClient c;
   c.connect(srv.port());
