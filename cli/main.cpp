@@ -3,6 +3,7 @@
 /// registry (models/registry.hpp).
 
 #include <algorithm>
+#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <optional>
@@ -15,6 +16,7 @@
 #include "cli/serve.hpp"
 #include "cli/solve.hpp"
 #include "models/core/error.hpp"
+#include "models/core/sheet.hpp"
 #include "models/registry.hpp"
 
 namespace {
@@ -48,6 +50,10 @@ commands:
           [--solver fast|survey] [--dt S] [--tol T] [--max-iterations N]
           --cache-dir DIR
   models  [--served live|cache]     the model names, one a line
+  stocks  [--names]                 the paper stocks: constants, range, note
+          (--names: the names, one a line); any --paper takes a stock's
+          name or a custom paper grammage=G,thickness=T,E=E[,nu=N]
+          (G in g/m2, T in um, E in GPa)
   --help, --version
 )";
 
@@ -85,6 +91,28 @@ int list_models(const std::vector<std::string>& args) {
   return 0;
 }
 
+/// `pageturn stocks [--names]`: the paper stocks' constants and what paper
+/// each stands for, from paper_stocks().
+int list_stocks(const std::vector<std::string>& args) {
+  const bool names = args.size() == 1 && args[0] == "--names";
+  if (!args.empty() && !names) pageturn::fail_input("expected no flag or --names");
+  if (!names) {
+    std::printf("%-12s %9s %9s %7s %5s %11s %6s  %s\n", "name", "g/m2", "caliper", "E", "nu", "D",
+                "kg/m3", "what paper");
+  }
+  for (const pageturn::PaperStock& s : pageturn::paper_stocks()) {
+    if (names) {
+      std::printf("%s\n", s.name.c_str());
+      continue;
+    }
+    std::printf("%-12s %9.0f %6.0f um %3.2f GPa %4.2f %7.0f uNm %6.0f  %.*s\n", s.name.c_str(),
+                s.grammage * 1e3, s.thickness * 1e6, s.youngs_modulus * 1e-9, s.poisson_ratio,
+                s.bending_stiffness() * 1e6, s.density(), static_cast<int>(s.note.size()),
+                s.note.data());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -109,6 +137,7 @@ int main(int argc, char** argv) {
     if (command == "precompute") return pageturn::run_precompute(rest);
     if (command == "serve") return pageturn::run_serve(rest);
     if (command == "models") return list_models(rest);
+    if (command == "stocks") return list_stocks(rest);
     std::cerr << "pageturn: unknown command '" << command << "'\n" << usage();
     return 2;
   } catch (const pageturn::InvalidInput& e) {

@@ -149,13 +149,11 @@ Grid read_grid(const json& v) {
 
 std::string read_paper(const json& v) {
   const std::string& name = string_value(v, "paper", std::nullopt);
-  std::string list;
-  for (const PaperStock& stock : paper_stocks()) {
-    if (stock.name == name) return name;
-    if (!list.empty()) list += ", ";
-    list += stock.name;
+  try {
+    return paper_stock(name).name;  // a custom stock's canonical text
+  } catch (const InvalidInput& e) {
+    refuse(ErrorCode::unknown_paper, e.what());
   }
-  refuse(ErrorCode::unknown_paper, "unknown paper " + quote_name(name) + "; stocks are " + list);
 }
 
 Encoding read_encoding(const json& v) {

@@ -45,25 +45,43 @@ void validate(const Sheet& sheet);
 /// message calls it @p what.
 void validate(const Grid& grid, std::string_view what = "grid");
 
-/// A named paper stock: the physical constants every physical model derives its
-/// own constants from, so that all of them describe the same sheet (SI units).
+/// A paper stock: the physical constants every physical model derives its own
+/// constants from, so that all of them describe the same sheet (SI units).
 struct PaperStock {
-  std::string_view name;
+  std::string name;         ///< a preset's name, or a custom stock's canonical text
   double grammage;          ///< kg/m²
   double thickness;         ///< m
   double youngs_modulus;    ///< E, Pa
   double poisson_ratio;     ///< ν
   double shear_correction;  ///< K, Reissner–Mindlin shear correction factor
+  std::string_view note;    ///< what paper it is, its published range and source
 
   /// Bending stiffness D = E t³ / 12(1 − ν²), N·m.
   double bending_stiffness() const;
   /// Membrane (stretching) stiffness E·t, N/m.
   double membrane_stiffness() const;
+  /// Apparent density grammage / thickness, kg/m³.
+  double density() const { return grammage / thickness; }
 };
 
-/// The presets "office80" and "survey" (docs/architecture.md, "Paper stocks").
+/// The presets (docs/architecture.md, "Paper stocks"): office80, survey and the
+/// papers books are printed on.
 std::span<const PaperStock> paper_stocks();
-/// The stock called @p name; throws InvalidInput naming the valid names.
-const PaperStock& paper_stock(std::string_view name);
+
+/// The stock called @p name: a preset's name, or a custom stock written
+/// "grammage=G,thickness=T,E=E[,nu=N]" with G in g/m², T in µm, E in GPa
+/// (keys in any order). A custom stock's values are rounded to 4 significant
+/// digits and its name is their canonical text (the order above, nu always
+/// given), so that equal papers share one name and one cache table. Throws
+/// InvalidInput naming the valid presets, or the field that is wrong and its
+/// range.
+PaperStock paper_stock(std::string_view name);
+
+/// Bounds of a custom stock's fields, in the units the text writes them in.
+inline constexpr double kMinGrammage = 10, kMaxGrammage = 1000;    // g/m²
+inline constexpr double kMinThickness = 10, kMaxThickness = 2000;  // µm
+inline constexpr double kMinModulus = 0.05, kMaxModulus = 50;      // GPa
+inline constexpr double kMinPoisson = 0, kMaxPoisson = 0.49;       // —
+inline constexpr double kMinDensity = 150, kMaxDensity = 2000;     // kg/m³
 
 }  // namespace pageturn

@@ -54,6 +54,21 @@ TEST(Cli, ModelsListsTheRegistryNamesByHowTheyAreServed) {
   EXPECT_EQ(run("models", "--served nowhere").status, 2);
 }
 
+TEST(Cli, StocksListsEveryPresetWithItsConstantsAndWhatPaperItIs) {
+  const SolveRun names = run("stocks", "--names");
+  ASSERT_EQ(names.status, 0) << names.out;
+  std::string want;
+  for (const PaperStock& s : paper_stocks()) want += s.name + "\n";
+  EXPECT_EQ(names.out, want);
+  const SolveRun table = run("stocks", "");
+  ASSERT_EQ(table.status, 0) << table.out;
+  for (const PaperStock& s : paper_stocks()) {
+    EXPECT_NE(table.out.find(s.name), std::string::npos) << s.name;
+    EXPECT_NE(table.out.find(std::string(s.note)), std::string::npos) << s.name;
+  }
+  EXPECT_EQ(run("stocks", "--all").status, 2);
+}
+
 /// Runs `pageturn solve <args>`.
 SolveRun solve(const std::string& args) { return run("solve", args); }
 
@@ -99,6 +114,28 @@ TEST(Solve, JsonHasEveryFieldOfDesignAndTheModelsPose) {
       EXPECT_EQ(j["vertices"][k][2].get<double>(), pose.vertices[k].z);
     }
   }
+}
+
+TEST(Solve, ACustomPaperOfAPresetsNumbersIsThatPresetsSheet) {
+  // The same constants written out by field, in another order and with a
+  // digit past the fourth, solve to the preset's pose to the last digit, and
+  // the JSON names the custom stock by its canonical text.
+  const std::string pose = " --model spring-basic --grid 5x7 --pointer 0.1,0.05";
+  const SolveRun preset = solve("--paper office80" + pose);
+  const SolveRun custom = solve("--paper E=3.5,thickness=100.00001,grammage=80" + pose);
+  ASSERT_EQ(preset.status, 0) << preset.out;
+  ASSERT_EQ(custom.status, 0) << custom.out;
+  const auto a = nlohmann::json::parse(preset.out), b = nlohmann::json::parse(custom.out);
+  EXPECT_EQ(b["paper"]["name"], "grammage=80,thickness=100,E=3.5,nu=0.33");
+  EXPECT_DOUBLE_EQ(b["paper"]["thickness"].get<double>(), 1e-4);
+  EXPECT_EQ(a["vertices"], b["vertices"]);
+  // Another paper is another sheet: card sags less than newsprint.
+  const SolveRun card = solve("--paper card250" + pose);
+  const SolveRun news = solve("--paper newsprint45" + pose);
+  ASSERT_EQ(card.status, 0) << card.out;
+  ASSERT_EQ(news.status, 0) << news.out;
+  EXPECT_NE(nlohmann::json::parse(card.out)["vertices"],
+            nlohmann::json::parse(news.out)["vertices"]);
 }
 
 TEST(Solve, Peel2dWritesPolygonsWithTextureCoordinates) {
@@ -188,6 +225,16 @@ TEST(Solve, BadFlagsExitWithStatus2AndNameTheFlag) {
       {"--model cone --pointer 0.1,0 --page 0x0.2", "width"},
       {"--model cone --pointer 0.1,0 --page 0.1xinf", "--page"},
       {"--model cone --pointer 0.1,0 --paper vellum", "vellum"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,thickness=1e-4,E=3.5",
+       "thickness must be a number in [10, 2000] um"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,E=3.5", "thickness is missing"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,thickness=100,E=3.5e9", "E must"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,thickness=100,E=3,nu=0.5",
+       "nu must"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,thickness=100,E=3,rho=1", "'rho'"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,thickness=20,E=3", "kg/m3"},
+      {"--model spring-basic --pointer 0.1,0 --paper grammage=80,grammage=80,thickness=100,E=3",
+       "twice"},
       {"--model origami --pointer 0.1,0", "origami"},
       {"--model cone --pointer 0.1,0 --format png", "--format"},
       {"--model cone --pointer 0.1,0 --corner left", "--corner"},

@@ -51,6 +51,14 @@ TEST(Messages, HelloOfDesignMdParses) {
   EXPECT_TRUE(same(expect_as<Hello>(parse_client_message(text), text), Hello{}));
 }
 
+TEST(Messages, AHelloMayNameACustomPaperAndGetsItsCanonicalName) {
+  const std::string text = R"({"type":"hello","paper":"E=2.5,grammage=80,thickness=120"})";
+  const Hello h = expect_as<Hello>(parse_client_message(text), text);
+  EXPECT_EQ(h.paper, "grammage=80,thickness=120,E=2.5,nu=0.33");
+  const std::string preset = R"({"type":"hello","paper":"newsprint45"})";
+  EXPECT_EQ(expect_as<Hello>(parse_client_message(preset), preset).paper, "newsprint45");
+}
+
 TEST(Messages, HelloRoundTripsEveryField) {
   Hello h;
   h.model = "peel2d";
@@ -286,6 +294,10 @@ std::vector<Malformed> malformed_table() {
       {"model number", R"({"type":"hello","model":3})", ErrorCode::bad_message},
       {"unknown paper", R"({"type":"hello","paper":"vellum"})", ErrorCode::unknown_paper},
       {"paper object", R"({"type":"hello","paper":{"E":1}})", ErrorCode::bad_message},
+      {"custom paper without E", R"({"type":"hello","paper":"grammage=80,thickness=100"})",
+       ErrorCode::unknown_paper},
+      {"custom paper in metres", R"({"type":"hello","paper":"grammage=80,thickness=1e-4,E=3"})",
+       ErrorCode::unknown_paper},
       {"encoding unknown", R"({"type":"hello","encoding":"f64"})", ErrorCode::out_of_range},
       {"encoding number", R"({"type":"hello","encoding":1})", ErrorCode::bad_message},
       {"grid too small", R"({"type":"hello","grid":[1,24]})", ErrorCode::out_of_range},

@@ -32,8 +32,12 @@ using protocol::Ready;
 using test::WsClient;
 
 /// A page of the demo's height and other proportions (no table has its key).
+/// A page and a paper no table covers: the paper is a custom one, given by its
+/// numbers in another order than its canonical name's.
 constexpr const char* kHello =
-    R"({"type":"hello","model":"spring-dihedral","page":{"width":0.1547,"height":0.22},"grid":[20,30]})";
+    R"({"type":"hello","model":"spring-dihedral","page":{"width":0.1547,"height":0.22},)"
+    R"("grid":[20,30],"paper":"thickness=80,grammage=52,E=2.8"})";
+constexpr const char* kCustomPaper = "grammage=52,thickness=80,E=2.8,nu=0.33";
 
 /// A server on @p dir as its cache directory, with a web root inside it.
 server::ServerConfig config(const test::TempDir& dir, int precompute_workers) {
@@ -70,6 +74,7 @@ TEST(OnDemand, AnUncoveredPageGetsALiveStandInAtOnceThenItsOwnTable) {
   ASSERT_TRUE(std::holds_alternative<Ready>(first));
   const Ready standin = std::get<Ready>(first);
   EXPECT_EQ(standin.model, "spring-dihedral");
+  EXPECT_EQ(standin.paper, kCustomPaper);
   EXPECT_EQ(standin.source, protocol::Source::live);
   ASSERT_TRUE(standin.stand_in);
   EXPECT_EQ(*standin.stand_in, "peel3d");
@@ -106,11 +111,13 @@ TEST(OnDemand, AnUncoveredPageGetsALiveStandInAtOnceThenItsOwnTable) {
   EXPECT_FALSE(exact->stand_in);
   EXPECT_EQ(exact->grid.nx, 20);
   EXPECT_DOUBLE_EQ(exact->page.width, 0.1547);
+  EXPECT_EQ(exact->paper, kCustomPaper);
   // The table is in the directory, and the next frame comes from it.
   bool found = false;
   for (const auto& e : fs::directory_iterator(cache.path()))
     found |= e.path().extension() == ".ptcache" &&
-             e.path().filename().string().find("spring-dihedral_0.1547x0.22_9x13") == 0;
+             e.path().filename().string().find(std::string("spring-dihedral_0.1547x0.22_9x13_") +
+                                               kCustomPaper) == 0;
   EXPECT_TRUE(found);
   c.send_text(test::grab(2, 0.1, 0.05, "bottom"));
   frame = c.read(std::chrono::seconds(10));
