@@ -27,3 +27,7 @@ target_link_libraries(spring_resample_error PRIVATE pageturn::models pageturn::w
 # the physical models check their own poses.
 add_executable(served_strain served_strain.cpp)
 target_link_libraries(served_strain PRIVATE pageturn::cache pageturn::warnings)
+
+# How exact serving a similar page's table scaled is (cache/store.hpp).
+add_executable(similarity similarity.cpp)
+target_link_libraries(similarity PRIVATE pageturn::cache pageturn::warnings)

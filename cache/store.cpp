@@ -131,15 +131,32 @@ PoseBounds served_bounds(const cache::CacheKey& key) {
   return b;
 }
 
+namespace {
+
+ModelOptions served_options(const cache::CacheKey& key, const ModelOptions& served) {
+  ModelOptions o = with_grid(cache::model_options(key), served.grid);
+  o.sheet = served.sheet;
+  o.paper = served.paper;
+  return o;
+}
+
+}  // namespace
+
 CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
-    : PageModel(with_grid(cache::model_options(table->key()), grid)),
+    : CachedModel(table, with_grid(cache::model_options(table->key()), grid), 1.0) {}
+
+CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, const ModelOptions& served,
+                         double scale)
+    : PageModel(served_options(table->key(), served)),
       table_(std::move(table)),
+      scale_(scale),
       bounds_(served_bounds(table_->key())),
       stretch_limit_(strain_bound(bounds_, this->grid(), table_->key().sheet)),
       resampler_(table_->key().grid, this->grid(), options().support == Support::stack),
       linear_(table_->key().grid, this->grid(), options().support == Support::stack,
               GridResampler::Interpolation::linear),
       constraints_(table_->key().grid) {
+  if (!(scale_ > 0) || !std::isfinite(scale_)) fail_input("cached model: scale must be > 0");
   // Held where every lattice pose holds the sheet: the spine's column, and the
   // corner the pointer holds (bottom frame: its blend is the blended target).
   const Grid g = table_->key().grid;
@@ -147,7 +164,19 @@ CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
   fixed_.push_back(g.nx - 1);
 }
 
-void CachedModel::pose_bottom(const Target& target, Pose& out) {
+void CachedModel::pose_bottom(const Target& served, Pose& out) {
+  if (scale_ == 1) return pose_table(served, out);
+  // A similar page: its target shrunk into the table's page, the table's pose
+  // grown back (lengths scale with W; the sheet's shape is the same).
+  table_target_ = served;
+  table_target_.planar = (1 / scale_) * served.planar;
+  table_target_.position = (1 / scale_) * served.position;
+  pose_table(table_target_, out);
+  for (Vec3& v : out.vertices) v = scale_ * v;
+  out.target.position = scale_ * out.target.position;
+}
+
+void CachedModel::pose_table(const Target& target, Pose& out) {
   out.kind = PoseKind::grid;
   out.polygons.clear();
   out.iterations = 0;  // no solver ran: an interpolation
@@ -209,7 +238,49 @@ bool same_settings(const cache::CacheKey& k, std::string_view model, const Model
   return same_settings_but_grid(k, model, o) && k.grid.nx == o.grid.nx && k.grid.ny == o.grid.ny;
 }
 
+bool close(double a, double b, double relative) {
+  return std::abs(a - b) <= relative * std::max(std::abs(a), std::abs(b));
+}
+
 }  // namespace
+
+double gravity_number(const Sheet& sheet, const PaperStock& stock) {
+  constexpr double kGravity = 9.81;  // m/s², as the physical models take it
+  const double w = sheet.width;
+  return stock.grammage * kGravity * w * w * w / stock.bending_stiffness();
+}
+
+double membrane_ratio(const Sheet& sheet, const PaperStock& stock) {
+  return stock.membrane_stiffness() * sheet.width * sheet.width / stock.bending_stiffness();
+}
+
+double similar_scale(const cache::CacheKey& k, std::string_view model, const ModelOptions& o) {
+  if (k.model != model || k.spine != o.spine || k.support != o.support ||
+      k.solver_option != o.solver || k.tolerance_option != o.tolerance ||
+      k.time_step != o.time_step || k.stiffness_scale != o.stiffness_scale ||
+      k.max_iterations != o.max_iterations)
+    return 0;
+  const PaperStock want = paper_stock(o.paper);
+  PaperStock have = want;
+  have.grammage = k.grammage;
+  have.thickness = k.thickness;
+  have.youngs_modulus = k.youngs_modulus;
+  have.poisson_ratio = k.poisson_ratio;
+  have.shear_correction = k.shear_correction;
+  // The survey integrators' time step is in seconds, not scale-free: only
+  // the static solver's poses are similar.
+  if (k.time_step != 0 || have.poisson_ratio != want.poisson_ratio ||
+      have.shear_correction != want.shear_correction)
+    return 0;
+  if (!close(k.sheet.height / k.sheet.width, o.sheet.height / o.sheet.width, kSimilarAspect) ||
+      !close(gravity_number(k.sheet, have) / k.stiffness_scale,
+             gravity_number(o.sheet, want) / o.stiffness_scale, kSimilarNumbers) ||
+      !close(membrane_ratio(k.sheet, have), membrane_ratio(o.sheet, want), kSimilarNumbers))
+    return 0;
+  return o.sheet.width / k.sheet.width;
+}
+
+namespace {}  // namespace
 
 CacheStore::CacheStore(fs::path dir, const Log& log, std::string_view version)
     : dir_(std::move(dir)),
@@ -313,11 +384,33 @@ std::shared_ptr<const CacheTable> CacheStore::find_any_grid(std::string_view mod
   return best;
 }
 
+std::pair<std::shared_ptr<const CacheTable>, double> CacheStore::find_similar(
+    std::string_view model, const ModelOptions& options) const {
+  const std::shared_lock lock(mutex_);
+  std::shared_ptr<const CacheTable> best;
+  double best_scale = 0;
+  auto rank = [&](const cache::CacheKey& k) {
+    // The session's own grid first, then the most vertices × lattice points.
+    return std::pair{k.grid == options.grid,
+                     static_cast<long>(k.grid.vertex_count()) * k.lattice.point_count()};
+  };
+  for (const auto& t : tables_) {
+    const double scale = similar_scale(t->key(), model, options);
+    if (scale > 0 && (!best || rank(t->key()) > rank(best->key()))) {
+      best = t;
+      best_scale = scale;
+    }
+  }
+  return {best, best_scale};
+}
+
 std::unique_ptr<PageModel> CacheStore::make_model(std::string_view model,
                                                   const ModelOptions& options) const {
-  auto table = find_any_grid(model, options);
-  if (!table) return nullptr;
-  return std::make_unique<CachedModel>(std::move(table), options.grid);
+  if (auto table = find_any_grid(model, options))
+    return std::make_unique<CachedModel>(std::move(table), options.grid);
+  auto [similar, scale] = find_similar(model, options);
+  if (!similar) return nullptr;
+  return std::make_unique<CachedModel>(std::move(similar), options, scale);
 }
 
 std::string CacheStore::precompute_command(std::string_view model,

@@ -17,6 +17,7 @@
 #include <shared_mutex>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "cache/format.hpp"
@@ -76,6 +77,29 @@ class CacheTable {
 /// table's own poses.
 PoseBounds served_bounds(const cache::CacheKey& key);
 
+/// Relative tolerances within which a table serves a similar page: its
+/// aspect ratio H/W equal to rounding; its gravity number γ = q·W³/D and its
+/// membrane ratio E·t·W²/D (stretching against bending) within
+/// kSimilarNumbers. The membrane ratio is in the key because the physical
+/// models are not in paper's inextensible limit: four times it moves a
+/// spring-dihedral pose by up to 6% of W (bench/similarity).
+inline constexpr double kSimilarAspect = 1e-9, kSimilarNumbers = 1e-3;
+
+/// The membrane ratio E·t·W²/D = 12(1 − ν²)(W/t)² of a page.
+double membrane_ratio(const Sheet& sheet, const PaperStock& stock);
+
+/// The gravity number γ = q·W³/D of a page: its weight per area q = grammage·g
+/// against its bending stiffness D, at its width W (issue "Physics for every
+/// book"; docs/decisions/similar-pages-share-a-table.md).
+double gravity_number(const Sheet& sheet, const PaperStock& stock);
+
+/// When the table of @p key serves @p options' page up to scale (the same
+/// model settings but page and paper; H/W, γ, the membrane ratio, ν and K
+/// equal within the tolerances above; the static solver): options' width over
+/// the table's. Else 0.
+double similar_scale(const cache::CacheKey& key, std::string_view model,
+                     const ModelOptions& options);
+
 /// A PageModel answering from a table: the same target (target_for), mirroring
 /// and progress as the live model, with the vertices interpolated. One per
 /// session (cheap: it holds only the shared table).
@@ -86,6 +110,12 @@ class CachedModel final : public PageModel {
   /// C¹ cubic of models/core/resample.hpp: the physical model's resolution is the
   /// table's).
   explicit CachedModel(std::shared_ptr<const CacheTable> table, Grid grid = {0, 0});
+  /// Serves @p table for a similar page (similar_scale()): @p served's sheet
+  /// and paper, the table's pose for the pointer shrunk by @p scale, grown by
+  /// @p scale.
+  CachedModel(std::shared_ptr<const CacheTable> table, const ModelOptions& served, double scale);
+  /// The served page's width over the table's (1: the table's own page).
+  double scale() const { return scale_; }
   std::string_view name() const override { return table_->key().model; }
   PoseKind kind() const override { return PoseKind::grid; }
   std::string solver() const override { return table_->key().solver; }
@@ -107,7 +137,12 @@ class CachedModel final : public PageModel {
   void pose_bottom(const Target& target, Pose& out) override;
 
  private:
+  /// The table's pose for a target in the table's own page.
+  void pose_table(const Target& target, Pose& out);
+
   std::shared_ptr<const CacheTable> table_;
+  double scale_ = 1;
+  Target table_target_;  ///< the served target in the table's page
   /// What every served frame keeps (models/core/pose_check.hpp: the table's
   /// model's strain bounds at the table's spacing).
   PoseBounds bounds_;
@@ -150,8 +185,14 @@ class CacheStore {
   /// same settings at another grid (the largest), or null.
   std::shared_ptr<const CacheTable> find_any_grid(std::string_view model,
                                                   const ModelOptions& options) const;
+  /// A table of another page similar to options' (similar_scale()) for the
+  /// same settings, any grid (the same grid first, then the largest), and the
+  /// scale of options' page to the table's; or null.
+  std::pair<std::shared_ptr<const CacheTable>, double> find_similar(
+      std::string_view model, const ModelOptions& options) const;
   /// A CachedModel for (model, options) at options.grid (from find_any_grid: a
-  /// table of another grid is resampled), or null when not cached.
+  /// table of another grid is resampled; else a similar page's table, scaled),
+  /// or null when not cached.
   std::unique_ptr<PageModel> make_model(std::string_view model, const ModelOptions& options) const;
   /// The precompute command that would fill the cache for (model, options).
   std::string precompute_command(std::string_view model, const ModelOptions& options) const;

@@ -453,6 +453,21 @@ ServerMessage parse_server_message(std::string_view text) {
         ready.preparing = std::pair{static_cast<int>(integer_value(*done, "done", 0, kBig, {})),
                                     static_cast<int>(integer_value(*total, "total", 0, kBig, {}))};
       }
+      if (const json* v = find(object, "scaled_from")) {
+        if (!v->is_object()) refuse(ErrorCode::bad_message, "scaled_from must be an object");
+        const json* page = find(*v, "page");
+        const json* paper = find(*v, "paper");
+        const json* scale = find(*v, "scale");
+        if (!page || !paper || !scale || !scale->is_number())
+          refuse(ErrorCode::bad_message, "scaled_from needs page, paper and a number scale");
+        ScaledFrom from;
+        from.page = read_page(*page);
+        from.paper = string_value(*paper, "paper", {});
+        from.scale = scale->get<double>();
+        if (!std::isfinite(from.scale) || from.scale <= 0)
+          refuse(ErrorCode::out_of_range, "scaled_from.scale must be > 0");
+        ready.scaled_from = from;
+      }
       return ready;
     }
     if (type == "progress") {
@@ -496,6 +511,10 @@ std::string to_json(const Ready& ready) {
   if (ready.stand_in) j["stand_in"] = *ready.stand_in;
   if (ready.preparing)
     j["preparing"] = {{"done", ready.preparing->first}, {"total", ready.preparing->second}};
+  if (ready.scaled_from)
+    j["scaled_from"] = {{"page", page_json(ready.scaled_from->page)},
+                        {"paper", ready.scaled_from->paper},
+                        {"scale", ready.scaled_from->scale}};
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 

@@ -142,6 +142,14 @@ struct Limits {
   std::size_t max_sessions = 0;
 };
 
+/// A table made for another page than the session's, similar to it (the same
+/// aspect ratio and gravity number: cache/store.hpp), that serves it scaled.
+struct ScaledFrom {
+  Sheet page;         ///< the table's page
+  std::string paper;  ///< the table's stock
+  double scale = 1;   ///< the session's page width over the table's
+};
+
 /// The server's answer to hello and model.
 struct Ready {
   int protocol = kProtocolVersion;
@@ -159,6 +167,8 @@ struct Ready {
   std::optional<std::string> stand_in;
   /// With stand_in: lattice points of the table done so far, and their total.
   std::optional<std::pair<int, int>> preparing;
+  /// Set when the frames come from a similar page's table, scaled.
+  std::optional<ScaledFrom> scaled_from;
 };
 
 /// While a table is prepared: how far it is (at most about once a second).

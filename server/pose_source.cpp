@@ -48,6 +48,13 @@ CachePoseSource::Opened CachePoseSource::open(const std::filesystem::path& cache
   return {nullptr, protocol::make_error(protocol::ErrorCode::not_cached, why)};
 }
 
+std::optional<protocol::ScaledFrom> CachePoseSource::scaled_from() const {
+  const auto* cached = dynamic_cast<const CachedModel*>(cached_.get());
+  if (cached == nullptr || cached->scale() == 1) return std::nullopt;
+  const cache::CacheKey& key = cached->table().key();
+  return protocol::ScaledFrom{key.sheet, key.paper, cached->scale()};
+}
+
 OpenedSource open_pose_source(std::string_view model, const ModelOptions& options,
                               const std::filesystem::path& cache_dir,
                               std::size_t inline_max_vertices) {

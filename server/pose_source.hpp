@@ -28,6 +28,8 @@ class PoseSource {
   /// Poses the sheet for @p pointer into @p out (buffers reused).
   /// @throws InvalidInput when the source refuses the pointer.
   virtual void pose(const Pointer& pointer, Pose& out) = 0;
+  /// Set when a similar page's table serves the session's, scaled.
+  virtual std::optional<protocol::ScaledFrom> scaled_from() const { return std::nullopt; }
 };
 
 /// A live geometric model (peel2d, peel3d, cylinder, cone), one instance per session.
@@ -62,6 +64,7 @@ class CachePoseSource final : public PoseSource {
   std::string_view model() const override { return model_; }
   bool expensive() const override { return false; }
   void pose(const Pointer& pointer, Pose& out) override { cached_->pose(pointer, out); }
+  std::optional<protocol::ScaledFrom> scaled_from() const override;
 
  private:
   CachePoseSource(std::string model, std::unique_ptr<PageModel> cached)

@@ -285,6 +285,7 @@ void websocket_session::handle_settings(const protocol::Hello& requested, bool f
   ready.paper = settings.paper;
   ready.encoding = settings.encoding;
   ready.source = source_->source();
+  ready.scaled_from = source_->scaled_from();
   ready.models = state_->models();
   ready.limits.max_grid = Grid{config.max_grid, config.max_grid};
   ready.limits.max_message_bytes = protocol::kMaxControlMessageBytes;

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <random>
 #include <thread>
 
@@ -64,6 +65,111 @@ double max_error(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   double e = 0;
   for (std::size_t i = 0; i < a.size(); ++i) e = std::max(e, norm(a[i] - b[i]));
   return e;
+}
+
+/// Vertex distances between the lattice poses of @p a scaled by @p scale
+/// and those of @p b, as shares of @p b's page width, one per lattice point.
+std::vector<double> node_differences(const CacheTable& a, const CacheTable& b, double scale) {
+  std::vector<double> out;
+  const cache::Lattice& l = b.key().lattice;
+  for (int ib = 0; ib < l.across; ++ib)
+    for (int ia = 0; ia < l.along; ++ia) {
+      double e = 0;
+      for (int k = 0; k < b.key().grid.vertex_count(); ++k)
+        e = std::max(
+            e, norm(scale * a.file().pose(ia, ib).vertex(k) - b.file().pose(ia, ib).vertex(k)));
+      out.push_back(e / b.key().sheet.width);
+    }
+  return out;
+}
+
+/// Largest vertex distance between two models' frames over pointers spread
+/// across the lens of @p o's page (the lattice's nodes and the middles of its
+/// cells), bottom and top corner, as a share of the page's width.
+double served_difference(PageModel& a, PageModel& b, const ModelOptions& o,
+                         const cache::Lattice& lattice) {
+  double worst = 0;
+  Pose pa, pb;
+  for (int ia = 0; ia < 2 * lattice.along - 1; ++ia)
+    for (int ib = 0; ib < 2 * lattice.across - 1; ++ib) {
+      const double phi = std::numbers::pi * ia / (2.0 * (lattice.along - 1));
+      const Vec2 p = cache::lens_point(o.sheet, lattice, phi, ib / (2.0 * (lattice.across - 1)));
+      for (Corner corner : {Corner::bottom, Corner::top}) {
+        a.pose({p.x, corner == Corner::bottom ? p.y : o.sheet.height - p.y, corner}, pa);
+        b.pose({p.x, corner == Corner::bottom ? p.y : o.sheet.height - p.y, corner}, pb);
+        worst = std::max(worst, max_error(pa.vertices, pb.vertices));
+      }
+    }
+  return worst / o.sheet.width;
+}
+
+TEST(CacheStore, ASimilarPagesTableServesItScaled) {
+  // A page twice the demo's on a paper of the same density, stiffness and
+  // caliper-to-width: every dimensionless number of its static equilibrium is
+  // the demo page's (H/W, the gravity number qW³/D, the membrane ratio
+  // EtW²/D, ν). The demo page's table, scaled by 2, serves it; the big page's
+  // own table, computed the same way, is the reference.
+  const cache::Lattice lattice = with_default_band("spring-dihedral", {8, 3});
+  TempDir small_dir, big_dir, stiff_dir;
+  const ModelOptions small = options({9, 13});
+  write_cache(small_dir.path(), "spring-dihedral", small, lattice);
+  ModelOptions big = small;
+  big.sheet = {0.30, 0.44};
+  big.paper = paper_stock("grammage=80,thickness=200,E=3.5").name;
+  EXPECT_NEAR(gravity_number(big.sheet, paper_stock(big.paper)),
+              gravity_number(small.sheet, paper_stock(small.paper)), 1e-9);
+  write_cache(big_dir.path(), "spring-dihedral", big, lattice);
+  const CacheStore small_store(small_dir.path()), big_store(big_dir.path());
+
+  auto scaled = small_store.make_model("spring-dihedral", big);
+  ASSERT_NE(scaled, nullptr);
+  EXPECT_DOUBLE_EQ(dynamic_cast<const CachedModel&>(*scaled).scale(), 2);
+  EXPECT_EQ(scaled->options().paper, big.paper);
+  EXPECT_DOUBLE_EQ(scaled->options().sheet.width, 0.30);
+  auto own = big_store.make_model("spring-dihedral", big);
+  ASSERT_NE(own, nullptr);
+  EXPECT_EQ(dynamic_cast<const CachedModel&>(*own).scale(), 1);
+  // The two tables are one table scaled, to rounding, at every lattice point
+  // but where rounding alone picks the branch (a pose near a flop): at most
+  // one of the 24 (the solves themselves agree to 1e-12 mm).
+  const auto nodes = node_differences(*small_store.tables()[0], *big_store.tables()[0], 2);
+  EXPECT_LE(std::count_if(nodes.begin(), nodes.end(), [](double e) { return e > 1e-9; }), 1);
+  const double served = served_difference(*scaled, *own, big, lattice);
+  std::printf(
+      "similar page: %zu of %zu lattice poses equal to 1e-9 W; served frames at most "
+      "%.3g%% of W apart\n",
+      static_cast<std::size_t>(
+          std::count_if(nodes.begin(), nodes.end(), [](double e) { return e <= 1e-9; })),
+      nodes.size(), served * 100);
+  EXPECT_LT(served, 0.02);  // that one pose, blended into its cells' frames
+
+  // The same gravity number on office paper's caliper with E 8 times office
+  // paper's: the membrane ratio is 4 times the demo page's, and the page's
+  // own table is far enough from the scaled one that similarity keeps the
+  // membrane ratio in its key: the demo table does not serve it.
+  ModelOptions stiff = big;
+  stiff.paper = paper_stock("grammage=80,thickness=100,E=28").name;
+  EXPECT_NEAR(gravity_number(stiff.sheet, paper_stock(stiff.paper)),
+              gravity_number(small.sheet, paper_stock(small.paper)), 1e-9);
+  write_cache(stiff_dir.path(), "spring-dihedral", stiff, lattice);
+  const CacheStore stiff_store(stiff_dir.path());
+  const auto stiff_nodes = node_differences(*small_store.tables()[0], *stiff_store.tables()[0], 2);
+  const double stiff_worst = *std::max_element(stiff_nodes.begin(), stiff_nodes.end());
+  std::printf("membrane ratio x4: lattice poses up to %.3g%% of W from the scaled table\n",
+              stiff_worst * 100);
+  EXPECT_GT(stiff_worst, 0.01);
+  EXPECT_EQ(small_store.make_model("spring-dihedral", stiff), nullptr);
+
+  // Not similar: the big page on office paper (γ 8 times the demo's), a page
+  // of other proportions, another model.
+  ModelOptions office = big;
+  office.paper = "office80";
+  EXPECT_EQ(small_store.make_model("spring-dihedral", office), nullptr);
+  ModelOptions taller = big;
+  taller.sheet.height = 0.4401;
+  EXPECT_EQ(small_store.make_model("spring-dihedral", taller), nullptr);
+  EXPECT_EQ(small_store.make_model("spring-basic", big), nullptr);
+  EXPECT_EQ(similar_scale(big_store.tables()[0]->key(), "spring-dihedral", small), 0.5);
 }
 
 TEST(CacheStore, ServesAValidFileAndAnswersLatticePointsExactly) {

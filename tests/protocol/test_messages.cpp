@@ -168,6 +168,15 @@ TEST(Messages, ReadyRoundTrips) {
   EXPECT_EQ(b.limits.max_grid.nx, 64);
   EXPECT_EQ(b.limits.max_message_bytes, 4096u);
   EXPECT_EQ(b.limits.max_sessions, 1000u);
+  EXPECT_FALSE(b.scaled_from);
+
+  r.scaled_from = ScaledFrom{{0.15, 0.22}, "office80", 1.0314};
+  const Ready scaled = std::get<Ready>(parse_server_message(to_json(r)));
+  ASSERT_TRUE(scaled.scaled_from);
+  EXPECT_EQ(scaled.scaled_from->page.height, 0.22);
+  EXPECT_EQ(scaled.scaled_from->paper, "office80");
+  EXPECT_EQ(scaled.scaled_from->scale, 1.0314);
+  r.scaled_from.reset();
 
   r.requested_grid.reset();
   EXPECT_EQ(to_json(r).find("requested_grid"), std::string::npos);

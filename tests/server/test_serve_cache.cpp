@@ -153,6 +153,39 @@ TEST_F(ServeCache, HelloReadyFromCacheAndFramesEqualTheInterpolatedPose) {
   }
 }
 
+TEST_F(ServeCache, ASimilarPageIsServedFromTheTableScaledAndReadySaysSo) {
+  // Twice the page on a paper of the same density and stiffness twice as
+  // thick: the same dimensionless page (cache/store.hpp, similar_scale).
+  WsClient c;
+  c.connect(port());
+  c.send_text(std::string(R"({"type":"hello","model":")") + kModel +
+              R"(","grid":[4,6],"encoding":"f32","page":{"width":0.3,"height":0.44},)"
+              R"("paper":"grammage=80,thickness=200,E=3.5"})");
+  const Ready r = expect_ready(c);
+  EXPECT_EQ(r.source, protocol::Source::cache);
+  EXPECT_EQ(r.paper, "grammage=80,thickness=200,E=3.5,nu=0.33");
+  ASSERT_TRUE(r.scaled_from);
+  EXPECT_DOUBLE_EQ(r.scaled_from->page.width, 0.15);
+  EXPECT_DOUBLE_EQ(r.scaled_from->page.height, 0.22);
+  EXPECT_EQ(r.scaled_from->paper, "office80");
+  EXPECT_DOUBLE_EQ(r.scaled_from->scale, 2);
+  const server::CacheStore store(*dir_);
+  auto reference = store.make_model(kModel, options());
+  Pose want;
+  c.send_text(grab(3, 0.16, 0.3, "top"));
+  const DecodedFrame f = expect_frame(c);
+  reference->pose({0.08, 0.15, Corner::top}, want);
+  const auto got = f.grid_vertices(0.44);
+  ASSERT_EQ(got.size(), want.vertices.size());
+  for (std::size_t k = 0; k < got.size(); ++k)
+    EXPECT_LT(norm(got[k] - 2.0 * want.vertices[k]), 2e-6) << k;
+  // The table's own page is told nothing of the kind.
+  WsClient d;
+  d.connect(port());
+  d.send_text(std::string(R"({"type":"hello","model":")") + kModel + R"(","grid":[4,6]})");
+  EXPECT_FALSE(expect_ready(d).scaled_from);
+}
+
 TEST_F(ServeCache, MissingKeyIsNotCachedWithTheCommandThatFillsIt) {
   WsClient c;
   c.connect(port());
