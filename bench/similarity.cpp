@@ -106,6 +106,12 @@ int main(int argc, char** argv) {
       {"2x, membrane ratio x4", {0.30, 0.44}, "grammage=80,thickness=100,E=28"},
       {"2x, membrane ratio /4", {0.30, 0.44}, "grammage=80,thickness=400,E=0.4375"},
       {"1x, gamma +0.09% (E 3.497)", {0.15, 0.22}, "grammage=80,thickness=100,E=3.497"},
+      // The same paper on a page 2%, 5%, 10% and 20% wider (and as much taller):
+      // what serving the nearest node of a family of page sizes, scaled, costs.
+      {"1.02x, office80", {0.153, 0.2244}, "office80"},
+      {"1.05x, office80", {0.1575, 0.231}, "office80"},
+      {"1.1x, office80", {0.165, 0.242}, "office80"},
+      {"1.2x, office80", {0.18, 0.264}, "office80"},
   };
   const PaperStock b = paper_stock(base.paper);
   std::printf(
