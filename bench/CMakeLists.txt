@@ -31,3 +31,8 @@ target_link_libraries(served_strain PRIVATE pageturn::cache pageturn::warnings)
 # How exact serving a similar page's table scaled is (cache/store.hpp).
 add_executable(similarity similarity.cpp)
 target_link_libraries(similarity PRIVATE pageturn::cache pageturn::warnings)
+
+# Run time against error: every model on the same drags against fem-shell on a
+# fine mesh (scripts/bench-report runs it and plots it).
+add_executable(turn_error turn_error.cpp)
+target_link_libraries(turn_error PRIVATE pageturn::cache pageturn::protocol pageturn::warnings)

@@ -25,3 +25,4 @@ target_link_libraries(test_golden PRIVATE pageturn::cache GTest::gtest pageturn:
 target_compile_definitions(test_golden PRIVATE PAGETURN_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_golden DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "PAGETURN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+add_subdirectory(bench)
