@@ -27,9 +27,12 @@ commands:
   serve   [--port 8080] [--address 127.0.0.1|0.0.0.0] [--web-root web] [--cache-dir DIR]
           [--threads N] [--workers N] [--max-sessions N] [--max-grid N]
           [--idle-timeout SECONDS] [--log-level trace|debug|info|warn|error]
-          [--allow-origin ORIGIN,...|*] [--precompute-workers N]
+          [--allow-origin ORIGIN,...|*] [--allow-host NAME,...|*]
+          [--precompute-workers N]
           --allow-origin: the browser origins (scheme://host[:port]) allowed
           CORS and the WebSocket; default the server's own and loopback
+          --allow-host: bound to loopback, the server answers only a
+          loopback Host (DNS rebinding) and these names (a proxy's)
           --precompute-workers: threads computing the turn-cache tables of
           pages no table covers, on demand (default half the cores with
           --cache-dir; 0: refuse such a hello with not_cached)

@@ -22,7 +22,7 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
   const cli::Args args(
       argv, {},
       {"port", "address", "web-root", "cache-dir", "threads", "workers", "max-sessions", "max-grid",
-       "idle-timeout", "log-level", "allow-origin", "precompute-workers"});
+       "idle-timeout", "log-level", "allow-origin", "allow-host", "precompute-workers"});
   ServerConfig c;
   if (auto v = args.get("port"))
     c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
@@ -56,6 +56,7 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
   if (auto v = args.get("idle-timeout"))
     c.idle_timeout_seconds = cli::parse_int("--idle-timeout", *v, 1, 86400);
   if (auto v = args.get("allow-origin")) c.allow_origins = OriginPolicy::parse(*v);
+  if (auto v = args.get("allow-host")) c.allow_hosts = parse_allow_hosts(*v);
   const std::string level = args.get("log-level").value_or("info");
   const auto parsed = spdlog::level::from_str(level);
   if (level != "trace" && level != "debug" && level != "info" && level != "warn" &&

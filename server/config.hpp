@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "server/origins.hpp"
 
@@ -39,6 +40,10 @@ struct ServerConfig {
   /// Browser origins allowed CORS on static files and the /ws upgrade
   /// (--allow-origin; the default: the server's own origin and loopback).
   OriginPolicy allow_origins;
+  /// Host names (without a port, lower case) a server bound to loopback
+  /// answers besides loopback's own (--allow-host: a reverse proxy on the same
+  /// machine that passes the public name on); "*" turns the check off.
+  std::vector<std::string> allow_hosts;
 };
 
 }  // namespace pageturn::server

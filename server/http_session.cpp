@@ -95,6 +95,16 @@ void http_session::on_read(beast::error_code ec, std::size_t) {
     }
     return fail(ec, "http read");
   }
+  if (state_->loopback_only() &&
+      !host_allowed(sv(parser_->get()[http::field::host]), state_->config().allow_hosts)) {
+    // Bound to loopback: only this machine's own names (DNS rebinding).
+    state_->metrics().host_refused();
+    auto res = text_response(parser_->get(), http::status::misdirected_request,
+                             "this server is bound to loopback and answers only a loopback "
+                             "Host (localhost, 127.0.0.1, [::1]) or one of --allow-host\n");
+    res.keep_alive(false);
+    return send(std::move(res));
+  }
   if (websocket::is_upgrade(parser_->get())) {
     auto& req = parser_->get();
     const std::string_view target(req.target().data(), req.target().size());

@@ -107,6 +107,9 @@ std::string Metrics::prometheus() const {
          std::to_string(ws_origin_refused_.load()) + '\n';
   out += "pageturn_origin_refused_total{kind=\"preflight\"} " +
          std::to_string(preflight_refused_.load()) + '\n';
+  header(out, "pageturn_host_refused_total", "counter",
+         "Requests refused with 421: bound to loopback, and their Host is not a loopback name.");
+  sample(out, "pageturn_host_refused_total", host_refused_.load());
   header(out, "pageturn_errors_total", "counter", "Error replies sent, by code.");
   {
     const std::lock_guard lock(errors_mutex_);

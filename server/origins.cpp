@@ -162,4 +162,95 @@ std::string OriginPolicy::describe() const {
   return out;
 }
 
+namespace {
+
+bool ipv4_loopback(std::string_view h) {
+  // 127.a.b.c, each part 0-255 in decimal digits.
+  if (h.substr(0, 4) != "127.") return false;
+  int parts = 2, digits = 0, value = 0;  // 127 and the one being read
+  for (char c : h.substr(4)) {
+    if (c == '.') {
+      if (digits == 0) return false;
+      ++parts;
+      digits = value = 0;
+    } else if (c >= '0' && c <= '9' && digits < 3) {
+      value = value * 10 + (c - '0');
+      if (++digits > 3 || value > 255) return false;
+    } else {
+      return false;
+    }
+  }
+  return parts == 4 && digits > 0;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
+
+}  // namespace
+
+bool loopback_address(std::string_view address) {
+  const std::string a = lower(address);
+  return a == "localhost" || a == "::1" || a == "[::1]" || ipv4_loopback(a);
+}
+
+bool loopback_host(std::string_view host) {
+  std::string h = lower(host);
+  if (h.empty()) return false;
+  if (h.front() == '[') {
+    const auto close = h.find(']');
+    if (close == std::string::npos) return false;
+    const std::string rest = h.substr(close + 1);
+    if (!rest.empty() && (rest[0] != ':' || rest.size() == 1 ||
+                          rest.find_first_not_of("0123456789", 1) != std::string::npos))
+      return false;
+    return h.substr(0, close + 1) == "[::1]";
+  }
+  if (const auto colon = h.rfind(':'); colon != std::string::npos) {
+    const std::string port = h.substr(colon + 1);
+    if (port.empty() || port.size() > 5 ||
+        port.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    h.resize(colon);
+  }
+  if (!h.empty() && h.back() == '.') h.pop_back();  // a fully qualified "localhost."
+  if (h == "localhost") return true;
+  if (h.size() > 10 && h.compare(h.size() - 10, 10, ".localhost") == 0) return true;
+  return ipv4_loopback(h);
+}
+
+bool host_allowed(std::string_view host, const std::vector<std::string>& allowed) {
+  if (loopback_host(host)) return true;
+  std::string name = lower(host);
+  if (const auto colon = name.rfind(':'); colon != std::string::npos && name.front() != '[')
+    name.resize(colon);
+  for (const std::string& a : allowed)
+    if (a == "*" || a == name) return true;
+  return false;
+}
+
+std::vector<std::string> parse_allow_hosts(std::string_view list) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  while (at <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', at), list.size());
+    std::string_view item = list.substr(at, comma - at);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    const bool name = !item.empty() && item.size() <= 253 &&
+                      item.find_first_not_of(
+                          "abcdefghijklmnopqrstuvwxyz"
+                          "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-.") == std::string_view::npos;
+    if (item != "*" && !name)
+      fail_input("--allow-host: expected \"*\" or host names separated by commas, got '" +
+                 std::string(item.substr(0, 60)) + "'");
+    out.push_back(lower(item));
+    at = comma + 1;
+  }
+  return out;
+}
+
 }  // namespace pageturn::server

@@ -54,4 +54,24 @@ class OriginPolicy {
   bool null_ = false;  ///< "null" listed (sandboxed frames, file: pages)
 };
 
+/// Whether @p address (the address the server listens on) is a loopback one:
+/// 127.0.0.0/8, ::1 or "localhost".
+bool loopback_address(std::string_view address);
+
+/// Whether @p host, a request's Host header, names this machine's loopback:
+/// localhost, a name under .localhost, 127.0.0.0/8 or [::1], with or without a
+/// port. A server bound to loopback answers only such Hosts, so that a page of
+/// another site whose name resolves to 127.0.0.1 (DNS rebinding) cannot read
+/// it: a browser sends that site's name as the Host.
+bool loopback_host(std::string_view host);
+
+/// Whether a server bound to loopback answers a request with Host @p host:
+/// a loopback_host(), or one whose name (the port aside, any case) is in
+/// @p allowed, or any when @p allowed holds "*".
+bool host_allowed(std::string_view host, const std::vector<std::string>& allowed);
+
+/// Parses --allow-host: "*" or comma-separated host names (letters, digits,
+/// '-', '.'). @throws InvalidInput naming --allow-host.
+std::vector<std::string> parse_allow_hosts(std::string_view list);
+
 }  // namespace pageturn::server

@@ -13,6 +13,7 @@ SharedState::SharedState(ServerConfig config, boost::asio::thread_pool& workers)
       web_root_(config_.web_root),
       workers_(workers),
       models_(served_models(config_.cache_dir, config_.precompute_workers > 0)) {
+  loopback_only_ = loopback_address(config_.address);
   if (config_.precompute_workers > 0 && !config_.cache_dir.empty())
     preparer_ = std::make_unique<TablePreparer>(config_.cache_dir, cache_store(config_.cache_dir),
                                                 config_.precompute_workers);

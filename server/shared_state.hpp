@@ -33,6 +33,8 @@ class SharedState {
   const ServerConfig& config() const { return config_; }
   const WebRoot& web_root() const { return web_root_; }
   const OriginPolicy& origins() const { return config_.allow_origins; }
+  /// Bound to a loopback address: requests must name a loopback Host.
+  bool loopback_only() const { return loopback_only_; }
   GzipCache& gzip() { return gzip_; }
   Metrics& metrics() { return metrics_; }
   boost::asio::thread_pool& workers() { return workers_; }
@@ -53,6 +55,7 @@ class SharedState {
 
  private:
   ServerConfig config_;
+  bool loopback_only_ = false;
   WebRoot web_root_;
   GzipCache gzip_;
   Metrics metrics_;

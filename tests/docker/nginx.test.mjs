@@ -111,6 +111,8 @@ after(() => {
 
 test('readers through nginx reach every instance and get frames', { skip: !nginxBin && 'nginx is not installed' }, async () => {
   const page = await fetch(`http://127.0.0.1:${port}/`);
+  // The instances' /metrics is not served to the internet through nginx.
+  assert.equal((await fetch(`http://127.0.0.1:${port}/metrics`)).status, 404);
   assert.equal(page.status, 200);
   assert.match(page.headers.get('content-type'), /text\/html/);
   const readers = await Promise.all(Array.from({ length: 8 }, () => read()));

@@ -103,6 +103,7 @@ class Http : public ::testing::Test {
     config.workers = 1;
     config.max_sessions = 16;
     config.allow_origins = origins;
+    config.allow_hosts = {"books.example"};  // the own-origin test's Host
     server = std::make_unique<server::Server>(config);
     server->start();
     port = server->port();
@@ -356,6 +357,21 @@ TEST_F(Http, TextIsSentGzippedToClientsThatTakeIt) {
 }
 
 // ---------------------------------------------------------------- every response
+
+TEST_F(Http, BoundToLoopbackOnlyLoopbackAndAllowedHostsAreAnswered) {
+  // A page of another site whose name resolves to 127.0.0.1 (DNS rebinding)
+  // sends that name as the Host: refused, WebSocket and /metrics included.
+  for (const char* path : {"/app.mjs", "/metrics", "/healthz"}) {
+    const auto r = request("GET", path, {"Host: rebind.evil.example:8080"});
+    EXPECT_EQ(r.status, 421) << path << r.head;
+    EXPECT_EQ(r.body.find("pageturn_"), std::string::npos) << path;
+  }
+  EXPECT_EQ(request("GET", "/app.mjs", {"Host: localhost"}).status, 200);
+  EXPECT_EQ(request("GET", "/app.mjs", {"Host: [::1]:8080"}).status, 200);
+  EXPECT_EQ(request("GET", "/app.mjs", {"Host: Books.Example:443"}).status, 200);  // --allow-host
+  const auto metrics = request("GET", "/metrics");
+  EXPECT_NE(metrics.body.find("pageturn_host_refused_total 3"), std::string::npos) << metrics.body;
+}
 
 TEST_F(Http, NosniffOnEveryResponse) {
   std::vector<HttpReply> replies{

@@ -138,4 +138,23 @@ TEST(OriginPolicy, BadListsNameTheFlag) {
 }
 
 }  // namespace
+TEST(LoopbackHost, OnlyThisMachinesOwnNamesWithOrWithoutAPort) {
+  for (const char* host :
+       {"localhost", "localhost:8080", "LOCALHOST:1", "localhost.", "app.localhost:3000",
+        "127.0.0.1", "127.0.0.1:8080", "127.1.2.3:9", "[::1]", "[::1]:8080"})
+    EXPECT_TRUE(loopback_host(host)) << host;
+  // Another site's name (a rebinding attack's), a look-alike, an empty or
+  // malformed Host, other addresses.
+  for (const char* host :
+       {"", "evil.example", "evil.example:8080", "localhost.evil.example", "notlocalhost",
+        "127.0.0.1.evil.example", "127.0.0.256", "127.0.0", "127.0.0.1:", "127.0.0.1:port",
+        "localhost:123456", "[::2]", "[::1]x", "[::1", "10.0.0.1", "0.0.0.0:8080", "192.168.1.2"})
+    EXPECT_FALSE(loopback_host(host)) << host;
+  EXPECT_TRUE(loopback_address("127.0.0.1"));
+  EXPECT_TRUE(loopback_address("::1"));
+  EXPECT_TRUE(loopback_address("localhost"));
+  EXPECT_FALSE(loopback_address("0.0.0.0"));
+  EXPECT_FALSE(loopback_address("192.168.1.2"));
+}
+
 }  // namespace pageturn::server
