@@ -17,8 +17,9 @@
 // of models/core/resample.hpp), so grids of any size compare, and the distance
 // of each reference vertex to its counterpart is the error. RMS and largest
 // over every vertex of every compared pose, in mm and % of W. A pose whose far
-// corner (the one not held) is on the other side of the spine than the
-// reference's is on another branch of the late-turn flop: counted apart, and
+// corner (the one not held) is more than 45° about the spine from the
+// reference's (one standing, the other flopped over or still lying) is on
+// another branch of the late-turn flop: counted apart, and
 // left out of the RMS and largest (the "all" largest keeps it). peel2d lies
 // flat: its flap is not compared in 3D (n/a), only timed.
 //
@@ -34,9 +35,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,12 +65,22 @@ double thread_cpu_seconds() {
 struct Drag {
   std::string name;
   std::vector<Pointer> pointers;
+  int lead = 0;  ///< the first poses lift the corner from rest: not compared
 };
 
-/// Forward from the page's outer edge over the spine to the far side, then
+/// Poses that lift the held corner from where it rests to the drag's start.
+constexpr int kLead = 4;
+
+/// From rest, the corner lifted to the pointer's height in kLead poses; then
+/// forward from the page's outer edge over the spine to the far side, and
 /// back, @p steps poses each way, the pointer at height @p y.
 Drag make_drag(const std::string& name, const Sheet& s, double y, Corner corner, int steps) {
-  Drag d{name, {}};
+  Drag d{name, {}, kLead};
+  const double rest_y = corner == Corner::top ? s.height : 0;
+  for (int k = 1; k <= kLead; ++k) {
+    const double t = static_cast<double>(k) / (kLead + 1);
+    d.pointers.push_back({s.width * (1 - 0.03 * t), rest_y + (y - rest_y) * t, corner});
+  }
   for (int pass = 0; pass < 2; ++pass)
     for (int k = 0; k < steps; ++k) {
       double t = static_cast<double>(k) / (steps - 1);
@@ -157,9 +170,15 @@ struct Row {
   bool flat = false;
 };
 
-/// @p model's poses against the reference's, on the reference's grid.
+/// The poses the models are judged on: [drag][pose], false where the
+/// reference is not settled (empty: every pose).
+using Settled = std::vector<std::vector<bool>>;
+
+/// @p model's poses against the reference's, on the reference's grid, over
+/// the poses @p settled keeps (past each drag's lead).
 Row compare(const std::string& family, const std::string& model, const std::string& config,
-            const Posed& m, const Posed& ref, const std::vector<Drag>& all, const Sheet& sheet) {
+            const Posed& m, const Posed& ref, const std::vector<Drag>& all, const Sheet& sheet,
+            const Settled& settled = {}) {
   Row r{family, model, config};
   r.failed = m.failed;
   r.flat = m.flat;
@@ -173,7 +192,8 @@ Row compare(const std::string& family, const std::string& model, const std::stri
   long n = 0;
   const Grid g = ref.grid;
   for (std::size_t d = 0; d < all.size(); ++d)
-    for (std::size_t k = 0; k < all[d].pointers.size(); ++k) {
+    for (std::size_t k = static_cast<std::size_t>(all[d].lead); k < all[d].pointers.size(); ++k) {
+      if (!settled.empty() && !settled[d][k]) continue;
       const auto& want = ref.poses[d][k];
       const auto& got = m.poses[d][k];
       if (want.empty() || got.empty()) continue;
@@ -186,8 +206,10 @@ Row compare(const std::string& family, const std::string& model, const std::stri
       const bool top = all[d].pointers[k].corner == Corner::top;
       const std::size_t far =
           top ? static_cast<std::size_t>(g.nx - 1) : static_cast<std::size_t>(g.vertex_count() - 1);
-      const double xa = want[far].x, xb = resampled[far].x, w = sheet.width;
-      const bool other = (xa > 0.05 * w && xb < -0.05 * w) || (xa < -0.05 * w && xb > 0.05 * w);
+      // Its angle about the spine: 0 lying on the right, π/2 standing, π
+      // flopped over to the left. More than 45° apart: another branch.
+      auto angle = [](const Vec3& v) { return std::atan2(std::max(v.z, 0.0), v.x); };
+      const bool other = std::abs(angle(want[far]) - angle(resampled[far])) > std::numbers::pi / 4;
       double worst = 0, s2 = 0;
       for (std::size_t i = 0; i < want.size(); ++i) {
         const double e = norm(want[i] - resampled[i]);
@@ -195,6 +217,9 @@ Row compare(const std::string& family, const std::string& model, const std::stri
         s2 += e * e;
       }
       r.all_max_mm = std::max(r.all_max_mm, worst * 1e3);
+      if (std::getenv("TURN_ERROR_DEBUG") && family == "reference")
+        std::fprintf(stderr, "    %s pose %zu: largest %.1f mm%s\n", all[d].name.c_str(), k,
+                     worst * 1e3, other ? " (other branch)" : "");
       if (other) {
         ++r.other_branch;
         continue;
@@ -209,14 +234,24 @@ Row compare(const std::string& family, const std::string& model, const std::stri
 }
 
 struct Settings {
-  Grid reference{25, 37}, refined{33, 49};
-  int steps = 40;  ///< poses a pass: a reader's drag moves the corner a few mm a frame
+  Grid reference{15, 22}, refined{19, 28};
+  int steps = 12;  ///< poses a pass: the corner moves 1.9 W / 11 ≈ 26 mm a pose
   std::vector<Grid> geometric{{10, 10}, {16, 24}, {26, 26}, {51, 51}, {100, 100}};
-  std::vector<Grid> springs{{10, 10}, {16, 24}, {26, 26}, {51, 51}, {100, 100}};
+  /// Over 26 a side the mass-spring models solve at 26 and resample, so a
+  /// 100 x 100 row is the 26 x 26 row's error at the same cost plus the
+  /// resampling: not run again.
+  std::vector<Grid> springs{{10, 10}, {16, 24}, {26, 26}};
+  /// Solved on the whole grid, no physics-grid cap (none: not run; 51 x 51
+  /// takes seconds a pose on the three models).
+  Grid whole_physics{0, 0};
   std::vector<Grid> shell{{10, 10}, {16, 24}};
   std::vector<cache::Lattice> lattices{{12, 4}, {24, 6}, {48, 12}};
   Grid served{37, 54};
   bool survey = true;
+  /// fem-shell's tolerance for the reference, and the tighter one its check
+  /// runs at (its default, 1e-4, leaves poses along a drag that move by
+  /// millimetres at 1e-5).
+  double reference_tolerance = 1e-5, tight_tolerance = 3e-6;
   bool two_drags = false;  ///< only the lifted bottom corner and the top corner
 };
 
@@ -231,25 +266,27 @@ int main(int argc, char** argv) {
       const std::string a = argv[i];
       if (a == "--quick") {
         mode = "quick";
-        set.reference = {17, 25};
-        set.refined = {21, 31};
-        set.steps = 24;
+        set.reference = {11, 16};
+        set.refined = {13, 19};
+        set.steps = 12;
+        set.whole_physics = {0, 0};
         set.geometric = {{10, 10}, {16, 24}, {51, 51}, {100, 100}};
-        set.springs = {{10, 10}, {16, 24}, {26, 26}};
+        set.springs = {{10, 10}, {16, 24}};
         set.shell = {{10, 10}};
         set.lattices = {{12, 4}, {24, 6}};
         set.survey = false;
       } else if (a == "--tiny") {
         mode = "tiny";
-        set.reference = {6, 9};
-        set.refined = {7, 10};
+        set.reference = {8, 12};
+        set.refined = {10, 15};
         set.steps = 8;
         set.two_drags = true;
         set.geometric = {{10, 10}};
         set.springs = {{6, 8}};
-        set.shell = {{5, 7}};
+        set.shell = {{4, 6}};
         set.lattices = {{6, 3}};
         set.served = {12, 18};
+        set.whole_physics = {0, 0};
         set.survey = false;
       } else if (a == "--csv" && i + 1 < argc) {
         csv = argv[++i];
@@ -275,29 +312,67 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "turn_error (%s): reference fem-shell %dx%d, %zu drags of %zu poses\n",
                mode.c_str(), set.reference.nx, set.reference.ny, all.size(),
                all[0].pointers.size());
-  const Posed ref = pose_all(maker("fem-shell", options_at(set.reference)), all);
+  auto reference_options = [&](Grid g, double tolerance) {
+    ModelOptions o = options_at(g);
+    o.tolerance = tolerance;
+    return o;
+  };
+  const Posed ref =
+      pose_all(maker("fem-shell", reference_options(set.reference, set.reference_tolerance)), all);
   std::fprintf(stderr, "  reference: median %.3g s a pose, %d of %zu failed\n",
                percentile(ref.cpu_seconds, 0.5), ref.failed, ref.cpu_seconds.size());
+
+  auto grid_name = [](Grid g) { return to_string(g); };
+  // The reference against itself: one more refinement and a tighter tolerance.
+  const Posed refined =
+      pose_all(maker("fem-shell", reference_options(set.refined, set.reference_tolerance)), all);
+  const Posed tight =
+      pose_all(maker("fem-shell", reference_options(set.reference, set.tight_tolerance)), all);
+  // A pose is settled where the refined reference is within kSettledShare of
+  // W of it everywhere: elsewhere the meshes snap between branches at
+  // different moments of the drag, and no model can be judged against either.
+  constexpr double kSettledShare = 0.02;
+  Settled settled(all.size());
+  int unsettled = 0, judged = 0;
+  {
+    GridResampler onto(refined.grid, ref.grid, true);
+    std::vector<Vec3> r;
+    for (std::size_t d = 0; d < all.size(); ++d) {
+      settled[d].assign(all[d].pointers.size(), false);
+      for (std::size_t k = static_cast<std::size_t>(all[d].lead); k < all[d].pointers.size(); ++k) {
+        const auto& a = ref.poses[d][k];
+        const auto& b = refined.poses[d][k];
+        if (a.empty() || b.empty()) continue;
+        onto.resample(b, r);
+        double worst = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, norm(a[i] - r[i]));
+        settled[d][k] = worst <= kSettledShare * base.sheet.width;
+        ++judged;
+        if (!settled[d][k]) ++unsettled;
+      }
+    }
+  }
+  std::fprintf(stderr, "  reference settled on %d of %d poses\n", judged - unsettled, judged);
 
   std::vector<Row> rows;
   auto add = [&](const std::string& family, const std::string& model, const std::string& config,
                  const Posed& posed) {
-    rows.push_back(compare(family, model, config, posed, ref, all, base.sheet));
+    rows.push_back(compare(family, model, config, posed, ref, all, base.sheet, settled));
     const Row& r = rows.back();
     std::fprintf(stderr, "  %-16s %-28s median %9.1f us  rms %8.3f mm  max %8.3f mm\n",
                  model.c_str(), config.c_str(), r.median_us, r.rms_mm, r.max_mm);
   };
-  auto grid_name = [](Grid g) { return to_string(g); };
-
-  // The reference against itself: one more refinement, a tighter tolerance.
-  {
-    add("reference", "fem-shell", "refined " + grid_name(set.refined),
-        pose_all(maker("fem-shell", options_at(set.refined)), all));
-    ModelOptions tight = options_at(set.reference);
-    tight.tolerance = 1e-5;
-    add("reference", "fem-shell", "tolerance 1e-5 " + grid_name(set.reference),
-        pose_all(maker("fem-shell", tight), all));
-  }
+  char tolerance_name[64];
+  std::snprintf(tolerance_name, sizeof tolerance_name, "tolerance %g ", set.tight_tolerance);
+  // Over every pose (what the settled set leaves out), then the settled ones.
+  rows.push_back(compare("reference", "fem-shell",
+                         "refined " + grid_name(set.refined) + ", every pose", refined, ref, all,
+                         base.sheet));
+  rows.push_back(compare("reference", "fem-shell",
+                         tolerance_name + grid_name(set.reference) + ", every pose", tight, ref,
+                         all, base.sheet));
+  add("reference", "fem-shell", "refined " + grid_name(set.refined), refined);
+  add("reference", "fem-shell", tolerance_name + grid_name(set.reference), tight);
   for (const char* model : {"peel2d", "peel3d", "cylinder", "cone"})
     for (Grid g : set.geometric) {
       add("geometric", model, grid_name(g),
@@ -307,22 +382,32 @@ int main(int argc, char** argv) {
   for (const char* model : {"spring-basic", "spring-bend", "spring-dihedral"}) {
     for (Grid g : set.springs)
       add("mass-spring", model, grid_name(g), pose_all(maker(model, options_at(g)), all));
-    // The whole grid solved, no physics-grid cap, where it is not the default.
-    const Grid big = set.springs.back();
-    if (big.nx > 26 || big.ny > 26) {
-      ModelOptions o = options_at(big);
-      o.physics_grid = big;
-      add("mass-spring", model, grid_name(big) + " physics " + grid_name(big),
+    // The whole grid solved, no physics-grid cap (the default solves over 26 at 26).
+    if (set.whole_physics.nx > 0) {
+      ModelOptions o = options_at(set.whole_physics);
+      o.physics_grid = set.whole_physics;
+      add("mass-spring", model,
+          grid_name(set.whole_physics) + " physics " + grid_name(set.whole_physics),
           pose_all(maker(model, o), all));
     }
   }
   if (set.survey) {
-    // The survey's own integrators, on the smallest grid (they take seconds a pose).
+    // The survey's own integrators, on the smallest grid and one drag (the
+    // bottom corner lifted): a pose takes them seconds.
+    const std::vector<Drag> one{all[1]};
+    Posed ref_one = ref;
+    ref_one.poses = {ref.poses[1]};
+    const Settled settled_one{settled[1]};
     ModelOptions o = options_at({10, 10});
     o.solver = "survey";
-    add("mass-spring", "spring-dihedral", "10x10 --solver survey",
-        pose_all(maker("spring-dihedral", o), all));
-    add("fem-shell", "fem-shell", "10x10 --solver survey", pose_all(maker("fem-shell", o), all));
+    o.max_iterations = 2000;  // time steps a pose; past it the pose counts as failed
+    for (const char* model : {"spring-dihedral", "fem-shell"}) {
+      rows.push_back(compare(std::string(model) == "fem-shell" ? "fem-shell" : "mass-spring", model,
+                             "10x10 --solver survey, one drag", pose_all(maker(model, o), one),
+                             ref_one, one, base.sheet, settled_one));
+      std::fprintf(stderr, "  %-16s %-28s median %9.1f us  rms %8.3f mm\n", model,
+                   "10x10 --solver survey", rows.back().median_us, rows.back().rms_mm);
+    }
   }
   for (Grid g : set.shell)
     add("fem-shell", "fem-shell", grid_name(g), pose_all(maker("fem-shell", options_at(g)), all));
@@ -386,12 +471,12 @@ int main(int argc, char** argv) {
   if (!csv.empty()) {
     std::ofstream f(csv);
     f << "family,model,configuration,poses,failed,compared,other_branch,cpu_median_us,cpu_p95_us,"
-         "rms_mm,max_mm,all_max_mm,max_percent_w,flat\n";
+         "rms_mm,max_mm,all_max_mm,max_percent_w,flat,reference_unsettled,reference_judged\n";
     for (const Row& r : rows)
       f << r.family << ',' << r.model << ",\"" << r.config << "\"," << r.poses << ',' << r.failed
         << ',' << r.compared << ',' << r.other_branch << ',' << r.median_us << ',' << r.p95_us
         << ',' << r.rms_mm << ',' << r.max_mm << ',' << r.all_max_mm << ',' << 100 * r.max_mm / w_mm
-        << ',' << (r.flat ? 1 : 0) << '\n';
+        << ',' << (r.flat ? 1 : 0) << ',' << unsettled << ',' << judged << '\n';
     if (!f) {
       std::fprintf(stderr, "turn_error: cannot write %s\n", csv.c_str());
       return 1;

@@ -144,6 +144,7 @@ def main():
         p.add_argument("--" + k, required=True)
     a = p.parse_args()
     rows = read_rows(a.csv)
+    unsettled, judged = rows[0]["reference_unsettled"], rows[0]["reference_judged"]
     res = os.path.join(a.out, "results")
     plot_time_error(rows, os.path.join(res, "run-time-against-error.svg"))
     pairs = table1_pairs(rows, read_table1(a.table1))
@@ -160,7 +161,12 @@ def main():
              "back, warm-started pose to pose as a reader's drag is — on the default page "
              "(0.15 × 0.22 m, office80). The reference is fem-shell on the finest mesh of the "
              "run; its rows *refined* and *tolerance* are its own change under one more "
-             "refinement and a tighter tolerance: what no model can be measured below. An "
+             "refinement and a tighter tolerance: what no model can be measured below. Where "
+             "the refined reference is more than 2% of W (3 mm) from it, the two meshes snap "
+             "between branches at different moments of the drag and the reference has not "
+             "settled: those poses judge no model (the rows *every pose* keep them; "
+             f"{unsettled} of {judged} poses here). The first poses of each drag lift the "
+             "corner from rest and are not compared either. An "
              "error is the distance of a reference vertex from the same material point of "
              "the model's pose (each pose resampled onto the reference's grid, so grids of "
              "any size compare), RMS and largest over the poses on the reference's branch; "
@@ -168,7 +174,9 @@ def main():
              "than the reference's (the late-turn flop), left out of the errors. CPU time is "
              "the posing thread's, per pose, median and 95th percentile over the drags. "
              "peel2d is flat and only timed. How the numbers are made: "
-             "`bench/turn_error.cpp`.\n")
+             "`bench/turn_error.cpp`. The plots are drawn by matplotlib (Debian's "
+             "python3-matplotlib: static SVG made offline, log axes built in, nothing to "
+             "run in a browser), from the CSV, by `scripts/bench_report.py`.\n")
     w.append("```sh\n" + a.command + "\n```\n")
     w.append("![CPU time per pose against RMS error, log-log, each family's Pareto front]"
              "(results/run-time-against-error.svg)\n")

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # scripts/bench-report --tiny into a scratch directory, then its output checked:
 # every model has a row, every error is finite and non-negative, the
-# reference's own change (one more refinement, a tighter tolerance) is below
-# every other model's error, the plot is an SVG with the families in it, and
+# reference's own change (one more refinement, a tighter tolerance) on the
+# poses it has settled on is below every other model's error there, the plot is an SVG with the families in it, and
 # the report names its command, commit and load average.
 set -euo pipefail
 binary_dir=${1:?usage: test_bench_report.sh BINARY_DIR}
@@ -26,8 +26,10 @@ for r in rows:
     assert float(r["cpu_p95_us"]) >= float(r["cpu_median_us"]), r
     if r["flat"] != "1":
         assert int(r["compared"]) > 0, f"{r['model']} {r['configuration']}: nothing compared"
-ref = [float(r["rms_mm"]) for r in rows if r["family"] == "reference"]
+ref = [float(r["rms_mm"]) for r in rows
+       if r["family"] == "reference" and not r["configuration"].endswith("every pose")]
 assert len(ref) == 2, ref
+assert 0 < int(rows[0]["reference_judged"]) and int(rows[0]["reference_unsettled"]) < int(rows[0]["reference_judged"])
 others = [(float(r["rms_mm"]), r["model"], r["configuration"]) for r in rows
           if r["family"] != "reference" and r["flat"] != "1"]
 for rms, model, config in others:
