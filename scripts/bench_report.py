@@ -190,6 +190,11 @@ def main():
                      f'{r["failed"]} | n/a | {seconds(t50)} | {seconds(t95)} | n/a (flat) | n/a '
                      '| n/a |')
             continue
+        if int(r["compared"]) == 0:  # every pose failed, or none the reference settled on
+            w.append(f'| {r["family"]} | {r["model"]} | {r["configuration"]} | {r["poses"]} | '
+                     f'{r["failed"]} | {r["other_branch"]} | {seconds(t50)} | {seconds(t95)} | '
+                     'n/a (no pose compared) | n/a | n/a |')
+            continue
         w.append(f'| {r["family"]} | {r["model"]} | {r["configuration"]} | {r["poses"]} | '
                  f'{r["failed"]} | {r["other_branch"]} | {seconds(t50)} | {seconds(t95)} | '
                  f'{float(r["rms_mm"]):.3g} mm | {float(r["max_mm"]):.3g} mm | '
