@@ -237,6 +237,11 @@ void http_session::serve_file(const http::request<http::string_body>& req,
     res.set(http::field::etag, etag);
     res.set(http::field::vary, text ? "Origin, Accept-Encoding" : "Origin");
     allow_origin(res, req);
+    // A page of the server may be framed only by the pages that may use it
+    // (clickjacking: another site framing the viewer under its own controls).
+    if (type.substr(0, 9) == "text/html")
+      res.set("Content-Security-Policy",
+              bsv("frame-ancestors " + state_->origins().frame_ancestors()));
     res.keep_alive(req.keep_alive());
   };
 

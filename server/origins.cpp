@@ -150,6 +150,19 @@ bool OriginPolicy::allowed(std::string_view origin, std::string_view host) const
   return loopback(*o) || own(*o, host);
 }
 
+std::string OriginPolicy::frame_ancestors() const {
+  if (mode_ == Mode::any) return "*";
+  std::string out = "'self'";
+  if (mode_ == Mode::defaults) {
+    for (const char* scheme : {"http", "https"})
+      for (const char* host : {"localhost", "127.0.0.1", "[::1]"})
+        out += std::string(" ") + scheme + "://" + host + ":*";
+    return out;
+  }
+  for (const Origin& o : origins_) out += " " + serialize(o);
+  return out;  // "null" (a sandboxed frame) has no source expression: not listed
+}
+
 std::string OriginPolicy::describe() const {
   if (mode_ == Mode::defaults) return "own origin and loopback";
   if (mode_ == Mode::any) return "*";

@@ -44,6 +44,10 @@ class OriginPolicy {
   bool allowed(std::string_view origin, std::string_view host) const;
   /// True for "*": responses say `Access-Control-Allow-Origin: *`.
   bool any() const { return mode_ == Mode::any; }
+  /// The sources of a `Content-Security-Policy: frame-ancestors` that lets the
+  /// same pages frame the server's HTML as may use it: "*"; or 'self' and the
+  /// listed origins; or, by default, 'self' and loopback pages on any port.
+  std::string frame_ancestors() const;
   /// For the start-up log: "own origin and loopback", "*" or the list.
   std::string describe() const;
 

@@ -40,7 +40,27 @@ struct Server::Impl {
   void start() {
     if (started.exchange(true)) return;
     accept->run();
-    for (auto& ioc : contexts) threads.emplace_back([ctx = ioc.get()] { ctx->run(); });
+    for (auto& ioc : contexts)
+      threads.emplace_back([ctx = ioc.get(), st = state] { run_io(*ctx, *st); });
+  }
+
+  /// Runs an I/O context until it stops. A handler that throws (bad_alloc, a
+  /// bug) ends only its own session, whose handler held it: the exception is
+  /// logged and counted and the thread goes on serving everyone else, instead
+  /// of terminating the process.
+  static void run_io(net::io_context& ctx, SharedState& st) {
+    for (;;) {
+      try {
+        ctx.run();
+        return;
+      } catch (const std::exception& e) {
+        st.metrics().handler_exception();
+        spdlog::error("an I/O handler threw, its session is dropped: {}", e.what());
+      } catch (...) {
+        st.metrics().handler_exception();
+        spdlog::error("an I/O handler threw a non-standard exception, its session is dropped");
+      }
+    }
   }
 
   void stop(int grace_ms) {

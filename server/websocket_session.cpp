@@ -345,9 +345,14 @@ void websocket_session::compute(Job& job) {
   }
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!job.error) {
-    if (auto err = protocol::encode_frame(pose, job.grab.seq, job.encoding, job.frame)) {
-      job.error = std::move(*err);
-      job.error->seq = job.grab.seq;
+    try {
+      if (auto err = protocol::encode_frame(pose, job.grab.seq, job.encoding, job.frame)) {
+        job.error = std::move(*err);
+        job.error->seq = job.grab.seq;
+      }
+    } catch (const std::exception& e) {  // bad_alloc on a worker thread: this grab only
+      job.frame.clear();
+      job.error = protocol::make_error(ErrorCode::internal, e.what(), job.grab.seq);
     }
   }
 }

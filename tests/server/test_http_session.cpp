@@ -373,6 +373,17 @@ TEST_F(Http, BoundToLoopbackOnlyLoopbackAndAllowedHostsAreAnswered) {
   EXPECT_NE(metrics.body.find("pageturn_host_refused_total 3"), std::string::npos) << metrics.body;
 }
 
+TEST_F(Http, HtmlMayBeFramedOnlyByThePagesThatMayUseTheServer) {
+  const auto html = request("GET", "/index.html");
+  EXPECT_EQ(header(html, "Content-Security-Policy").value_or(""),
+            "frame-ancestors " + OriginPolicy().frame_ancestors())
+      << html.head;
+  EXPECT_FALSE(header(request("GET", "/app.mjs"), "Content-Security-Policy").has_value());
+  start(OriginPolicy::parse("https://books.example"));
+  EXPECT_EQ(header(request("GET", "/index.html"), "Content-Security-Policy").value_or(""),
+            "frame-ancestors 'self' https://books.example");
+}
+
 TEST_F(Http, NosniffOnEveryResponse) {
   std::vector<HttpReply> replies{
       request("GET", "/"),

@@ -157,4 +157,14 @@ TEST(LoopbackHost, OnlyThisMachinesOwnNamesWithOrWithoutAPort) {
   EXPECT_FALSE(loopback_address("192.168.1.2"));
 }
 
+TEST(OriginPolicy, FrameAncestorsAreTheOriginsThatMayUseTheServer) {
+  EXPECT_EQ(OriginPolicy().frame_ancestors(),
+            "'self' http://localhost:* http://127.0.0.1:* http://[::1]:* https://localhost:* "
+            "https://127.0.0.1:* https://[::1]:*");
+  EXPECT_EQ(
+      OriginPolicy::parse("https://Books.Example, http://a.example:8080,null").frame_ancestors(),
+      "'self' https://books.example http://a.example:8080");
+  EXPECT_EQ(OriginPolicy::parse("*").frame_ancestors(), "*");
+}
+
 }  // namespace pageturn::server
