@@ -177,7 +177,7 @@ using Settled = std::vector<std::vector<bool>>;
 /// @p model's poses against the reference's, on the reference's grid, over
 /// the poses @p settled keeps (past each drag's lead).
 Row compare(const std::string& family, const std::string& model, const std::string& config,
-            const Posed& m, const Posed& ref, const std::vector<Drag>& all, const Sheet& sheet,
+            const Posed& m, const Posed& ref, const std::vector<Drag>& all,
             const Settled& settled = {}) {
   Row r{family, model, config};
   r.failed = m.failed;
@@ -357,7 +357,7 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   auto add = [&](const std::string& family, const std::string& model, const std::string& config,
                  const Posed& posed) {
-    rows.push_back(compare(family, model, config, posed, ref, all, base.sheet, settled));
+    rows.push_back(compare(family, model, config, posed, ref, all, settled));
     const Row& r = rows.back();
     std::fprintf(stderr, "  %-16s %-28s median %9.1f us  rms %8.3f mm  max %8.3f mm\n",
                  model.c_str(), config.c_str(), r.median_us, r.rms_mm, r.max_mm);
@@ -366,11 +366,10 @@ int main(int argc, char** argv) {
   std::snprintf(tolerance_name, sizeof tolerance_name, "tolerance %g ", set.tight_tolerance);
   // Over every pose (what the settled set leaves out), then the settled ones.
   rows.push_back(compare("reference", "fem-shell",
-                         "refined " + grid_name(set.refined) + ", every pose", refined, ref, all,
-                         base.sheet));
+                         "refined " + grid_name(set.refined) + ", every pose", refined, ref, all));
   rows.push_back(compare("reference", "fem-shell",
                          tolerance_name + grid_name(set.reference) + ", every pose", tight, ref,
-                         all, base.sheet));
+                         all));
   add("reference", "fem-shell", "refined " + grid_name(set.refined), refined);
   add("reference", "fem-shell", tolerance_name + grid_name(set.reference), tight);
   for (const char* model : {"peel2d", "peel3d", "cylinder", "cone"})
@@ -404,7 +403,7 @@ int main(int argc, char** argv) {
     for (const char* model : {"spring-dihedral", "fem-shell"}) {
       rows.push_back(compare(std::string(model) == "fem-shell" ? "fem-shell" : "mass-spring", model,
                              "10x10 --solver survey, one drag", pose_all(maker(model, o), one),
-                             ref_one, one, base.sheet, settled_one));
+                             ref_one, one, settled_one));
       std::fprintf(stderr, "  %-16s %-28s median %9.1f us  rms %8.3f mm\n", model,
                    "10x10 --solver survey", rows.back().median_us, rows.back().rms_mm);
     }

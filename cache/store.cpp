@@ -142,7 +142,7 @@ ModelOptions served_options(const cache::CacheKey& key, const ModelOptions& serv
 
 }  // namespace
 
-CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, Grid grid)
+CachedModel::CachedModel(const std::shared_ptr<const CacheTable>& table, Grid grid)
     : CachedModel(table, with_grid(cache::model_options(table->key()), grid), 1.0) {}
 
 CachedModel::CachedModel(std::shared_ptr<const CacheTable> table, const ModelOptions& served,

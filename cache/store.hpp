@@ -109,7 +109,7 @@ class CachedModel final : public PageModel {
   /// other grid is the table's surface resampled in material coordinates by the
   /// C¹ cubic of models/core/resample.hpp: the physical model's resolution is the
   /// table's).
-  explicit CachedModel(std::shared_ptr<const CacheTable> table, Grid grid = {0, 0});
+  explicit CachedModel(const std::shared_ptr<const CacheTable>& table, Grid grid = {0, 0});
   /// Serves @p table for a similar page (similar_scale()): @p served's sheet
   /// and paper, the table's pose for the pointer shrunk by @p scale, grown by
   /// @p scale.

@@ -156,10 +156,10 @@ std::string OriginPolicy::frame_ancestors() const {
   if (mode_ == Mode::defaults) {
     for (const char* scheme : {"http", "https"})
       for (const char* host : {"localhost", "127.0.0.1", "[::1]"})
-        out += std::string(" ") + scheme + "://" + host + ":*";
+        out.append(" ").append(scheme).append("://").append(host).append(":*");
     return out;
   }
-  for (const Origin& o : origins_) out += " " + serialize(o);
+  for (const Origin& o : origins_) out.append(" ").append(serialize(o));
   return out;  // "null" (a sandboxed frame) has no source expression: not listed
 }
 
