@@ -26,6 +26,7 @@ constexpr std::string_view kUsage = R"(usage: pageturn <command> [flags]
 commands:
   serve   [--port 8080] [--address 127.0.0.1|0.0.0.0] [--web-root web] [--cache-dir DIR]
           [--threads N] [--workers N] [--max-sessions N] [--max-grid N]
+          [--max-http-connections N]
           [--idle-timeout SECONDS] [--log-level trace|debug|info|warn|error]
           [--allow-origin ORIGIN,...|*] [--allow-host NAME,...|*]
           [--precompute-workers N]

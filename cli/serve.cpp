@@ -19,10 +19,10 @@ namespace pageturn {
 namespace server {
 
 ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
-  const cli::Args args(
-      argv, {},
-      {"port", "address", "web-root", "cache-dir", "threads", "workers", "max-sessions", "max-grid",
-       "idle-timeout", "log-level", "allow-origin", "allow-host", "precompute-workers"});
+  const cli::Args args(argv, {},
+                       {"port", "address", "web-root", "cache-dir", "threads", "workers",
+                        "max-sessions", "max-grid", "idle-timeout", "log-level", "allow-origin",
+                        "allow-host", "precompute-workers", "max-http-connections"});
   ServerConfig c;
   if (auto v = args.get("port"))
     c.port = static_cast<unsigned short>(cli::parse_int("--port", *v, 0, 65535));
@@ -51,6 +51,9 @@ ServerConfig parse_serve_args(const std::vector<std::string>& argv) {
   }
   if (auto v = args.get("max-sessions"))
     c.max_sessions = static_cast<std::size_t>(cli::parse_int("--max-sessions", *v, 1, 1000000));
+  if (auto v = args.get("max-http-connections"))
+    c.max_http_connections =
+        static_cast<std::size_t>(cli::parse_int("--max-http-connections", *v, 1, 1000000));
   if (auto v = args.get("max-grid"))
     c.max_grid = cli::parse_int("--max-grid", *v, kMinGridSide, kMaxGridSide);
   if (auto v = args.get("idle-timeout"))

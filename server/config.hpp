@@ -22,6 +22,14 @@ struct ServerConfig {
   /// refused with not_cached). Needs cache_dir.
   int precompute_workers = 0;
   std::size_t max_sessions = 10000;
+  /// Plain HTTP connections open at once (static files, /metrics, a request
+  /// not yet upgraded); past it a new connection is closed at accept
+  /// (--max-http-connections).
+  std::size_t max_http_connections = 1024;
+  /// A keep-alive HTTP connection answers requests for at most this long,
+  /// then closes after its next response: a client that sends a request just
+  /// before each idle timeout cannot hold a descriptor forever.
+  double http_connection_max_seconds = 300;
   int max_grid = 128;  ///< largest grid side served; larger requests are capped
   /// A session without a message or control frame from its peer for half this
   /// long is pinged; without one for the whole of it, it is closed (Beast's

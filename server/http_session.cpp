@@ -68,6 +68,8 @@ std::optional<std::string_view> origin_of(const http::request<http::string_body>
 http_session::http_session(socket_type&& socket, std::shared_ptr<SharedState> state)
     : stream_(std::move(socket)), state_(std::move(state)) {}
 
+http_session::~http_session() { state_->http_close(); }
+
 void http_session::run() { do_read(); }
 
 void http_session::do_read() {
@@ -132,6 +134,10 @@ void http_session::on_read(beast::error_code ec, std::size_t) {
 template <class Body>
 void http_session::send(http::response<Body>&& response, std::shared_ptr<const void> hold) {
   auto sp = std::make_shared<http::response<Body>>(std::move(response));
+  // Past its age a keep-alive connection closes after this response.
+  if (std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count() >
+      state_->config().http_connection_max_seconds)
+    sp->keep_alive(false);
   response_ = sp;
   hold_ = std::move(hold);
   state_->metrics().http_request();

@@ -5,6 +5,7 @@
 /// upgrade of /ws to a websocket_session, refused with 403 for an Origin not
 /// allowed. One request at a time, keep-alive.
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -16,7 +17,12 @@ namespace pageturn::server {
 
 class http_session : public std::enable_shared_from_this<http_session> {
  public:
+  /// A connection counted in by SharedState::http_open(); counted out when
+  /// this ends (closed, or its socket upgraded to a WebSocket).
   http_session(socket_type&& socket, std::shared_ptr<SharedState> state);
+  ~http_session();
+  http_session(const http_session&) = delete;
+  http_session& operator=(const http_session&) = delete;
   void run();
 
  private:
@@ -42,6 +48,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  ///< keeps the response alive during the write
   std::shared_ptr<const void> hold_;
+  std::chrono::steady_clock::time_point opened_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace pageturn::server

@@ -61,15 +61,35 @@ void listener::do_accept() {
 void listener::on_accept(beast::error_code ec, socket_type socket) {
   if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
   if (ec) {
-    // Out of file descriptors (or a transient error): wait instead of spinning.
-    spdlog::warn("accept: {}", ec.message());
+    // Out of file descriptors (or a transient error): wait instead of spinning,
+    // and say so once every 10 s, not every 50 ms.
+    const auto now = std::chrono::steady_clock::now();
+    if (now - warned_ >= std::chrono::seconds(10)) {
+      if (unlogged_errors_ > 0)
+        spdlog::warn("accept: {} ({} more accept errors since the last report)", ec.message(),
+                     unlogged_errors_);
+      else
+        spdlog::warn("accept: {}", ec.message());
+      warned_ = now;
+      unlogged_errors_ = 0;
+    } else {
+      ++unlogged_errors_;
+    }
     retry_.expires_after(std::chrono::milliseconds(50));
     retry_.async_wait([self = shared_from_this()](beast::error_code e) {
       if (!e) self->do_accept();
     });
     return;
   }
-  std::make_shared<http_session>(std::move(socket), state_)->run();
+  if (!state_->http_open()) {
+    // --max-http-connections plain HTTP connections are open: this one is
+    // closed at once (a WebSocket session holds no such slot once upgraded).
+    state_->metrics().http_refused();
+    beast::error_code ignored;
+    socket.close(ignored);
+  } else {
+    std::make_shared<http_session>(std::move(socket), state_)->run();
+  }
   do_accept();
 }
 

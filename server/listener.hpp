@@ -37,6 +37,10 @@ class listener : public std::enable_shared_from_this<listener> {
                             executor_type>
       retry_;
   unsigned short port_ = 0;
+  /// Accept errors (out of descriptors) are logged at most once every few
+  /// seconds, with how many were not: the acceptor retries every 50 ms.
+  std::chrono::steady_clock::time_point warned_{};
+  long unlogged_errors_ = 0;
 };
 
 }  // namespace pageturn::server

@@ -110,6 +110,9 @@ std::string Metrics::prometheus() const {
   header(out, "pageturn_host_refused_total", "counter",
          "Requests refused with 421: bound to loopback, and their Host is not a loopback name.");
   sample(out, "pageturn_host_refused_total", host_refused_.load());
+  header(out, "pageturn_http_refused_total", "counter",
+         "Connections closed at accept because --max-http-connections were open.");
+  sample(out, "pageturn_http_refused_total", http_refused_.load());
   header(out, "pageturn_handler_exceptions_total", "counter",
          "Exceptions out of I/O handlers: each dropped its session, the server went on.");
   sample(out, "pageturn_handler_exceptions_total", handler_exceptions_.load());

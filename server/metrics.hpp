@@ -47,6 +47,8 @@ class Metrics {
   /// A request refused with 421: the server is bound to loopback and its Host
   /// is not a loopback name (DNS rebinding).
   void host_refused() { host_refused_.fetch_add(1, std::memory_order_relaxed); }
+  /// A connection closed at accept: --max-http-connections were open.
+  void http_refused() { http_refused_.fetch_add(1, std::memory_order_relaxed); }
   /// An exception out of an I/O handler, caught by its thread's loop.
   void handler_exception() { handler_exceptions_.fetch_add(1, std::memory_order_relaxed); }
   /// A CORS preflight refused with 403 for the same reason.
@@ -78,7 +80,7 @@ class Metrics {
   std::atomic<std::int64_t> sessions_{0};
   std::atomic<std::uint64_t> opened_{0}, refused_{0}, frames_{0}, frame_bytes_{0}, text_bytes_{0},
       grabs_{0}, stale_{0}, unchanged_{0}, http_{0}, ws_origin_refused_{0}, preflight_refused_{0},
-      host_refused_{0}, handler_exceptions_{0};
+      host_refused_{0}, handler_exceptions_{0}, http_refused_{0};
   std::array<Histogram, kModels> pose_{};
   mutable std::mutex errors_mutex_;
   std::map<std::string, std::uint64_t, std::less<>> errors_;

@@ -4,6 +4,7 @@
 /// metrics, the pose worker pool and the registry of live WebSocket sessions with
 /// its cap.
 
+#include <atomic>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -53,9 +54,23 @@ class SharedState {
   void close_all();
   std::size_t session_count() const;
 
+  /// Counts a plain HTTP connection in unless --max-http-connections are
+  /// open. Thread-safe. @return false when refused (the caller closes it).
+  bool http_open() {
+    if (http_connections_.fetch_add(1, std::memory_order_relaxed) >= config_.max_http_connections) {
+      http_connections_.fetch_sub(1, std::memory_order_relaxed);
+      return false;
+    }
+    return true;
+  }
+  /// Counts a plain HTTP connection out (closed, or upgraded to a WebSocket).
+  void http_close() { http_connections_.fetch_sub(1, std::memory_order_relaxed); }
+  std::size_t http_connections() const { return http_connections_.load(); }
+
  private:
   ServerConfig config_;
   bool loopback_only_ = false;
+  std::atomic<std::size_t> http_connections_{0};
   WebRoot web_root_;
   GzipCache gzip_;
   Metrics metrics_;

@@ -3,6 +3,9 @@
 /// ETag and If-None-Match, gzip of text, and the headers of every response; and
 /// `pageturn serve --allow-origin` as the real binary.
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +19,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <variant>
 #include <vector>
 
@@ -104,6 +108,8 @@ class Http : public ::testing::Test {
     config.max_sessions = 16;
     config.allow_origins = origins;
     config.allow_hosts = {"books.example"};  // the own-origin test's Host
+    config.max_http_connections = max_http_connections;
+    config.http_connection_max_seconds = http_connection_max_seconds;
     server = std::make_unique<server::Server>(config);
     server->start();
     port = server->port();
@@ -145,7 +151,40 @@ class Http : public ::testing::Test {
   Site site;
   std::unique_ptr<server::Server> server;
   unsigned short port = 0;
+  std::size_t max_http_connections = 1024;
+  double http_connection_max_seconds = 300;
 };
+
+/// A TCP connection to 127.0.0.1:@p port that reads with a 2 s timeout; -1
+/// when it cannot connect.
+int raw_connect(unsigned short port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  timeval tv{2, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  return fd;
+}
+
+/// What @p fd reads until @p until appears, the peer closes (then @p closed is
+/// set) or 2 s pass.
+std::string read_until(int fd, const std::string& until, bool* closed = nullptr) {
+  std::string got;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n == 0 && closed) *closed = true;
+    if (n <= 0) return got;
+    got.append(buf, static_cast<std::size_t>(n));
+    if (!until.empty() && got.find(until) != std::string::npos) return got;
+  }
+}
 
 // ---------------------------------------------------------------- CORS
 
@@ -382,6 +421,49 @@ TEST_F(Http, HtmlMayBeFramedOnlyByThePagesThatMayUseTheServer) {
   start(OriginPolicy::parse("https://books.example"));
   EXPECT_EQ(header(request("GET", "/index.html"), "Content-Security-Policy").value_or(""),
             "frame-ancestors 'self' https://books.example");
+}
+
+TEST_F(Http, PlainConnectionsPastTheCapAreClosedAtAcceptAndOthersServed) {
+  max_http_connections = 2;
+  start(OriginPolicy());
+  // Two connections that send nothing hold the two places.
+  const int a = raw_connect(port), b = raw_connect(port);
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // both accepted
+  const int c = raw_connect(port);
+  ASSERT_GE(c, 0);
+  bool closed = false;
+  const std::string nothing = read_until(c, "", &closed);
+  EXPECT_TRUE(closed) << "the third connection was not closed";
+  EXPECT_TRUE(nothing.empty());
+  ::close(c);
+  ::close(a);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // a's place freed
+  EXPECT_EQ(request("GET", "/app.mjs").status, 200);
+  ::close(b);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_NE(metrics().find("pageturn_http_refused_total 1"), std::string::npos) << metrics();
+}
+
+TEST_F(Http, AKeepAliveConnectionClosesAfterItsMaximumAge) {
+  http_connection_max_seconds = 0.3;
+  start(OriginPolicy());
+  const int fd = raw_connect(port);
+  ASSERT_GE(fd, 0);
+  const std::string head = "HEAD /app.mjs HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_EQ(::send(fd, head.data(), head.size(), 0), static_cast<ssize_t>(head.size()));
+  const std::string first = read_until(fd, "\r\n\r\n");
+  EXPECT_NE(first.find("200 OK"), std::string::npos) << first;
+  EXPECT_EQ(first.find("Connection: close"), std::string::npos) << first;
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ASSERT_EQ(::send(fd, head.data(), head.size(), 0), static_cast<ssize_t>(head.size()));
+  bool closed = false;
+  const std::string second = read_until(fd, "", &closed);
+  EXPECT_NE(second.find("200 OK"), std::string::npos) << second;
+  EXPECT_NE(second.find("Connection: close"), std::string::npos) << second;
+  EXPECT_TRUE(closed);
+  ::close(fd);
 }
 
 TEST_F(Http, NosniffOnEveryResponse) {
