@@ -12,6 +12,7 @@ endif()
 option(PAGETURN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(PAGETURN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PAGETURN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PAGETURN_FUZZ "Build the libFuzzer targets of fuzz/ (clang), with ASan and UBSan" OFF)
 
 # pageturn_add_library(NAME SOURCES ... [PUBLIC libs...] [PRIVATE libs...]): one
 # library per layer, pageturn_NAME with the alias pageturn::NAME, included from the
@@ -47,4 +48,7 @@ endif()
 if(PAGETURN_BUILD_BENCH)
   include(benchmark)
   add_subdirectory(bench)
+endif()
+if(PAGETURN_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -8,3 +8,11 @@ if(PAGETURN_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(pageturn_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+if(PAGETURN_FUZZ)
+  # Every library instrumented for coverage-guided fuzzing and checked by ASan
+  # and UBSan; only the fuzz targets link libFuzzer's main (fuzz/).
+  target_compile_options(pageturn_warnings INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(pageturn_warnings INTERFACE -fsanitize=address,undefined)
+endif()
