@@ -26,7 +26,7 @@
 // CPU time per pose is the thread's CPU time around pose(), median and 95th
 // percentile over every pose of every drag.
 //
-// usage: turn_error [--quick|--tiny] [--csv FILE]
+// usage: turn_error [--quick|--tiny] [--csv FILE]   (the CSV; stdout without --csv)
 //   --quick: a coarser reference and fewer poses (a few minutes);
 //   --tiny: the smallest run that exercises every row (the report's test: two drags).
 #include <time.h>
@@ -35,9 +35,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -217,9 +217,6 @@ Row compare(const std::string& family, const std::string& model, const std::stri
         s2 += e * e;
       }
       r.all_max_mm = std::max(r.all_max_mm, worst * 1e3);
-      if (std::getenv("TURN_ERROR_DEBUG") && family == "reference")
-        std::fprintf(stderr, "    %s pose %zu: largest %.1f mm%s\n", all[d].name.c_str(), k,
-                     worst * 1e3, other ? " (other branch)" : "");
       if (other) {
         ++r.other_branch;
         continue;
@@ -451,24 +448,12 @@ int main(int argc, char** argv) {
   }
 
   const double w_mm = base.sheet.width * 1e3;
-  std::printf(
-      "| family | model | configuration | poses | failed | other branch | CPU median | "
-      "CPU p95 | RMS error | largest error | largest, %% of W |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Row& r : rows) {
-    if (r.flat) {
-      std::printf("| %s | %s | %s | %d | %d | n/a | %.3g µs | %.3g µs | n/a (flat) | n/a | n/a |\n",
-                  r.family.c_str(), r.model.c_str(), r.config.c_str(), r.poses, r.failed,
-                  r.median_us, r.p95_us);
-      continue;
-    }
-    std::printf(
-        "| %s | %s | %s | %d | %d | %d | %.3g µs | %.3g µs | %.3g mm | %.3g mm | %.3g%% |\n",
-        r.family.c_str(), r.model.c_str(), r.config.c_str(), r.poses, r.failed, r.other_branch,
-        r.median_us, r.p95_us, r.rms_mm, r.max_mm, 100 * r.max_mm / w_mm);
-  }
-  if (!csv.empty()) {
-    std::ofstream f(csv);
+  // The CSV (to stdout without --csv); scripts/bench_report.py makes the
+  // report's tables and plots from it.
+  {
+    std::ofstream file;
+    if (!csv.empty()) file.open(csv);
+    std::ostream& f = csv.empty() ? std::cout : file;
     f << "family,model,configuration,poses,failed,compared,other_branch,cpu_median_us,cpu_p95_us,"
          "rms_mm,max_mm,all_max_mm,max_percent_w,flat,reference_unsettled,reference_judged\n";
     for (const Row& r : rows)
@@ -477,7 +462,7 @@ int main(int argc, char** argv) {
         << ',' << r.rms_mm << ',' << r.max_mm << ',' << r.all_max_mm << ',' << 100 * r.max_mm / w_mm
         << ',' << (r.flat ? 1 : 0) << ',' << unsettled << ',' << judged << '\n';
     if (!f) {
-      std::fprintf(stderr, "turn_error: cannot write %s\n", csv.c_str());
+      std::fprintf(stderr, "turn_error: cannot write %s\n", csv.empty() ? "stdout" : csv.c_str());
       return 1;
     }
   }

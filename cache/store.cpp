@@ -168,10 +168,10 @@ void CachedModel::pose_bottom(const Target& served, Pose& out) {
   if (scale_ == 1) return pose_table(served, out);
   // A similar page: its target shrunk into the table's page, the table's pose
   // grown back (lengths scale with W; the sheet's shape is the same).
-  table_target_ = served;
-  table_target_.planar = (1 / scale_) * served.planar;
-  table_target_.position = (1 / scale_) * served.position;
-  pose_table(table_target_, out);
+  Target in_table = served;
+  in_table.planar = (1 / scale_) * served.planar;
+  in_table.position = (1 / scale_) * served.position;
+  pose_table(in_table, out);
   for (Vec3& v : out.vertices) v = scale_ * v;
   out.target.position = scale_ * out.target.position;
 }

@@ -142,7 +142,6 @@ class CachedModel final : public PageModel {
 
   std::shared_ptr<const CacheTable> table_;
   double scale_ = 1;
-  Target table_target_;  ///< the served target in the table's page
   /// What every served frame keeps (models/core/pose_check.hpp: the table's
   /// model's strain bounds at the table's spacing).
   PoseBounds bounds_;
